@@ -1,0 +1,173 @@
+"""Lagrange dynamics of the two-link swing leg (paper section 3.1), corrected and as published.
+
+Coordinates are the paper's (Fig. 10): q = (θ1, θ2) with θ1 the hip angle measured from the
+downward vertical and θ2 the knee angle relative to the thigh, in the same sense of rotation.
+θ1 > 0 swings the thigh forward (hip flexion); θ2 > 0 swings the shank forward relative to the
+thigh, so anatomical knee flexion is θ2 < 0 (OpenSim's ``knee_angle`` sign). The mapping to the
+clinical angles is :func:`exo_rl.kinematics.dh_from_clinical` (its first two entries).
+
+Torques τ = (τ1, τ2) act in the directions of θ1 and θ2: τ1 > 0 flexes the hip, τ2 > 0 extends
+the knee. The equations of motion are M(q) q̈ + c(q, q̇) + g(q) = τ, with the standard result of
+NOTES.md item 5; :func:`paper_inverse_dynamics` keeps eqs. 19-20 exactly as printed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+STANDARD_GRAVITY = 9.81  # m/s², the paper's g
+
+
+@dataclass(frozen=True)
+class TwoLinkLeg:
+    """Parameters of the two-link swing leg, named after the paper's symbols (SI units).
+
+    Attributes:
+        m1: thigh mass M1, kg.
+        l1: thigh length l1 (hip to knee), m.
+        lc1: distance from the hip to the thigh's centre of mass, m.
+        i1: thigh moment of inertia about its centre of mass (sagittal axis), kg·m².
+        m2: mass M2 of shank and foot as one body, kg.
+        lc2: distance from the knee to the centre of mass of shank+foot, m.
+        i2: moment of inertia of shank+foot about its centre of mass, kg·m².
+        g: gravitational acceleration, m/s².
+    """
+
+    m1: float
+    l1: float
+    lc1: float
+    i1: float
+    m2: float
+    lc2: float
+    i2: float
+    g: float = STANDARD_GRAVITY
+
+    def __post_init__(self) -> None:
+        for name in ("m1", "l1", "lc1", "i1", "m2", "lc2", "i2", "g"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0.0:
+                raise ValueError(f"TwoLinkLeg.{name} must be a finite number >= 0, got {value}")
+        for name in ("m1", "l1", "m2"):
+            if getattr(self, name) == 0.0:
+                raise ValueError(f"TwoLinkLeg.{name} must be > 0")
+
+
+def _as_state(name: str, value: ArrayLike) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != 2:
+        raise ValueError(f"{name} must have shape (2,) or (N, 2), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _states(**arrays: ArrayLike) -> list[FloatArray]:
+    parsed = [_as_state(name, value) for name, value in arrays.items()]
+    shapes = {a.shape for a in parsed}
+    if len(shapes) != 1:
+        listed = ", ".join(f"{n} {a.shape}" for n, a in zip(arrays, parsed, strict=True))
+        raise ValueError(f"state arrays must share one shape, got {listed}")
+    return parsed
+
+
+def mass_matrix(leg: TwoLinkLeg, q: ArrayLike) -> FloatArray:
+    """Joint-space inertia M(q), kg·m², shape (2, 2) or (N, 2, 2); q in rad, (2,) or (N, 2)."""
+    (qa,) = _states(q=q)
+    c2 = np.cos(qa[..., 1])
+    m22 = leg.i2 + leg.m2 * leg.lc2**2
+    m12 = m22 + leg.m2 * leg.l1 * leg.lc2 * c2
+    m11 = leg.i1 + leg.m1 * leg.lc1**2 + leg.m2 * leg.l1**2 + m12 + leg.m2 * leg.l1 * leg.lc2 * c2
+    out = np.empty((*qa.shape[:-1], 2, 2))
+    out[..., 0, 0] = m11
+    out[..., 0, 1] = m12
+    out[..., 1, 0] = m12
+    out[..., 1, 1] = m22
+    return out
+
+
+def coriolis_centrifugal(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+    """Velocity-product torques c(q, q̇), N·m: the C(q, q̇) q̇ term of the equations of motion."""
+    qa, qda = _states(q=q, qd=qd)
+    h = leg.m2 * leg.l1 * leg.lc2 * np.sin(qa[..., 1])
+    w1, w2 = qda[..., 0], qda[..., 1]
+    return np.stack([-h * (2.0 * w1 * w2 + w2**2), h * w1**2], axis=-1)
+
+
+def gravity_torques(leg: TwoLinkLeg, q: ArrayLike) -> FloatArray:
+    """Gravity torques g(q), N·m: the torque that holds the leg still at q."""
+    (qa,) = _states(q=q)
+    s1 = np.sin(qa[..., 0])
+    s12 = np.sin(qa[..., 0] + qa[..., 1])
+    g2 = leg.m2 * leg.lc2 * leg.g * s12
+    g1 = (leg.m1 * leg.lc1 + leg.m2 * leg.l1) * leg.g * s1 + g2
+    return np.stack([g1, g2], axis=-1)
+
+
+def inverse_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+    """Joint torques τ = M(q) q̈ + c(q, q̇) + g(q) (NOTES.md item 5).
+
+    Args:
+        leg: the two-link parameters.
+        q: (θ1, θ2) in rad, shape (2,) or (N, 2).
+        qd: angular velocities, rad/s, same shape.
+        qdd: angular accelerations, rad/s², same shape.
+
+    Returns:
+        τ = (τ1 hip, τ2 knee), N·m, same shape as q.
+
+    Raises:
+        ValueError: on mismatched shapes or non-finite input.
+    """
+    qa, qda, qdda = _states(q=q, qd=qd, qdd=qdd)
+    inertial = np.einsum("...ij,...j->...i", mass_matrix(leg, qa), qdda)
+    return inertial + coriolis_centrifugal(leg, qa, qda) + gravity_torques(leg, qa)
+
+
+def forward_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:
+    """Joint accelerations q̈ = M(q)⁻¹ (τ - c(q, q̇) - g(q)), rad/s², same shape as q."""
+    qa, qda, taua = _states(q=q, qd=qd, tau=tau)
+    rhs = taua - coriolis_centrifugal(leg, qa, qda) - gravity_torques(leg, qa)
+    solved: FloatArray = np.linalg.solve(mass_matrix(leg, qa), rhs[..., None])[..., 0]
+    return solved
+
+
+def paper_inverse_dynamics(
+    leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+) -> FloatArray:
+    """Eqs. 19-20 exactly as printed, for comparison only (see NOTES.md items 4-5).
+
+    They differ from :func:`inverse_dynamics` by exactly
+    Δτ1 = I2 (θ̈1 + θ̈2) and Δτ2 = I2 θ̈1 + M2 l1 lc2 sin θ2 (θ̇1² - θ̇1 θ̇2) (correct minus printed).
+    """
+    qa, qda, qdda = _states(q=q, qd=qd, qdd=qdd)
+    t1, t2 = qa[..., 0], qa[..., 1]
+    w1, w2 = qda[..., 0], qda[..., 1]
+    a1, a2 = qdda[..., 0], qdda[..., 1]
+    m1, m2, l1, lc1, lc2, i1, i2, g = (
+        leg.m1, leg.m2, leg.l1, leg.lc1, leg.lc2, leg.i1, leg.i2, leg.g,
+    )  # fmt: skip
+    c2, s2, s1, s12 = np.cos(t2), np.sin(t2), np.sin(t1), np.sin(t1 + t2)
+    tau1 = (
+        m1 * a1 * lc1**2
+        + m2 * a1 * l1**2
+        + m2 * (2.0 * a1 + a2) * l1 * lc2 * c2
+        - m2 * (2.0 * w1 * w2 + w2**2) * l1 * lc2 * s2
+        + m2 * (a1 + a2) * lc2**2
+        + m1 * g * lc1 * s1
+        + m2 * g * l1 * s1
+        + m2 * g * lc2 * s12
+        + i1 * a1
+    )
+    tau2 = (
+        m2 * (a1 + a2) * lc2**2
+        + m2 * l1 * lc2 * a1 * c2
+        + m2 * l1 * lc2 * w1 * w2 * s2
+        + m2 * g * lc2 * s12
+        + i2 * a2
+    )
+    return np.stack([tau1, tau2], axis=-1)

@@ -1,0 +1,113 @@
+"""Truncated Fourier series with exact analytic derivatives.
+
+y(t) = a0 + Σ_{n=1..N} [a_n cos(n ω t) + b_n sin(n ω t)]
+
+This is MATLAB's ``fourierN`` model, the form of the paper's eqs. 21-22.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FourierSeries:
+    """A truncated Fourier series y(t) = a0 + Σ a_n cos(nωt) + b_n sin(nωt).
+
+    Attributes:
+        a0: constant term, in the unit of y.
+        a: cosine coefficients a_1..a_N, shape (N,), unit of y.
+        b: sine coefficients b_1..b_N, shape (N,), unit of y.
+        omega: fundamental angular frequency ω, rad/s (period 2π/ω s).
+    """
+
+    a0: float
+    a: tuple[float, ...]
+    b: tuple[float, ...]
+    omega: float
+
+    def __post_init__(self) -> None:
+        if len(self.a) != len(self.b):
+            raise ValueError(
+                f"FourierSeries needs as many cosine as sine coefficients, got "
+                f"{len(self.a)} and {len(self.b)}"
+            )
+        values = (self.a0, *self.a, *self.b, self.omega)
+        if not all(np.isfinite(values)):
+            raise ValueError(f"FourierSeries coefficients must be finite, got {values}")
+        if self.omega <= 0.0:
+            raise ValueError(f"FourierSeries omega must be > 0 rad/s, got {self.omega}")
+
+    @classmethod
+    def from_arrays(cls, a0: float, a: ArrayLike, b: ArrayLike, omega: float) -> FourierSeries:
+        """Builds a series from array-like coefficients."""
+        return cls(
+            float(a0),
+            tuple(float(v) for v in np.ravel(a)),
+            tuple(float(v) for v in np.ravel(b)),
+            float(omega),
+        )
+
+    @property
+    def order(self) -> int:
+        """Number of harmonics N."""
+        return len(self.a)
+
+    @property
+    def period(self) -> float:
+        """Period 2π/ω, in s."""
+        return 2.0 * np.pi / self.omega
+
+    def __call__(self, t: ArrayLike) -> FloatArray:
+        """Value y(t); ``t`` of any shape, in s."""
+        return self.derivative(t, 0)
+
+    def derivative(self, t: ArrayLike, order: int = 1) -> FloatArray:
+        """Exact k-th time derivative d^k y / dt^k at ``t`` (any shape, s).
+
+        Uses d/dt cos(nωt) = -nω sin(nωt) and d/dt sin(nωt) = nω cos(nωt), so the k-th
+        derivative of a_n cos + b_n sin is (nω)^k [a_n cos(nωt + kπ/2) + b_n sin(nωt + kπ/2)].
+        """
+        if order < 0:
+            raise ValueError(f"derivative order must be >= 0, got {order}")
+        t_arr = np.asarray(t, dtype=np.float64)
+        if not np.all(np.isfinite(t_arr)):
+            raise ValueError("FourierSeries evaluated at a non-finite time")
+        n = np.arange(1, self.order + 1, dtype=np.float64)
+        phase = np.multiply.outer(t_arr, n * self.omega) + order * np.pi / 2.0
+        gain = (n * self.omega) ** order
+        out = (np.cos(phase) * (gain * np.asarray(self.a))).sum(axis=-1)
+        out += (np.sin(phase) * (gain * np.asarray(self.b))).sum(axis=-1)
+        if order == 0:
+            out = out + self.a0
+        return np.asarray(out, dtype=np.float64)
+
+    def scaled(self, factor: float) -> FourierSeries:
+        """The series with every coefficient multiplied by ``factor`` (e.g. a unit change)."""
+        return FourierSeries(
+            self.a0 * factor,
+            tuple(v * factor for v in self.a),
+            tuple(v * factor for v in self.b),
+            self.omega,
+        )
+
+    def time_scaled(self, rate: float) -> FourierSeries:
+        """The same shape traversed ``rate`` times faster: y'(t) = y(rate · t)."""
+        if rate <= 0.0 or not np.isfinite(rate):
+            raise ValueError(f"time-scaling rate must be a positive finite number, got {rate}")
+        return FourierSeries(self.a0, self.a, self.b, self.omega * rate)
+
+    def shifted(self, t0: float) -> FourierSeries:
+        """The series re-expressed on a shifted clock: y'(t) = y(t + t0), same ω."""
+        n = np.arange(1, self.order + 1) * self.omega * t0
+        a = np.asarray(self.a)
+        b = np.asarray(self.b)
+        # a cos(n ω (t+t0)) + b sin(n ω (t+t0)), expanded with the angle-sum identities.
+        a_new = a * np.cos(n) + b * np.sin(n)
+        b_new = b * np.cos(n) - a * np.sin(n)
+        return FourierSeries.from_arrays(self.a0, a_new, b_new, self.omega)
