@@ -124,7 +124,7 @@ def inverse_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
         ValueError: on mismatched shapes or non-finite input.
     """
     qa, qda, qdda = _states(q=q, qd=qd, qdd=qdd)
-    inertial = np.einsum("...ij,...j->...i", mass_matrix(leg, qa), qdda)
+    inertial = (mass_matrix(leg, qa) @ qdda[..., None])[..., 0]
     return inertial + coriolis_centrifugal(leg, qa, qda) + gravity_torques(leg, qa)
 
 
@@ -132,8 +132,7 @@ def forward_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, tau: ArrayLik
     """Joint accelerations q̈ = M(q)⁻¹ (τ - c(q, q̇) - g(q)), rad/s², same shape as q."""
     qa, qda, taua = _states(q=q, qd=qd, tau=tau)
     rhs = taua - coriolis_centrifugal(leg, qa, qda) - gravity_torques(leg, qa)
-    solved: FloatArray = np.linalg.solve(mass_matrix(leg, qa), rhs[..., None])[..., 0]
-    return solved
+    return np.asarray(np.linalg.solve(mass_matrix(leg, qa), rhs[..., None])[..., 0], np.float64)
 
 
 def paper_inverse_dynamics(

@@ -37,8 +37,10 @@ KneeBranch = Literal["negative", "positive"]
 
 # Tolerance on |cos θ2| beyond 1 accepted as rounding at full extension or full fold (unitless).
 _REACH_ROUNDING = 1e-12
-# Tolerance of the orthonormality check of a pose's rotation block (unitless).
-_ROTATION_TOLERANCE = 1e-6
+# Tolerance of the orthonormality check of a pose's rotation block (unitless); admits a rotation
+# printed to four decimals (0.866 for √3/2 leaves |RᵀR - I| ≈ 4e-5), rejects a misprint such as
+# the IK example's symmetric block (|RᵀR - I| ≈ 0.87).
+_ROTATION_TOLERANCE = 1e-3
 
 
 def _as_lengths(lengths: ArrayLike) -> FloatArray:

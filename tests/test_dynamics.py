@@ -1,0 +1,125 @@
+import mujoco
+import numpy as np
+import pytest
+
+from exo_rl import dynamics as dyn
+
+LEG = dyn.TwoLinkLeg(m1=9.5, l1=0.44, lc1=0.19, i1=0.16, m2=4.6, lc2=0.27, i2=0.11)
+
+
+def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
+    """The same chain in MuJoCo: hinges about -y so that +θ swings the link forward (+x)."""
+    xml = f"""
+    <mujoco>
+      <option gravity="0 0 {-leg.g}"/>
+      <worldbody>
+        <body name="thigh">
+          <joint name="hip" type="hinge" axis="0 -1 0"/>
+          <inertial pos="0 0 {-leg.lc1!r}" mass="{leg.m1!r}" diaginertia="{leg.i1!r} {leg.i1!r} {leg.i1!r}"/>
+          <body name="shank_foot" pos="0 0 {-leg.l1!r}">
+            <joint name="knee" type="hinge" axis="0 -1 0"/>
+            <inertial pos="0 0 {-leg.lc2!r}" mass="{leg.m2!r}" diaginertia="{leg.i2!r} {leg.i2!r} {leg.i2!r}"/>
+          </body>
+        </body>
+      </worldbody>
+    </mujoco>"""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+@pytest.fixture(scope="module")
+def sim():
+    model = _mujoco_two_link(LEG)
+    return model, mujoco.MjData(model)
+
+
+def _random_states(n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform([-0.6, -2.1], [2.1, 0.0], size=(n, 2))
+    qd = rng.uniform(-8.0, 8.0, size=(n, 2))
+    qdd = rng.uniform(-80.0, 80.0, size=(n, 2))
+    return q, qd, qdd
+
+
+def test_inverse_dynamics_matches_mj_inverse(sim):
+    model, data = sim
+    q, qd, qdd = _random_states(500)
+    ours = dyn.inverse_dynamics(LEG, q, qd, qdd)
+    for k in range(len(q)):
+        data.qpos[:], data.qvel[:], data.qacc[:] = q[k], qd[k], qdd[k]
+        mujoco.mj_inverse(model, data)
+        np.testing.assert_allclose(ours[k], data.qfrc_inverse, atol=1e-9, rtol=0)
+
+
+def test_mass_matrix_and_bias_match_mujoco(sim):
+    model, data = sim
+    q, qd, _ = _random_states(100, seed=1)
+    full = np.zeros((2, 2))
+    for k in range(len(q)):
+        data.qpos[:], data.qvel[:] = q[k], qd[k]
+        mujoco.mj_forward(model, data)
+        mujoco.mj_fullM(model, data, full)
+        np.testing.assert_allclose(dyn.mass_matrix(LEG, q[k]), full, atol=1e-12)
+        bias = dyn.coriolis_centrifugal(LEG, q[k], qd[k]) + dyn.gravity_torques(LEG, q[k])
+        np.testing.assert_allclose(bias, data.qfrc_bias, atol=1e-10)
+
+
+def test_forward_dynamics_inverts_inverse_dynamics():
+    q, qd, qdd = _random_states(200, seed=2)
+    tau = dyn.inverse_dynamics(LEG, q, qd, qdd)
+    np.testing.assert_allclose(dyn.forward_dynamics(LEG, q, qd, tau), qdd, atol=1e-9)
+
+
+def test_forward_dynamics_matches_mujoco(sim):
+    model, data = sim
+    q, qd, _ = _random_states(50, seed=3)
+    tau = np.random.default_rng(4).uniform(-50, 50, size=q.shape)
+    for k in range(len(q)):
+        data.qpos[:], data.qvel[:], data.qfrc_applied[:] = q[k], qd[k], tau[k]
+        mujoco.mj_forward(model, data)
+        np.testing.assert_allclose(dyn.forward_dynamics(LEG, q[k], qd[k], tau[k]), data.qacc)
+
+
+def test_published_equations_differ_by_exactly_the_named_terms():
+    """NOTES.md items 4-5: eq. 19 misses I2 (θ̈1+θ̈2); eq. 20 uses I2 θ̈2 for I2 (θ̈1+θ̈2) and
+    M2 l1 lc2 θ̇1 θ̇2 sin θ2 for M2 l1 lc2 θ̇1² sin θ2."""
+    q, qd, qdd = _random_states(300, seed=5)
+    diff = dyn.inverse_dynamics(LEG, q, qd, qdd) - dyn.paper_inverse_dynamics(LEG, q, qd, qdd)
+    h = LEG.m2 * LEG.l1 * LEG.lc2 * np.sin(q[:, 1])
+    expected = np.stack(
+        [
+            LEG.i2 * (qdd[:, 0] + qdd[:, 1]),
+            LEG.i2 * qdd[:, 0] + h * (qd[:, 0] ** 2 - qd[:, 0] * qd[:, 1]),
+        ],
+        axis=-1,
+    )
+    np.testing.assert_allclose(diff, expected, atol=1e-10)
+    assert np.abs(diff).max() > 1.0  # the misprints matter at gait-like states
+
+
+def test_static_gravity_holds_the_leg():
+    q = np.array([0.4, -0.7])
+    tau = dyn.inverse_dynamics(LEG, q, [0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_allclose(tau, dyn.gravity_torques(LEG, q))
+    # Hanging straight down needs no torque; flexing the hip forward needs a flexor torque.
+    np.testing.assert_allclose(dyn.gravity_torques(LEG, [0.0, 0.0]), [0.0, 0.0], atol=1e-15)
+    assert dyn.gravity_torques(LEG, [0.3, 0.0])[0] > 0.0
+
+
+@pytest.mark.parametrize(
+    ("q", "qd", "qdd", "message"),
+    [
+        ([0.1, 0.2, 0.3], [0, 0, 0], [0, 0, 0], "shape"),
+        ([0.1, np.nan], [0, 0], [0, 0], "finite"),
+        ([[0.1, 0.2]], [0, 0], [0, 0], "share one shape"),
+    ],
+)
+def test_bad_state_input(q, qd, qdd, message):
+    with pytest.raises(ValueError, match=message):
+        dyn.inverse_dynamics(LEG, q, qd, qdd)
+
+
+def test_bad_leg_parameters():
+    with pytest.raises(ValueError, match="m2"):
+        dyn.TwoLinkLeg(m1=9.0, l1=0.4, lc1=0.2, i1=0.1, m2=-1.0, lc2=0.2, i2=0.1)
+    with pytest.raises(ValueError, match="l1"):
+        dyn.TwoLinkLeg(m1=9.0, l1=float("nan"), lc1=0.2, i1=0.1, m2=1.0, lc2=0.2, i2=0.1)
