@@ -14,9 +14,13 @@ NOTES.md item 5; :func:`paper_inverse_dynamics` keeps eqs. 19-20 exactly as prin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from exo_rl.gait.reference import GaitReference
+from exo_rl.kinematics import clinical_from_dh, dh_from_clinical
 
 FloatArray = NDArray[np.float64]
 
@@ -170,3 +174,66 @@ def paper_inverse_dynamics(
         + i2 * a2
     )
     return np.stack([tau1, tau2], axis=-1)
+
+
+@dataclass(frozen=True)
+class GaitTorques:
+    """Swing-leg torques along one gait cycle of a reference gait.
+
+    Attributes:
+        phase: the leg's own gait phase, shape (N,), in [0, 1), 0 = its heel strike.
+        time_s: time since that heel strike, s, shape (N,).
+        tau_nm: joint torques in the clinical sense, N·m, shape (N, 2): hip flexor torque
+            (= τ1), knee flexor torque (= -τ2).
+        stance: True where the leg is in stance, shape (N,).
+    """
+
+    phase: FloatArray
+    time_s: FloatArray
+    tau_nm: FloatArray
+    stance: NDArray[np.bool_]
+
+    def peak_abs(self, part: Literal["swing", "stance", "cycle"]) -> FloatArray:
+        """Largest |torque| of hip and knee over swing, stance or the whole cycle, N·m, (2,)."""
+        masks = {"swing": ~self.stance, "stance": self.stance, "cycle": np.ones_like(self.stance)}
+        if part not in masks:
+            raise ValueError(f"part must be 'swing', 'stance' or 'cycle', got {part!r}")
+        return np.asarray(np.abs(self.tau_nm[masks[part]]).max(axis=0), dtype=np.float64)
+
+
+def gait_torques(
+    leg: TwoLinkLeg,
+    gait: GaitReference,
+    n_samples: int = 1001,
+    equations: Literal["corrected", "paper"] = "corrected",
+) -> GaitTorques:
+    """Hip and knee torque of the free two-link leg driven along the gait (paper's Fig. 12).
+
+    The two-link model describes the swing leg; over stance it gives the torque the leg would
+    need if its foot were free (no ground reaction), which is what the paper's theoretical curve
+    shows too.
+
+    Args:
+        leg: two-link parameters (e.g. :func:`exo_rl.anthropometry.combined_leg`).
+        gait: reference gait (clinical angles).
+        n_samples: samples over one cycle (phase 0 to 1, end excluded).
+        equations: ``"corrected"`` (:func:`inverse_dynamics`) or ``"paper"`` (eqs. 19-20).
+
+    Returns:
+        The torques over one cycle of the right leg.
+    """
+    if n_samples < 2:
+        raise ValueError(f"n_samples must be >= 2, got {n_samples}")
+    solvers = {"corrected": inverse_dynamics, "paper": paper_inverse_dynamics}
+    if equations not in solvers:
+        raise ValueError(f"equations must be 'corrected' or 'paper', got {equations!r}")
+    phase = np.arange(n_samples) / n_samples
+    ref = gait.state_at_phase(phase)
+    q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
+    tau = solvers[equations](leg, q, qd, qdd)
+    return GaitTorques(
+        phase=phase,
+        time_s=phase * gait.period_s,
+        tau_nm=clinical_from_dh(tau),
+        stance=gait.in_stance(phase),
+    )
