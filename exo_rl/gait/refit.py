@@ -11,6 +11,7 @@ the trial's ground reaction forces.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,23 @@ CREDIT = (
     "Rosen J.M., Thelen D.G., Anderson F.C., Seth A.; OpenSim Gait2354 model and example data, "
     "Stanford University. Licence: CC BY 3.0."
 )
+
+
+DATA_ENV_VAR = "EXO_RL_OPENSIM_DIR"
+# The trial lives beside the project checkout (``../shared/data/opensim_gait2354``), not in it.
+_BESIDE_CHECKOUT = Path(__file__).resolve().parents[3] / "shared" / "data" / "opensim_gait2354"
+
+
+def find_trial_dir(explicit: str | os.PathLike[str] | None = None) -> Path | None:
+    """The trial folder: ``explicit``, then ``$EXO_RL_OPENSIM_DIR``, then beside the checkout.
+
+    Returns:
+        The first of those that is a folder, or None when none is.
+    """
+    for candidate in (explicit, os.environ.get(DATA_ENV_VAR), _BESIDE_CHECKOUT):
+        if candidate and Path(candidate).is_dir():
+            return Path(candidate)
+    return None
 
 
 def _coefficients(series: FourierSeries) -> dict[str, Any]:
