@@ -9,16 +9,17 @@ LEG = dyn.TwoLinkLeg(m1=9.5, l1=0.44, lc1=0.19, i1=0.16, m2=4.6, lc2=0.27, i2=0.
 
 def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
     """The same chain in MuJoCo: hinges about -y so that +θ swings the link forward (+x)."""
+    i1, i2 = (f"{i!r} {i!r} {i!r}" for i in (leg.i1, leg.i2))
     xml = f"""
     <mujoco>
       <option gravity="0 0 {-leg.g}"/>
       <worldbody>
         <body name="thigh">
           <joint name="hip" type="hinge" axis="0 -1 0"/>
-          <inertial pos="0 0 {-leg.lc1!r}" mass="{leg.m1!r}" diaginertia="{leg.i1!r} {leg.i1!r} {leg.i1!r}"/>
+          <inertial pos="0 0 {-leg.lc1!r}" mass="{leg.m1!r}" diaginertia="{i1}"/>
           <body name="shank_foot" pos="0 0 {-leg.l1!r}">
             <joint name="knee" type="hinge" axis="0 -1 0"/>
-            <inertial pos="0 0 {-leg.lc2!r}" mass="{leg.m2!r}" diaginertia="{leg.i2!r} {leg.i2!r} {leg.i2!r}"/>
+            <inertial pos="0 0 {-leg.lc2!r}" mass="{leg.m2!r}" diaginertia="{i2}"/>
           </body>
         </body>
       </worldbody>

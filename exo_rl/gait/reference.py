@@ -175,7 +175,11 @@ def load_refit_data() -> dict[str, Any]:
 
 def refit_gait() -> GaitReference:
     """The default reference: the shared-ω refit of the OpenSim Gait2354 trial."""
-    data = load_refit_data()
+    return gait_from_refit(load_refit_data())
+
+
+def gait_from_refit(data: dict[str, Any]) -> GaitReference:
+    """A reference from refit data (the shipped file, or a fresh ``refit_opensim_trial``)."""
     omega = float(data["omega_rad_s"])
     return GaitReference(
         name="opensim_refit",

@@ -1,0 +1,1 @@
+"""Gymnasium assist environments (the environment issue, #3); nothing is registered yet."""

@@ -1,0 +1,222 @@
+"""Numbers of the paper analysis, computed (none typed in except the paper's own).
+
+Each function returns plain data for :mod:`exo_rl.paper.report` to print and plot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exo_rl.anthropometry import Wearer, combined_leg, human_leg
+from exo_rl.dynamics import GaitTorques, TwoLinkLeg, gait_torques
+from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait
+from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN, refit_opensim_trial
+from exo_rl.gait.storage import read_storage
+from exo_rl.kinematics import (
+    forward_kinematics,
+    inverse_kinematics,
+    paper_forward_kinematics,
+    paper_inverse_kinematics,
+)
+
+FloatArray = NDArray[np.float64]
+
+# The paper's motor sizing (abstract, section 3.2.2): swing-phase drive torque limits, N·m.
+PAPER_SWING_LIMITS_NM = {"hip": 60.0, "knee": 40.0}
+# The paper's loaded-run stance ranges (section 3.2.2), N·m.
+PAPER_STANCE_RANGES_NM = {"hip": (-208.0, 295.0), "knee": (-95.0, 105.0)}
+# Section 2.3 worked examples: l1, l2, l3 in m; FK θ; IK pose (x, y) m and foot angle.
+EXAMPLE_LENGTHS_M = (0.517, 0.415, 0.063)
+FK_EXAMPLE_THETA = (np.pi / 2, 0.0, np.pi / 6)
+FK_EXAMPLE_PAPER = (-0.0315, 0.9866, np.deg2rad(120.0))
+IK_EXAMPLE_POSE = (0.6867, 0.6725)
+IK_EXAMPLE_PAPER_THETA = (np.pi / 6, np.pi / 6, 0.0)
+IK_EXAMPLE_PAPER_PHI = np.pi / 2  # as printed; θ = (π/6, π/6, 0) needs π/3
+SAMPLES_PER_CYCLE = 1000
+
+
+@dataclass(frozen=True)
+class KinematicsExamples:
+    """The worked examples of section 2.3, recomputed.
+
+    Attributes:
+        fk_pose: ^0T_3 of the FK example, (4, 4).
+        fk_printed_eq2_y: y of the FK example by eq. 2 as printed, m.
+        ik_theta: exo_rl's IK of the IK example with φ = π/3, positive knee branch, rad (3,).
+        ik_eq6_printed_phi: eq. 6 as printed with the printed φ = π/2, rad (3,).
+        ik_eq6_consistent_phi: eq. 6 as printed with φ = π/3, rad (3,).
+    """
+
+    fk_pose: FloatArray
+    fk_printed_eq2_y: float
+    ik_theta: FloatArray
+    ik_eq6_printed_phi: FloatArray
+    ik_eq6_consistent_phi: FloatArray
+
+
+def kinematics_examples() -> KinematicsExamples:
+    """Recomputes the FK and IK worked examples of the paper."""
+    x, y = IK_EXAMPLE_POSE
+    phi = float(np.sum(IK_EXAMPLE_PAPER_THETA))
+    return KinematicsExamples(
+        fk_pose=forward_kinematics(FK_EXAMPLE_THETA, EXAMPLE_LENGTHS_M),
+        fk_printed_eq2_y=float(paper_forward_kinematics(FK_EXAMPLE_THETA, EXAMPLE_LENGTHS_M)[1, 3]),
+        ik_theta=inverse_kinematics(x, y, phi, EXAMPLE_LENGTHS_M, knee="positive"),
+        ik_eq6_printed_phi=paper_inverse_kinematics(x, y, IK_EXAMPLE_PAPER_PHI, EXAMPLE_LENGTHS_M),
+        ik_eq6_consistent_phi=paper_inverse_kinematics(x, y, phi, EXAMPLE_LENGTHS_M),
+    )
+
+
+@dataclass(frozen=True)
+class GaitFitRow:
+    """How well a gait preset reproduces the OpenSim trial.
+
+    Attributes:
+        preset: gait preset name.
+        rms_error_deg: RMS error against the trial, (hip, knee), deg.
+        range_deg: (min, max) of hip and knee flexion over one cycle, deg, shape (2, 2).
+        periods_s: periods of the hip and knee series, s.
+    """
+
+    preset: str
+    rms_error_deg: tuple[float, float]
+    range_deg: FloatArray
+    periods_s: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TrialCurves:
+    """The trial's right hip and knee flexion on the gait clock (clinical signs, deg)."""
+
+    time_s: FloatArray
+    hip_deg: FloatArray
+    knee_deg: FloatArray
+
+
+def read_trial(data_dir: Path, heel_strike_s: float) -> TrialCurves:
+    """Reads the trial's right hip and knee, as clinical angles against time since heel strike."""
+    ik = read_storage(data_dir / IK_FILE)
+    return TrialCurves(
+        time_s=ik.time - heel_strike_s,
+        hip_deg=ik.column(HIP_COLUMN),
+        knee_deg=-ik.column(KNEE_COLUMN),
+    )
+
+
+def gait_fit_rows(trial: TrialCurves | None) -> list[GaitFitRow]:
+    """RMS error against the trial, ranges and periods of each gait preset."""
+    rows = []
+    for name in ("paper", "opensim_refit"):
+        gait = load_gait(name)
+        cycle = np.rad2deg(gait.state_at_phase(np.arange(SAMPLES_PER_CYCLE) / SAMPLES_PER_CYCLE).q)
+        rms = (float("nan"), float("nan"))
+        if trial is not None:
+            q = np.rad2deg(gait.state(trial.time_s).q)
+            err = q - np.stack([trial.hip_deg, trial.knee_deg], axis=-1)
+            rms = (float(np.sqrt(np.mean(err[:, 0] ** 2))), float(np.sqrt(np.mean(err[:, 1] ** 2))))
+        rows.append(
+            GaitFitRow(
+                preset=name,
+                rms_error_deg=rms,
+                range_deg=np.stack([cycle.min(axis=0), cycle.max(axis=0)], axis=-1),
+                periods_s=(gait.hip.period, gait.knee.period),
+            )
+        )
+    return rows
+
+
+Load = Literal["human", "human+exo"]
+Equations = Literal["paper", "corrected"]
+
+
+@dataclass(frozen=True)
+class TorqueRow:
+    """Peak swing and stance torques of the two-link leg along a gait.
+
+    Attributes:
+        gait: gait preset.
+        equations: "paper" (eqs. 19-20 as printed) or "corrected".
+        load: "human" (segments alone) or "human+exo".
+        swing_peak_nm: max |τ| in swing, (hip, knee), N·m.
+        stance_peak_nm: max |τ| in stance, (hip, knee), N·m (free-leg model, no ground force).
+        curves: the torques over the cycle.
+    """
+
+    gait: str
+    equations: Equations
+    load: Load
+    swing_peak_nm: tuple[float, float]
+    stance_peak_nm: tuple[float, float]
+    curves: GaitTorques
+
+    @property
+    def within_limits(self) -> bool:
+        """True if both swing peaks are under the paper's 60 / 40 N·m."""
+        hip, knee = self.swing_peak_nm
+        return hip <= PAPER_SWING_LIMITS_NM["hip"] and knee <= PAPER_SWING_LIMITS_NM["knee"]
+
+
+def torque_rows(wearer: Wearer, gaits: tuple[GaitReference, ...] | None = None) -> list[TorqueRow]:
+    """Swing and stance peaks for every gait × equations × load combination."""
+    gaits = gaits or (load_gait("paper"), load_gait("opensim_refit"))
+    legs: dict[Load, TwoLinkLeg] = {"human": human_leg(wearer), "human+exo": combined_leg(wearer)}
+    equation_sets: tuple[Equations, ...] = ("paper", "corrected")
+    rows = []
+    for gait in gaits:
+        for load, leg in legs.items():
+            for equations in equation_sets:
+                curves = gait_torques(leg, gait, SAMPLES_PER_CYCLE, equations=equations)
+                swing, stance = curves.peak_abs("swing"), curves.peak_abs("stance")
+                rows.append(
+                    TorqueRow(
+                        gait=gait.name,
+                        equations=equations,
+                        load=load,
+                        swing_peak_nm=(float(swing[0]), float(swing[1])),
+                        stance_peak_nm=(float(stance[0]), float(stance[1])),
+                        curves=curves,
+                    )
+                )
+    return rows
+
+
+@dataclass(frozen=True)
+class OrderRow:
+    """Swing peaks of the wearer + exoskeleton along a shared-ω refit of a given order.
+
+    Attributes:
+        order: number of harmonics of the refit.
+        rmse_deg: RMSE of the refit, (hip, knee), deg.
+        swing_peak_nm: max |τ| in swing, corrected equations, (hip, knee), N·m.
+    """
+
+    order: int
+    rmse_deg: tuple[float, float]
+    swing_peak_nm: tuple[float, float]
+
+
+def order_rows(data_dir: Path, wearer: Wearer, orders: tuple[int, ...]) -> list[OrderRow]:
+    """How the torque peaks depend on the order of the gait fit.
+
+    Accelerations weigh harmonic n by n² ω², so the upper harmonics of a fit (which carry the
+    trial's sub-degree noise) move the torque more than the angle.
+    """
+    leg = combined_leg(wearer)
+    rows = []
+    for order in orders:
+        data = refit_opensim_trial(data_dir, order)
+        peaks = gait_torques(leg, gait_from_refit(data), SAMPLES_PER_CYCLE).peak_abs("swing")
+        stats = data["fit"]
+        rows.append(
+            OrderRow(
+                order=order,
+                rmse_deg=(stats[HIP_COLUMN]["rmse_deg"], stats[KNEE_COLUMN]["rmse_deg"]),
+                swing_peak_nm=(float(peaks[0]), float(peaks[1])),
+            )
+        )
+    return rows

@@ -1,0 +1,134 @@
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exo_rl.anthropometry import PAPER_WEARER, combined_leg
+from exo_rl.dynamics import gait_torques, inverse_dynamics
+from exo_rl.gait.reference import load_gait, load_refit_data
+from exo_rl.gait.refit import refit_opensim_trial
+from exo_rl.gait.storage import read_storage
+from exo_rl.kinematics import dh_from_clinical
+from exo_rl.paper.analysis import torque_rows
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_shipped_refit_equals_a_fresh_refit(opensim_dir):
+    fresh = refit_opensim_trial(opensim_dir)
+    shipped = load_refit_data()
+    assert fresh["omega_rad_s"] == pytest.approx(shipped["omega_rad_s"], rel=1e-9)
+    for joint in ("hip_flexion_rad", "knee_flexion_rad"):
+        for key in ("a0", "a", "b"):
+            np.testing.assert_allclose(fresh[joint][key], shipped[joint][key], atol=1e-9)
+    for key in ("right_heel_strike_s", "right_toe_off_s", "stride_s", "toe_off_phase"):
+        assert fresh["gait_events"][key] == pytest.approx(shipped["gait_events"][key], rel=1e-9)
+
+
+def test_refit_meets_table4_quality(opensim_dir):
+    stats = refit_opensim_trial(opensim_dir)["fit"]
+    for column in ("hip_flexion_r", "knee_angle_r"):
+        assert stats[column]["adjusted_r2"] >= 0.9999
+        assert stats[column]["rmse_deg"] <= 0.15
+        assert stats[column]["dfe"] == stats[column]["n"] - 18
+
+
+def test_refit_reproduces_the_trial_in_clinical_signs(opensim_dir):
+    ik = read_storage(opensim_dir / "subject01_walk1_ik.mot")
+    gait = load_gait()
+    t = ik.time - load_refit_data()["gait_events"]["right_heel_strike_s"]
+    q = np.rad2deg(gait.state(t).q)
+    assert np.sqrt(np.mean((q[:, 0] - ik.column("hip_flexion_r")) ** 2)) < 0.15
+    assert np.sqrt(np.mean((q[:, 1] + ik.column("knee_angle_r")) ** 2)) < 0.15
+
+
+def test_gait_torques_are_inverse_dynamics_along_the_reference():
+    leg = combined_leg(PAPER_WEARER)
+    gait = load_gait()
+    curves = gait_torques(leg, gait, n_samples=64)
+    ref = gait.state_at_phase(curves.phase)
+    q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
+    tau = inverse_dynamics(leg, q, qd, qdd)
+    np.testing.assert_allclose(curves.tau_nm[:, 0], tau[:, 0])
+    np.testing.assert_allclose(curves.tau_nm[:, 1], -tau[:, 1])
+    assert curves.stance.mean() == pytest.approx(gait.toe_off_phase, abs=1 / 64)
+
+
+def test_published_gait_exceeds_the_paper_limits_and_the_refit_human_leg_does_not():
+    """NOTES item 9: the printed curves need ~100-117 N·m at the hip in swing."""
+    rows = {(r.gait, r.equations, r.load): r for r in torque_rows(PAPER_WEARER)}
+    paper = rows["paper", "corrected", "human"]
+    refit = rows["opensim_refit", "corrected", "human"]
+    assert 95.0 < paper.swing_peak_nm[0] < 125.0
+    assert refit.within_limits and not paper.within_limits
+
+
+def _run_paper(out: Path, *extra: str, env: dict[str, str] | None = None):
+    return subprocess.run(
+        [sys.executable, "-m", "exo_rl.paper", "--out", str(out), *extra],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+        check=False,
+        env=env,
+    )
+
+
+@pytest.mark.slow
+def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
+    proc = _run_paper(tmp_path, "--data", str(opensim_dir))
+    assert proc.returncode == 0, proc.stderr
+    report = (tmp_path / "report.md").read_text()
+    for needle in ("0.9866", "Table 4", "shared ω", "swing hip", "refit order"):
+        assert needle in report
+    for figure in ("gait_curves.png", "swing_leg_torques.png"):
+        assert (tmp_path / "figures" / figure).stat().st_size > 10_000
+    assert report in proc.stdout
+
+
+def test_paper_command_without_data_says_so(tmp_path):
+    env = dict(os.environ, EXO_RL_OPENSIM_DIR=str(tmp_path / "nowhere"))
+    code = (
+        "import sys, exo_rl.gait.refit as r; r._BESIDE_CHECKOUT = r.Path(sys.argv[1]);"
+        "from exo_rl.paper.__main__ import main; sys.exit(main(['--out', sys.argv[2]]))"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "absent"), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=300,
+        check=False,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stderr
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "trial folder was not found" in report
+    assert "swing hip" in report
+
+
+def test_paper_command_rejects_a_missing_data_folder(tmp_path):
+    proc = _run_paper(tmp_path, "--data", str(tmp_path / "missing"))
+    assert proc.returncode == 2
+    assert "no such folder" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_refit_command_prints_the_shipped_numbers(opensim_dir, tmp_path):
+    out = tmp_path / "refit.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "exo_rl.gait", "refit", str(opensim_dir), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(out.read_text())["omega_rad_s"] == pytest.approx(
+        load_refit_data()["omega_rad_s"], rel=1e-9
+    )
