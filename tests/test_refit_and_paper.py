@@ -1,5 +1,4 @@
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +13,7 @@ from exo_rl.gait.refit import refit_opensim_trial
 from exo_rl.gait.storage import read_storage
 from exo_rl.kinematics import dh_from_clinical
 from exo_rl.paper.analysis import torque_rows
+from exo_rl.paper.report import write_report
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -67,21 +67,20 @@ def test_published_gait_exceeds_the_paper_limits_and_the_refit_human_leg_does_no
     assert refit.within_limits and not paper.within_limits
 
 
-def _run_paper(out: Path, *extra: str, env: dict[str, str] | None = None):
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "exo_rl.paper", "--out", str(out), *extra],
+        [sys.executable, "-m", *args],
         capture_output=True,
         text=True,
         cwd=REPO,
         timeout=300,
         check=False,
-        env=env,
     )
 
 
 @pytest.mark.slow
 def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
-    proc = _run_paper(tmp_path, "--data", str(opensim_dir))
+    proc = _run("exo_rl.paper", "--out", str(tmp_path), "--data", str(opensim_dir))
     assert proc.returncode == 0, proc.stderr
     report = (tmp_path / "report.md").read_text()
     for needle in ("0.9866", "Table 4", "shared ω", "swing hip", "refit order"):
@@ -91,43 +90,23 @@ def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
     assert report in proc.stdout
 
 
-def test_paper_command_without_data_says_so(tmp_path):
-    env = dict(os.environ, EXO_RL_OPENSIM_DIR=str(tmp_path / "nowhere"))
-    code = (
-        "import sys, exo_rl.gait.refit as r; r._BESIDE_CHECKOUT = r.Path(sys.argv[1]);"
-        "from exo_rl.paper.__main__ import main; sys.exit(main(['--out', sys.argv[2]]))"
-    )
-    proc = subprocess.run(
-        [sys.executable, "-c", code, str(tmp_path / "absent"), str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-        check=False,
-        env=env,
-    )
-    assert proc.returncode == 0, proc.stderr
-    report = (tmp_path / "out" / "report.md").read_text()
-    assert "trial folder was not found" in report
-    assert "swing hip" in report
+def test_report_without_the_trial_says_so(tmp_path):
+    report = write_report(tmp_path, data_dir=None)
+    assert "trial folder was not found" in report.markdown
+    assert "| hip_flexion_r | fourier8" not in report.markdown  # no fits without the trial
+    assert "swing hip" in report.markdown
+    assert report.path.read_text() == report.markdown
 
 
 def test_paper_command_rejects_a_missing_data_folder(tmp_path):
-    proc = _run_paper(tmp_path, "--data", str(tmp_path / "missing"))
+    proc = _run("exo_rl.paper", "--out", str(tmp_path), "--data", str(tmp_path / "missing"))
     assert proc.returncode == 2
     assert "no such folder" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_refit_command_prints_the_shipped_numbers(opensim_dir, tmp_path):
     out = tmp_path / "refit.json"
-    proc = subprocess.run(
-        [sys.executable, "-m", "exo_rl.gait", "refit", str(opensim_dir), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=120,
-        check=False,
-    )
+    proc = _run("exo_rl.gait", "refit", str(opensim_dir), "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text())["omega_rad_s"] == pytest.approx(
         load_refit_data()["omega_rad_s"], rel=1e-9
