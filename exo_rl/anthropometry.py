@@ -384,6 +384,14 @@ def segment_parameters(wearer: Wearer) -> LegSegments:
     )
 
 
+# Plausibility bounds of ExoLinks fields (reject typos such as grams for kilograms): any one
+# part of a wearable leg up to 50 kg; a foot COM within a foot length of the ankle; a plate
+# no longer than 0.5 m.
+_EXO_PART_MASS_RANGE_KG = (0.0, 50.0)
+_FOOT_COM_FORWARD_RANGE_M = (-0.3, 0.3)
+_FOOT_PLATE_RANGE_M = (0.0, 0.5)
+
+
 @dataclass(frozen=True)
 class ExoLinks:
     """Masses and mass distribution of one exoskeleton leg (defaults: see the module docstring).
@@ -427,13 +435,17 @@ class ExoLinks:
 
     def __post_init__(self) -> None:
         for name in ("thigh_link_kg", "shank_link_kg", "foot_kg", "hip_motor_kg", "knee_motor_kg"):
-            _check_number("ExoLinks", name, getattr(self, name), (0.0, 50.0))
+            _check_number("ExoLinks", name, getattr(self, name), _EXO_PART_MASS_RANGE_KG)
         for name in ("thigh_com_fraction", "shank_com_fraction", "foot_com_below_ankle_fraction"):
             _check_number("ExoLinks", name, getattr(self, name), (0.0, 1.0))
         for name in ("thigh_rg_fraction", "shank_rg_fraction", "foot_rg_fraction"):
             _check_number("ExoLinks", name, getattr(self, name), (0.0, 1.0))
-        _check_number("ExoLinks", "foot_com_forward_m", self.foot_com_forward_m, (-0.3, 0.3))
-        _check_number("ExoLinks", "foot_plate_length_m", self.foot_plate_length_m, (0.0, 0.5))
+        _check_number(
+            "ExoLinks", "foot_com_forward_m", self.foot_com_forward_m, _FOOT_COM_FORWARD_RANGE_M
+        )
+        _check_number(
+            "ExoLinks", "foot_plate_length_m", self.foot_plate_length_m, _FOOT_PLATE_RANGE_M
+        )
 
     @property
     def leg_mass_kg(self) -> float:

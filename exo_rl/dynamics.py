@@ -102,24 +102,53 @@ def coriolis_centrifugal(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike) -> FloatA
     return np.stack([-h * (2.0 * w1 * w2 + w2**2), h * w1**2], axis=-1)
 
 
-def gravity_torques(leg: TwoLinkLeg, q: ArrayLike) -> FloatArray:
-    """Gravity torques g(q), N·m: the torque that holds the leg still at q."""
+def gravity_torques(
+    leg: TwoLinkLeg, q: ArrayLike, hip_acceleration: ArrayLike | None = None
+) -> FloatArray:
+    """Gravity torques g(q), N·m: the torque that holds the leg still at q.
+
+    Args:
+        leg: the two-link parameters.
+        q: (θ1, θ2) in rad, shape (2,) or (N, 2).
+        hip_acceleration: linear acceleration of the hip joint (anterior, superior), m/s², shape
+            (2,) or like q; None for a hip fixed in an inertial frame (the paper's model). In the
+            hip's frame it adds the pseudo-force -m·a to every link, so gravity becomes
+            (-a_x, -(g + a_z)).
+    """
     (qa,) = _states(q=q)
-    s1 = np.sin(qa[..., 0])
-    s12 = np.sin(qa[..., 0] + qa[..., 1])
-    g2 = leg.m2 * leg.lc2 * leg.g * s12
-    g1 = (leg.m1 * leg.lc1 + leg.m2 * leg.l1) * leg.g * s1 + g2
+    a_x, a_up = np.zeros(qa.shape[:-1]), np.zeros(qa.shape[:-1])
+    if hip_acceleration is not None:
+        acc = np.broadcast_to(_as_state("hip_acceleration", hip_acceleration), qa.shape)
+        a_x, a_up = acc[..., 0], acc[..., 1]
+    g_down = leg.g + a_up
+    t1, t12 = qa[..., 0], qa[..., 0] + qa[..., 1]
+    lever1 = g_down * np.sin(t1) + a_x * np.cos(t1)
+    lever12 = g_down * np.sin(t12) + a_x * np.cos(t12)
+    g2 = leg.m2 * leg.lc2 * lever12
+    g1 = (leg.m1 * leg.lc1 + leg.m2 * leg.l1) * lever1 + g2
     return np.stack([g1, g2], axis=-1)
 
 
-def inverse_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+def inverse_dynamics(
+    leg: TwoLinkLeg,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qdd: ArrayLike,
+    hip_acceleration: ArrayLike | None = None,
+) -> FloatArray:
     """Joint torques τ = M(q) q̈ + c(q, q̇) + g(q) (NOTES.md item 5).
+
+    With the paper's model the hip is fixed and θ1 is measured from the vertical. For a hip
+    that moves and a pelvis that tilts, give θ1 as the thigh's angle from the vertical
+    (pelvis tilt + hip flexion) and the hip joint's acceleration: the result is then the hip
+    and knee torque of the swing leg on a moving pelvis.
 
     Args:
         leg: the two-link parameters.
         q: (θ1, θ2) in rad, shape (2,) or (N, 2).
         qd: angular velocities, rad/s, same shape.
         qdd: angular accelerations, rad/s², same shape.
+        hip_acceleration: hip joint acceleration (anterior, superior), m/s², or None (fixed hip).
 
     Returns:
         τ = (τ1 hip, τ2 knee), N·m, same shape as q.
@@ -129,7 +158,8 @@ def inverse_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     """
     qa, qda, qdda = _states(q=q, qd=qd, qdd=qdd)
     inertial = (mass_matrix(leg, qa) @ qdda[..., None])[..., 0]
-    return inertial + coriolis_centrifugal(leg, qa, qda) + gravity_torques(leg, qa)
+    bias = coriolis_centrifugal(leg, qa, qda) + gravity_torques(leg, qa, hip_acceleration)
+    return inertial + bias
 
 
 def forward_dynamics(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> FloatArray:

@@ -64,6 +64,42 @@ def test_mass_matrix_and_bias_match_mujoco(sim):
         np.testing.assert_allclose(bias, data.qfrc_bias, atol=1e-10)
 
 
+def test_moving_hip_matches_mj_inverse_with_a_sliding_hip():
+    """The hip on x/z sliders: MuJoCo's hinge forces equal ours with the hip's acceleration."""
+    i1, i2 = (f"{i!r} {i!r} {i!r}" for i in (LEG.i1, LEG.i2))
+    xml = f"""
+    <mujoco>
+      <option gravity="0 0 {-LEG.g}"/>
+      <worldbody>
+        <body name="pelvis">
+          <joint name="x" type="slide" axis="1 0 0"/>
+          <joint name="z" type="slide" axis="0 0 1"/>
+          <inertial pos="0 0 0" mass="10" diaginertia="1 1 1"/>
+          <body name="thigh">
+            <joint name="hip" type="hinge" axis="0 -1 0"/>
+            <inertial pos="0 0 {-LEG.lc1!r}" mass="{LEG.m1!r}" diaginertia="{i1}"/>
+            <body name="shank_foot" pos="0 0 {-LEG.l1!r}">
+              <joint name="knee" type="hinge" axis="0 -1 0"/>
+              <inertial pos="0 0 {-LEG.lc2!r}" mass="{LEG.m2!r}" diaginertia="{i2}"/>
+            </body>
+          </body>
+        </body>
+      </worldbody>
+    </mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    q, qd, qdd = _random_states(200, seed=7)
+    acc = np.random.default_rng(8).uniform(-6.0, 6.0, size=q.shape)
+    ours = dyn.inverse_dynamics(LEG, q, qd, qdd, hip_acceleration=acc)
+    for k in range(len(q)):
+        data.qpos[2:], data.qvel[2:] = q[k], qd[k]
+        data.qacc[:] = np.concatenate([acc[k], qdd[k]])
+        mujoco.mj_inverse(model, data)
+        np.testing.assert_allclose(ours[k], data.qfrc_inverse[2:], atol=1e-9, rtol=0)
+    fixed = dyn.inverse_dynamics(LEG, q, qd, qdd)
+    assert np.abs(ours - fixed).max() > 10.0
+
+
 def test_forward_dynamics_inverts_inverse_dynamics():
     q, qd, qdd = _random_states(200, seed=2)
     tau = dyn.inverse_dynamics(LEG, q, qd, qdd)

@@ -84,6 +84,27 @@ def test_cadence_scaling_keeps_shape_and_scales_rates(gait):
         gait.with_stride_time(0.0)
 
 
+def test_refit_is_periodic_to_second_derivative():
+    gait = load_gait()
+    start, end = gait.state_at_phase(0.0), gait.state_at_phase(1.0)
+    for a, b in ((start.q, end.q), (start.qd, end.qd), (start.qdd, end.qdd)):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_stance_is_heel_strike_to_toe_off():
+    gait = load_gait()
+    phase = np.array([0.0, gait.toe_off_phase - 1e-9, gait.toe_off_phase, 0.99, 1.0, 1.3])
+    np.testing.assert_array_equal(gait.in_stance(phase), [True, True, False, False, True, True])
+
+
+def test_shipped_refit_statistics_meet_table4_quality():
+    """Holds without the trial folder: the statistics ship with the coefficients."""
+    stats = load_refit_data()["fit"]
+    for column in ("hip_flexion_r", "knee_angle_r"):
+        assert stats[column]["adjusted_r2"] >= 0.9999
+        assert stats[column]["rmse_deg"] <= 0.15
+
+
 def test_refit_is_default_and_shares_one_period():
     gait = load_gait()
     assert gait.name == "opensim_refit"

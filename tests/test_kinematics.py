@@ -25,8 +25,9 @@ def test_printed_eq2_misses_l3_in_y():
     np.testing.assert_array_equal(printed[0], correct[0])
 
 
-def test_ik_worked_example_to_four_decimals():
+def test_ik_worked_example_to_the_printed_precision():
     # The printed pose (0.6867, 0.6725) with a 60° foot; the paper's φ = π/2 is a misprint.
+    # The pose is printed to four decimals, so θ comes back within 1e-4 rad of (π/6, π/6, 0).
     theta = kin.inverse_kinematics(0.6867, 0.6725, np.pi / 3, PAPER_LENGTHS, knee="positive")
     np.testing.assert_allclose(theta, [np.pi / 6, np.pi / 6, 0.0], atol=1e-4)
     pose = kin.forward_kinematics(theta, PAPER_LENGTHS)
@@ -47,8 +48,12 @@ def test_printed_ik_pose_is_not_a_rotation():
 
 def test_printed_eq6_does_not_invert_eq2():
     theta = kin.paper_inverse_kinematics(0.6867, 0.6725, np.pi / 3, PAPER_LENGTHS)
+    # θ1 comes out 30° too large (measured from another axis); θ2 and θ3 are right.
+    np.testing.assert_allclose(np.rad2deg(theta), [59.9962, 29.9991, 0.0029], atol=1e-4)
     pose = kin.forward_kinematics(theta, PAPER_LENGTHS)
     assert np.hypot(pose[0, 3] - 0.6867, pose[1, 3] - 0.6725) > 0.1
+    printed_phi = kin.paper_inverse_kinematics(0.6867, 0.6725, np.pi / 2, PAPER_LENGTHS)
+    np.testing.assert_allclose(np.rad2deg(printed_phi), [57.2505, 19.8819, -37.3686], atol=1e-4)
 
 
 def _random_theta(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -104,6 +109,12 @@ def test_bad_ik_input():
         kin.inverse_kinematics(np.nan, 0.5, 0.0, PAPER_LENGTHS)
     with pytest.raises(ValueError, match="knee"):
         kin.inverse_kinematics(0.5, 0.5, 0.0, PAPER_LENGTHS, knee="up")  # type: ignore[arg-type]
+
+
+def test_opensim_mapping_flips_the_knee_only():
+    np.testing.assert_array_equal(kin.clinical_from_opensim(20.0, -60.0), [20.0, 60.0])
+    theta = kin.dh_from_clinical(*kin.clinical_from_opensim(0.3, -1.0))
+    np.testing.assert_array_equal(theta, [0.3, -1.0, 0.0])  # OpenSim knee_angle is D-H θ2
 
 
 def test_clinical_mapping_round_trip_and_signs():

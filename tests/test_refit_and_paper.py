@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from exo_rl.anthropometry import PAPER_WEARER, combined_leg
-from exo_rl.dynamics import gait_torques, inverse_dynamics
+from exo_rl.dynamics import GaitTorques, gait_torques, inverse_dynamics
 from exo_rl.gait.reference import load_gait, load_refit_data
 from exo_rl.gait.refit import refit_opensim_trial
 from exo_rl.gait.storage import read_storage
 from exo_rl.kinematics import dh_from_clinical
-from exo_rl.paper.analysis import torque_rows
+from exo_rl.paper.analysis import torque_rows, trial_id_rows
 from exo_rl.paper.report import write_report
 
 REPO = Path(__file__).resolve().parents[1]
@@ -58,13 +58,36 @@ def test_gait_torques_are_inverse_dynamics_along_the_reference():
     assert curves.stance.mean() == pytest.approx(gait.toe_off_phase, abs=1 / 64)
 
 
+def test_peaks_split_swing_from_stance():
+    phase = np.arange(10) / 10
+    tau = np.stack([np.arange(10.0), -2.0 * np.arange(10.0)], axis=-1)
+    curves = GaitTorques(phase, phase, tau, stance=phase < 0.6)
+    np.testing.assert_array_equal(curves.peak_abs("stance"), [5.0, 10.0])
+    np.testing.assert_array_equal(curves.peak_abs("swing"), [9.0, 18.0])
+    np.testing.assert_array_equal(curves.peak_abs("cycle"), [9.0, 18.0])
+    with pytest.raises(ValueError, match="swing"):
+        curves.peak_abs("flight")  # type: ignore[arg-type]
+
+
 def test_published_gait_exceeds_the_paper_limits_and_the_refit_human_leg_does_not():
     """NOTES item 9: the printed curves need ~100-117 N·m at the hip in swing."""
     rows = {(r.gait, r.equations, r.load): r for r in torque_rows(PAPER_WEARER)}
     paper = rows["paper", "corrected", "human"]
     refit = rows["opensim_refit", "corrected", "human"]
-    assert 95.0 < paper.swing_peak_nm[0] < 125.0
+    swing = ~paper.curves.stance
+    assert paper.swing_peak_nm[0] == np.abs(paper.curves.tau_nm[swing, 0]).max()
+    assert 100.0 < paper.swing_peak_nm[0] < 120.0
+    assert paper.swing_peak_nm[0] > paper.stance_peak_nm[0]
     assert refit.within_limits and not paper.within_limits
+
+
+def test_the_paper_model_exceeds_opensim_and_pelvis_motion_closes_the_gap(opensim_dir):
+    rows = trial_id_rows(opensim_dir, PAPER_WEARER)
+    opensim, paper_model, moving = rows[0], rows[1], rows[2]
+    assert opensim.rms_vs_opensim_nm is None
+    assert paper_model.swing_peak_nm[0] > 1.5 * opensim.swing_peak_nm[0]
+    assert moving.rms_vs_opensim_nm[0] < paper_model.rms_vs_opensim_nm[0]
+    assert rows[-1].rms_vs_opensim_nm[0] < moving.rms_vs_opensim_nm[0]
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -98,10 +121,28 @@ def test_report_without_the_trial_says_so(tmp_path):
     assert report.path.read_text() == report.markdown
 
 
-def test_paper_command_rejects_a_missing_data_folder(tmp_path):
-    proc = _run("exo_rl.paper", "--out", str(tmp_path), "--data", str(tmp_path / "missing"))
+@pytest.mark.parametrize("layout", ["missing", "empty", "truncated"])
+def test_paper_command_rejects_a_bad_data_folder(tmp_path, opensim_dir, layout):
+    data = tmp_path / "data"
+    if layout != "missing":
+        data.mkdir()
+    if layout == "truncated":
+        for name in ("subject01_walk1_ik.mot", "subject01_walk1_grf.mot"):
+            lines = (opensim_dir / name).read_text().splitlines()
+            (data / name).write_text("\n".join([*lines[:-3], "0.9\t1.0"]) + "\n")
+    proc = _run("exo_rl.paper", "--out", str(tmp_path / "out"), "--data", str(data))
     assert proc.returncode == 2
-    assert "no such folder" in proc.stderr and "Traceback" not in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert ("subject01_walk1" in proc.stderr) or ("holding" in proc.stderr)
+
+
+def test_paper_command_rejects_an_unwritable_output(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    proc = _run("exo_rl.paper", "--out", str(blocker / "out"))
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "file" in proc.stderr
 
 
 def test_refit_command_prints_the_shipped_numbers(opensim_dir, tmp_path):

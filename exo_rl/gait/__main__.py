@@ -17,7 +17,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from exo_rl.gait.fitting import KINDS
-from exo_rl.gait.refit import REFIT_ORDER, find_trial_dir, refit_opensim_trial, write_refit
+from exo_rl.gait.refit import (
+    GRF_FILE,
+    IK_FILE,
+    REFIT_ORDER,
+    find_trial_dir,
+    refit_opensim_trial,
+    write_refit,
+)
 from exo_rl.gait.storage import read_table
 from exo_rl.gait.table4 import DEFAULT_ORDER, fit_rows, format_table
 
@@ -50,7 +57,8 @@ def _parser() -> argparse.ArgumentParser:
 def _refit(data_dir: str | None, out: str | None, order: int) -> None:
     folder = find_trial_dir(data_dir)
     if folder is None or (data_dir is not None and folder != Path(data_dir)):
-        raise ValueError(f"trial folder not found: {data_dir or 'give DATA_DIR'}")
+        where = data_dir or "beside the checkout or in $EXO_RL_OPENSIM_DIR; give DATA_DIR"
+        raise ValueError(f"no folder holding {IK_FILE} and {GRF_FILE}: {where}")
     data = refit_opensim_trial(folder, order)
     if out is None:
         print(json.dumps(data, indent=2))

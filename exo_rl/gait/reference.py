@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exo_rl.gait.series import FourierSeries
+from exo_rl.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
 
 FloatArray = NDArray[np.float64]
 Side = Literal["right", "left"]
@@ -158,8 +159,8 @@ class GaitReference:
         raise ValueError(f"side must be 'right' or 'left', got {side!r}")
 
 
-def _clinical_rad(series_deg: FourierSeries, opensim_knee_sign: bool) -> FourierSeries:
-    return series_deg.scaled((-1.0 if opensim_knee_sign else 1.0) * np.pi / 180.0)
+def _radians(series_deg: FourierSeries, sign: float) -> FourierSeries:
+    return series_deg.scaled(sign * np.pi / 180.0)
 
 
 def _series_from_json(entry: dict[str, Any], omega: float) -> FourierSeries:
@@ -196,8 +197,8 @@ def paper_gait() -> GaitReference:
     t_strike = float(events["right_heel_strike_s"])
     return GaitReference(
         name="paper",
-        hip=_clinical_rad(PAPER_HIP_DEG, opensim_knee_sign=False).shifted(t_strike),
-        knee=_clinical_rad(PAPER_KNEE_DEG, opensim_knee_sign=True).shifted(t_strike),
+        hip=_radians(PAPER_HIP_DEG, OPENSIM_HIP_SIGN).shifted(t_strike),
+        knee=_radians(PAPER_KNEE_DEG, OPENSIM_KNEE_SIGN).shifted(t_strike),
         toe_off_phase=float(events["toe_off_phase"]),
         source="Ning et al. 2025, eqs. 21-22 (t shifted by the trial's right heel strike)",
     )

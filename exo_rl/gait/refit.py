@@ -21,6 +21,7 @@ from exo_rl.gait.events import RIGHT_VERTICAL_FORCE, detect_gait_events
 from exo_rl.gait.fitting import FitResult, fit_fourier_shared
 from exo_rl.gait.series import FourierSeries
 from exo_rl.gait.storage import read_storage
+from exo_rl.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
 
 IK_FILE = "subject01_walk1_ik.mot"
 GRF_FILE = "subject01_walk1_grf.mot"
@@ -44,10 +45,10 @@ def find_trial_dir(explicit: str | os.PathLike[str] | None = None) -> Path | Non
     """The trial folder: ``explicit``, then ``$EXO_RL_OPENSIM_DIR``, then beside the checkout.
 
     Returns:
-        The first of those that is a folder, or None when none is.
+        The first of those that holds the trial's IK and GRF files, or None when none does.
     """
     for candidate in (explicit, os.environ.get(DATA_ENV_VAR), _BESIDE_CHECKOUT):
-        if candidate and Path(candidate).is_dir():
+        if candidate and all((Path(candidate) / name).is_file() for name in (IK_FILE, GRF_FILE)):
             return Path(candidate)
     return None
 
@@ -89,8 +90,8 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
     t_strike = float(inside[0])
     toe_off = float(events.toe_offs_s[events.toe_offs_s > t_strike][0])
     deg = np.pi / 180.0
-    hip = hip_fit.series.shifted(t_strike).scaled(deg)
-    knee = knee_fit.series.shifted(t_strike).scaled(-deg)
+    hip = hip_fit.series.shifted(t_strike).scaled(OPENSIM_HIP_SIGN * deg)
+    knee = knee_fit.series.shifted(t_strike).scaled(OPENSIM_KNEE_SIGN * deg)
     return {
         "name": "opensim_refit",
         "source": f"exo_rl shared-omega fourier{order} refit of {IK_FILE}",

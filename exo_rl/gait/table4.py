@@ -104,7 +104,10 @@ def _fit_all(
     for name, y in data.items():
         for kind in kinds:
             if (name, kind) not in results:
-                results[name, kind] = fit(time, y, kind, order)
+                try:
+                    results[name, kind] = fit(time, y, kind, order)
+                except ValueError as exc:
+                    raise ValueError(f"column {name!r}: {exc}") from exc
     return results
 
 

@@ -7,20 +7,31 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from exo_rl.gait.refit import find_trial_dir
+from exo_rl.gait.refit import GRF_FILE, IK_FILE, find_trial_dir
 from exo_rl.paper.report import write_report
+
+PROG = "python -m exo_rl.paper"
+EXIT_BAD_INPUT = 2  # as argparse uses for usage errors
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the analysis; returns the exit status."""
-    parser = argparse.ArgumentParser(prog="python -m exo_rl.paper", description=__doc__)
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__)
     parser.add_argument("--out", default="reports/paper", help="output folder")
     parser.add_argument("--data", default=None, help="OpenSim Gait2354 trial folder")
     args = parser.parse_args(argv)
-    if args.data is not None and not Path(args.data).is_dir():
-        print(f"error: --data {args.data}: no such folder", file=sys.stderr)
-        return 2
-    report = write_report(Path(args.out), find_trial_dir(args.data))
+    data_dir = find_trial_dir(args.data)
+    if args.data is not None and data_dir != Path(args.data):
+        print(
+            f"{PROG}: error: --data {args.data}: not a folder holding {IK_FILE} and {GRF_FILE}",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    try:
+        report = write_report(Path(args.out), data_dir)
+    except (OSError, ValueError) as exc:
+        print(f"{PROG}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     print(report.markdown)
     print(f"[exo_rl.paper] wrote {report.path} and {report.path.parent / 'figures'}/")
     return 0

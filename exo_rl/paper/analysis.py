@@ -11,13 +11,17 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.signal import butter, filtfilt, savgol_filter
 
 from exo_rl.anthropometry import Wearer, combined_leg, human_leg
-from exo_rl.dynamics import GaitTorques, TwoLinkLeg, gait_torques
-from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait
+from exo_rl.dynamics import GaitTorques, TwoLinkLeg, gait_torques, inverse_dynamics
+from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait, load_refit_data
 from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN, refit_opensim_trial
 from exo_rl.gait.storage import read_storage
 from exo_rl.kinematics import (
+    clinical_from_dh,
+    clinical_from_opensim,
+    dh_from_clinical,
     forward_kinematics,
     inverse_kinematics,
     paper_forward_kinematics,
@@ -101,10 +105,9 @@ class TrialCurves:
 def read_trial(data_dir: Path, heel_strike_s: float) -> TrialCurves:
     """Reads the trial's right hip and knee, as clinical angles against time since heel strike."""
     ik = read_storage(data_dir / IK_FILE)
+    clinical = clinical_from_opensim(ik.column(HIP_COLUMN), ik.column(KNEE_COLUMN))
     return TrialCurves(
-        time_s=ik.time - heel_strike_s,
-        hip_deg=ik.column(HIP_COLUMN),
-        knee_deg=-ik.column(KNEE_COLUMN),
+        time_s=ik.time - heel_strike_s, hip_deg=clinical[:, 0], knee_deg=clinical[:, 1]
     )
 
 
@@ -219,4 +222,104 @@ def order_rows(data_dir: Path, wearer: Wearer, orders: tuple[int, ...]) -> list[
                 swing_peak_nm=(float(peaks[0]), float(peaks[1])),
             )
         )
+    return rows
+
+
+ID_FILE = "subject01_walk1_inverse_dynamics.sto"
+# Savitzky-Golay differentiation of the 60 Hz trial: 9 samples (0.13 s), quartic, so that a
+# 2 Hz gait harmonic passes almost unchanged while sample-to-sample noise is not amplified.
+SG_WINDOW = 9
+SG_POLYORDER = 4
+# Low-pass cut-offs tried before differentiating (zero-lag 4th-order Butterworth), Hz; 6 Hz is
+# the customary cut-off for gait inverse dynamics.
+LOWPASS_HZ = (6.0, 4.0)
+LOWPASS_ORDER = 4
+
+
+@dataclass(frozen=True)
+class TrialIdRow:
+    """Swing-phase hip and knee torque of the trial's right leg by one method.
+
+    Attributes:
+        label: the method.
+        swing_peak_nm: max |τ| over the trial's swing samples, (hip, knee) flexor torques, N·m.
+        rms_vs_opensim_nm: RMS difference from OpenSim's inverse dynamics there, N·m, or None.
+    """
+
+    label: str
+    swing_peak_nm: tuple[float, float]
+    rms_vs_opensim_nm: tuple[float, float] | None
+
+
+def _smoothed(x: FloatArray, dt: float, cutoff_hz: float | None) -> tuple[FloatArray, ...]:
+    if cutoff_hz is not None:
+        b, a = butter(LOWPASS_ORDER, cutoff_hz / (0.5 / dt))
+        x = filtfilt(b, a, x)
+    return tuple(
+        np.asarray(savgol_filter(x, SG_WINDOW, SG_POLYORDER, deriv=k, delta=dt), np.float64)
+        for k in range(3)
+    )
+
+
+def _moving_pelvis_torques(data_dir: Path, leg: TwoLinkLeg, cutoff_hz: float | None) -> FloatArray:
+    """Two-link torques with the trial's pelvis tilt and translation (clinical flexor torques).
+
+    θ1 = pelvis_tilt + hip_flexion (both turn about the same axis in Gait2354, so their sum is
+    the thigh's angle from the vertical); the hip's acceleration is taken as the pelvis
+    origin's (the 0.1 m lever to the hip centre under a few degrees of tilt is neglected).
+    """
+    ik = read_storage(data_dir / IK_FILE)
+    dt = float(np.median(np.diff(ik.time)))
+    thigh_deg = ik.column("pelvis_tilt") + ik.column(HIP_COLUMN)
+    clinical = np.deg2rad(clinical_from_opensim(thigh_deg, ik.column(KNEE_COLUMN)))
+    theta = dh_from_clinical(clinical[:, 0], clinical[:, 1])[:, :2]
+    hip, knee = (_smoothed(theta[:, j], dt, cutoff_hz) for j in range(2))
+    x_acc = _smoothed(ik.column("pelvis_tx"), dt, cutoff_hz)[2]
+    z_acc = _smoothed(ik.column("pelvis_ty"), dt, cutoff_hz)[2]
+    q, qd, qdd = (np.stack([hip[k], knee[k]], axis=-1) for k in range(3))
+    tau = inverse_dynamics(leg, q, qd, qdd, hip_acceleration=np.stack([x_acc, z_acc], axis=-1))
+    return clinical_from_dh(tau)
+
+
+def trial_id_rows(data_dir: Path, wearer: Wearer) -> list[TrialIdRow]:
+    """Swing torques of the trial by OpenSim's inverse dynamics and by exo_rl's models."""
+    events = load_refit_data()["gait_events"]
+    ik = read_storage(data_dir / IK_FILE)
+    osim = read_storage(data_dir / ID_FILE)
+    if osim.time.shape != ik.time.shape or np.abs(osim.time - ik.time).max() > 1e-3:
+        raise ValueError(f"{ID_FILE} and {IK_FILE} do not share their sample times")
+    t = ik.time
+    swing = (t < events["right_heel_strike_s"]) | (t > events["right_toe_off_s"])
+    # OpenSim's generalised forces share their coordinates' signs.
+    reference = clinical_from_opensim(
+        osim.column("hip_flexion_r_moment"), osim.column("knee_angle_r_moment")
+    )
+    leg = human_leg(wearer)
+    gait = load_gait()
+    ref = gait.state(t - events["right_heel_strike_s"])
+    q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
+    fixed = clinical_from_dh(inverse_dynamics(leg, q, qd, qdd))
+    methods: list[tuple[str, FloatArray]] = [
+        ("two-link, hip fixed, pelvis upright, refit gait (the paper's model)", fixed),
+        (
+            "two-link + the trial's pelvis tilt and translation, raw coordinates",
+            _moving_pelvis_torques(data_dir, leg, None),
+        ),
+    ]
+    methods += [
+        (
+            f"the same, coordinates low-passed at {fc:g} Hz",
+            _moving_pelvis_torques(data_dir, leg, fc),
+        )
+        for fc in LOWPASS_HZ
+    ]
+
+    def peak(tau: FloatArray) -> tuple[float, float]:
+        top = np.abs(tau[swing]).max(axis=0)
+        return float(top[0]), float(top[1])
+
+    rows = [TrialIdRow(f"OpenSim inverse dynamics (`{ID_FILE}`)", peak(reference), None)]
+    for label, tau in methods:
+        rms = np.sqrt(np.mean((tau[swing] - reference[swing]) ** 2, axis=0))
+        rows.append(TrialIdRow(label, peak(tau), (float(rms[0]), float(rms[1]))))
     return rows

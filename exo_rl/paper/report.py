@@ -32,6 +32,7 @@ from exo_rl.gait.table4 import TableRow, fit_rows
 from exo_rl.paper.analysis import (
     EXAMPLE_LENGTHS_M,
     FK_EXAMPLE_PAPER,
+    ID_FILE,
     IK_EXAMPLE_PAPER_THETA,
     PAPER_STANCE_RANGES_NM,
     PAPER_SWING_LIMITS_NM,
@@ -45,6 +46,7 @@ from exo_rl.paper.analysis import (
     order_rows,
     read_trial,
     torque_rows,
+    trial_id_rows,
 )
 
 SENSITIVITY_ORDERS = (4, 5, 6, 7, 8)
@@ -202,9 +204,10 @@ def _preset_markdown(rows: Sequence[GaitFitRow]) -> str:
 def _plot_gait(trial: TrialCurves | None, path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
     phase = np.arange(SAMPLES_PER_CYCLE + 1) / SAMPLES_PER_CYCLE
+    # Both presets at the same times (the refit's stride), as the RMS table compares them.
+    stride_s = load_gait().period_s
     for name, style in (("opensim_refit", "-"), ("paper", "--")):
-        gait = load_gait(name)
-        q = np.rad2deg(gait.state_at_phase(phase).q)
+        q = np.rad2deg(load_gait(name).state(phase * stride_s).q)
         for j, ax in enumerate(axes):
             ax.plot(PERCENT * phase, q[:, j], style, label=f"{name} preset")
     if trial is not None:
@@ -339,6 +342,42 @@ def torque_section(figures: Path, data_dir: Path | None) -> str:
     )
 
 
+def trial_id_section(data_dir: Path | None) -> str:
+    """The swing torques of the trial by OpenSim's inverse dynamics beside exo_rl's models."""
+    title = "## 4. Check: the trial's own inverse dynamics"
+    if data_dir is None or not (data_dir / ID_FILE).is_file():
+        return f"{title}\n\n> `{ID_FILE}` not found: this check is skipped."
+    rows = trial_id_rows(data_dir, PAPER_WEARER)
+    body = [
+        [
+            r.label,
+            f"{r.swing_peak_nm[0]:.1f} / {r.swing_peak_nm[1]:.1f}",
+            ""
+            if r.rms_vs_opensim_nm is None
+            else f"{r.rms_vs_opensim_nm[0]:.1f} / {r.rms_vs_opensim_nm[1]:.1f}",
+        ]
+        for r in rows
+    ]
+    paper_model, last = rows[1].swing_peak_nm, rows[-1].swing_peak_nm
+    return "\n\n".join(
+        [
+            title,
+            "OpenSim's inverse dynamics of the same trial gives the right leg's hip and knee "
+            "moments; over the trial's swing samples they are compared with the two-link leg "
+            f"of the paper's wearer (human segments only). The paper's model (hip fixed in "
+            f"space, pelvis upright) asks {paper_model[0]:.1f} / {paper_model[1]:.1f} N·m; "
+            "adding the trial's pelvis tilt and pelvis translation and smoothing the angles "
+            f"before differentiating brings it to {last[0]:.1f} / {last[1]:.1f} N·m. The "
+            "paper's model is the conservative end of these estimates for this trial: how much "
+            "of it a motor must deliver depends on pelvis motion and on how the measured angles "
+            "are smoothed (OpenSim's own filter is not recorded in the file).",
+            md_table(
+                ["method", "swing peak hip / knee (N·m)", "RMS diff. from OpenSim (N·m)"], body
+            ),
+        ]
+    )
+
+
 def _order_part(data_dir: Path | None) -> list[str]:
     if data_dir is None:
         return []
@@ -422,7 +461,7 @@ def write_report(out_dir: Path, data_dir: Path | None) -> Report:
     figures = out_dir / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     sections = [header(), kinematics_section(), gait_section(data_dir, figures)]
-    sections.append(torque_section(figures, data_dir))
+    sections += [torque_section(figures, data_dir), trial_id_section(data_dir)]
     markdown = "\n\n".join(sections) + "\n"
     path = out_dir / "report.md"
     path.write_text(markdown, encoding="utf-8")
