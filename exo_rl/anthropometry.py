@@ -702,13 +702,29 @@ def leg_link_bodies(
     return composite(link1), composite(link2)
 
 
-def _two_link(link1: PlanarBody, link2: PlanarBody, l1: float, g: float) -> TwoLinkLeg:
-    """Project each COM onto its link axis, keeping the inertia about the proximal joint exact.
+def _two_link(
+    link1: PlanarBody, link2: PlanarBody, l1: float, g: float, com_offsets: bool
+) -> TwoLinkLeg:
+    """The TwoLinkLeg of two rigid links.
 
-    TwoLinkLeg has no off-axis COM, so lc = x_m and i = I_com + m·y_m² (the inertia about the
-    projected point). Only the first moment m·y_m (an angle offset of the gravity and
-    coupling terms) is neglected.
+    With ``com_offsets`` the centres of mass stay where they are (distance lc and offset angle
+    δ off the link axis): exact. Without, each is projected onto its link axis (the paper's
+    model, whose eqs. 19-20 have no offsets): lc = x_m and i = I_com + m·y_m² keep the inertia
+    about the joint exact and neglect only the first moment m·y_m.
     """
+    if com_offsets:
+        return TwoLinkLeg(
+            m1=link1.mass_kg,
+            l1=l1,
+            lc1=math.hypot(link1.x_m, link1.y_m),
+            i1=link1.inertia_com_kgm2,
+            m2=link2.mass_kg,
+            lc2=math.hypot(link2.x_m, link2.y_m),
+            i2=link2.inertia_com_kgm2,
+            g=g,
+            delta1=link1.offset_angle_rad,
+            delta2=link2.offset_angle_rad,
+        )
     return TwoLinkLeg(
         m1=link1.mass_kg,
         l1=l1,
@@ -726,6 +742,7 @@ def combined_leg(
     exo: ExoLinks | None = DEFAULT_EXO,
     g: float = STANDARD_GRAVITY,
     check_fit: bool = True,
+    com_offsets: bool = True,
 ) -> TwoLinkLeg:
     """Two-link swing leg of the wearer plus exoskeleton (see :func:`leg_link_bodies`).
 
@@ -734,31 +751,35 @@ def combined_leg(
         exo: exoskeleton links, or None for the human leg alone.
         g: gravitational acceleration, m/s².
         check_fit: check the wearer against Table 1 first.
+        com_offsets: keep the centres of mass off the link axes (exact; default) or project
+            them onto the axes (the paper's model, required by ``paper_inverse_dynamics``).
 
     Returns:
-        TwoLinkLeg with l1 = the wearer's thigh length, lc1/lc2 = the COMs projected onto the
-        link axes and i1/i2 = inertias about those projected points (I_com + m·offset², so
-        that the inertia about the hip and the knee is exact).
+        TwoLinkLeg with l1 = the wearer's thigh length.
 
     Raises:
         ExoskeletonFitError: if ``check_fit`` and the wearer does not fit Table 1.
     """
     link1, link2 = leg_link_bodies(wearer, exo, check_fit)
-    return _two_link(link1, link2, segment_parameters(wearer).thigh.length_m, g)
+    thigh_m = segment_parameters(wearer).thigh.length_m
+    return _two_link(link1, link2, thigh_m, g, com_offsets)
 
 
-def human_leg(wearer: Wearer, g: float = STANDARD_GRAVITY, check_fit: bool = True) -> TwoLinkLeg:
+def human_leg(
+    wearer: Wearer, g: float = STANDARD_GRAVITY, check_fit: bool = True, com_offsets: bool = True
+) -> TwoLinkLeg:
     """Two-link swing leg of the wearer alone: ``combined_leg(wearer, exo=None)``.
 
     Args:
         wearer: the wearer (scaled with its table).
         g: gravitational acceleration, m/s².
         check_fit: check the wearer against Table 1 first.
+        com_offsets: as in :func:`combined_leg`.
 
     Returns:
         TwoLinkLeg of the human thigh and shank+foot.
     """
-    return combined_leg(wearer, exo=None, g=g, check_fit=check_fit)
+    return combined_leg(wearer, exo=None, g=g, check_fit=check_fit, com_offsets=com_offsets)
 
 
 def exo_only_leg(
@@ -766,6 +787,7 @@ def exo_only_leg(
     exo: ExoLinks = DEFAULT_EXO,
     g: float = STANDARD_GRAVITY,
     check_fit: bool = True,
+    com_offsets: bool = True,
 ) -> TwoLinkLeg:
     """Two-link leg of the exoskeleton links alone (the paper's unloaded run).
 
@@ -774,6 +796,7 @@ def exo_only_leg(
         exo: exoskeleton links.
         g: gravitational acceleration, m/s².
         check_fit: check the lengths against Table 1 first.
+        com_offsets: as in :func:`combined_leg`.
 
     Returns:
         TwoLinkLeg of exo thigh link + knee motor, and exo shank link + foot plate.
@@ -786,4 +809,4 @@ def exo_only_leg(
         check_fits_exoskeleton(wearer_or_lengths)
     thigh_m, shank_m = dims["thigh length"], dims["shank length"]
     exo1, exo2 = _exo_parts(exo, thigh_m, shank_m, dims["ankle height"])
-    return _two_link(composite(exo1), composite(exo2), thigh_m, g)
+    return _two_link(composite(exo1), composite(exo2), thigh_m, g, com_offsets)

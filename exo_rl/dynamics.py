@@ -40,6 +40,10 @@ class TwoLinkLeg:
         lc2: distance from the knee to the centre of mass of shank+foot, m.
         i2: moment of inertia of shank+foot about its centre of mass, kg·m².
         g: gravitational acceleration, m/s².
+        delta1: angle of the thigh's centre of mass off the thigh axis, rad, positive in the
+            sense of θ (anterior of the axis when the leg hangs); 0 in the paper's model.
+        delta2: the same for shank+foot off the shank axis (the foot lies ahead of the ankle);
+            lc1 and lc2 are then the distances from the joint to the centre of mass.
     """
 
     m1: float
@@ -50,6 +54,8 @@ class TwoLinkLeg:
     lc2: float
     i2: float
     g: float = STANDARD_GRAVITY
+    delta1: float = 0.0
+    delta2: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("m1", "l1", "lc1", "i1", "m2", "lc2", "i2", "g"):
@@ -59,6 +65,10 @@ class TwoLinkLeg:
         for name in ("m1", "l1", "m2"):
             if getattr(self, name) == 0.0:
                 raise ValueError(f"TwoLinkLeg.{name} must be > 0")
+        for name in ("delta1", "delta2"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or abs(value) >= np.pi / 2:
+                raise ValueError(f"TwoLinkLeg.{name} must be a finite angle in (-π/2, π/2) rad")
 
 
 def _as_state(name: str, value: ArrayLike) -> FloatArray:
@@ -82,7 +92,7 @@ def _states(**arrays: ArrayLike) -> list[FloatArray]:
 def mass_matrix(leg: TwoLinkLeg, q: ArrayLike) -> FloatArray:
     """Joint-space inertia M(q), kg·m², shape (2, 2) or (N, 2, 2); q in rad, (2,) or (N, 2)."""
     (qa,) = _states(q=q)
-    c2 = np.cos(qa[..., 1])
+    c2 = np.cos(qa[..., 1] + leg.delta2)
     m22 = leg.i2 + leg.m2 * leg.lc2**2
     m12 = m22 + leg.m2 * leg.l1 * leg.lc2 * c2
     m11 = leg.i1 + leg.m1 * leg.lc1**2 + leg.m2 * leg.l1**2 + m12 + leg.m2 * leg.l1 * leg.lc2 * c2
@@ -97,7 +107,7 @@ def mass_matrix(leg: TwoLinkLeg, q: ArrayLike) -> FloatArray:
 def coriolis_centrifugal(leg: TwoLinkLeg, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     """Velocity-product torques c(q, q̇), N·m: the C(q, q̇) q̇ term of the equations of motion."""
     qa, qda = _states(q=q, qd=qd)
-    h = leg.m2 * leg.l1 * leg.lc2 * np.sin(qa[..., 1])
+    h = leg.m2 * leg.l1 * leg.lc2 * np.sin(qa[..., 1] + leg.delta2)
     w1, w2 = qda[..., 0], qda[..., 1]
     return np.stack([-h * (2.0 * w1 * w2 + w2**2), h * w1**2], axis=-1)
 
@@ -121,11 +131,13 @@ def gravity_torques(
         acc = np.broadcast_to(_as_state("hip_acceleration", hip_acceleration), qa.shape)
         a_x, a_up = acc[..., 0], acc[..., 1]
     g_down = leg.g + a_up
+
+    def lever(angle: FloatArray) -> FloatArray:
+        return np.asarray(g_down * np.sin(angle) + a_x * np.cos(angle), dtype=np.float64)
+
     t1, t12 = qa[..., 0], qa[..., 0] + qa[..., 1]
-    lever1 = g_down * np.sin(t1) + a_x * np.cos(t1)
-    lever12 = g_down * np.sin(t12) + a_x * np.cos(t12)
-    g2 = leg.m2 * leg.lc2 * lever12
-    g1 = (leg.m1 * leg.lc1 + leg.m2 * leg.l1) * lever1 + g2
+    g2 = leg.m2 * leg.lc2 * lever(t12 + leg.delta2)
+    g1 = leg.m1 * leg.lc1 * lever(t1 + leg.delta1) + leg.m2 * leg.l1 * lever(t1) + g2
     return np.stack([g1, g2], axis=-1)
 
 
@@ -174,9 +186,14 @@ def paper_inverse_dynamics(
 ) -> FloatArray:
     """Eqs. 19-20 exactly as printed, for comparison only (see NOTES.md items 4-5).
 
+    The paper's model has its centres of mass on the link axes: ``delta1`` and ``delta2`` must
+    be 0 here.
+
     They differ from :func:`inverse_dynamics` by exactly
     Δτ1 = I2 (θ̈1 + θ̈2) and Δτ2 = I2 θ̈1 + M2 l1 lc2 sin θ2 (θ̇1² - θ̇1 θ̇2) (correct minus printed).
     """
+    if leg.delta1 != 0.0 or leg.delta2 != 0.0:
+        raise ValueError("eqs. 19-20 have no centre-of-mass offsets: use delta1 = delta2 = 0")
     qa, qda, qdda = _states(q=q, qd=qd, qdd=qdd)
     t1, t2 = qa[..., 0], qa[..., 1]
     w1, w2 = qda[..., 0], qda[..., 1]

@@ -202,9 +202,22 @@ def test_combined_leg_matches_independent_composition(table, exo):
         assert (body.x_m, body.y_m) == pytest.approx(tuple(com), rel=1e-12)
         assert body.inertia_com_kgm2 == pytest.approx(about_joint - mass * (com**2).sum())
         assert body.inertia_com_kgm2 == pytest.approx(_point_cloud_inertia(parts), rel=1e-10)
-        # projection onto the link axis keeps mass, first moment along it, inertia about joint
-        assert lc == pytest.approx(com[0], rel=1e-12)
+        # exact: lc is the distance to the COM, i its inertia about it, δ its angle off the axis
+        assert lc == pytest.approx(np.hypot(*com), rel=1e-12)
         assert i + m * lc**2 == pytest.approx(about_joint, rel=1e-12)
+    assert (leg.delta1, leg.delta2) == pytest.approx([b.offset_angle_rad for b in bodies])
+    projected = combined_leg(wearer, exo, com_offsets=False)
+    for body, (lc, i, m) in zip(
+        bodies,
+        ((projected.lc1, projected.i1, projected.m1), (projected.lc2, projected.i2, projected.m2)),
+        strict=True,
+    ):
+        # projection onto the link axis keeps mass, first moment along it, inertia about joint
+        assert lc == pytest.approx(body.x_m, rel=1e-12)
+        assert i + m * lc**2 == pytest.approx(
+            body.inertia_com_kgm2 + m * (body.x_m**2 + body.y_m**2)
+        )
+    assert (projected.delta1, projected.delta2) == (0.0, 0.0)
     assert leg.l1 == segment_parameters(wearer).thigh.length_m
     assert 0.02 < bodies[1].offset_angle_rad < 0.1  # foot ahead of the shank axis: 1-6°
 

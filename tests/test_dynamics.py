@@ -5,21 +5,29 @@ import pytest
 from exo_rl import dynamics as dyn
 
 LEG = dyn.TwoLinkLeg(m1=9.5, l1=0.44, lc1=0.19, i1=0.16, m2=4.6, lc2=0.27, i2=0.11)
+# The same with centres of mass off the link axes (the foot lies ahead of the shank axis).
+OFFSET_LEG = dyn.TwoLinkLeg(
+    m1=9.5, l1=0.44, lc1=0.19, i1=0.16, m2=4.6, lc2=0.27, i2=0.11, delta1=-0.02, delta2=0.06
+)
 
 
 def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
     """The same chain in MuJoCo: hinges about -y so that +θ swings the link forward (+x)."""
     i1, i2 = (f"{i!r} {i!r} {i!r}" for i in (leg.i1, leg.i2))
+    com1, com2 = (
+        f"{float(lc * np.sin(d))!r} 0 {float(-lc * np.cos(d))!r}"
+        for lc, d in ((leg.lc1, leg.delta1), (leg.lc2, leg.delta2))
+    )
     xml = f"""
     <mujoco>
       <option gravity="0 0 {-leg.g}"/>
       <worldbody>
         <body name="thigh">
           <joint name="hip" type="hinge" axis="0 -1 0"/>
-          <inertial pos="0 0 {-leg.lc1!r}" mass="{leg.m1!r}" diaginertia="{i1}"/>
+          <inertial pos="{com1}" mass="{leg.m1!r}" diaginertia="{i1}"/>
           <body name="shank_foot" pos="0 0 {-leg.l1!r}">
             <joint name="knee" type="hinge" axis="0 -1 0"/>
-            <inertial pos="0 0 {-leg.lc2!r}" mass="{leg.m2!r}" diaginertia="{i2}"/>
+            <inertial pos="{com2}" mass="{leg.m2!r}" diaginertia="{i2}"/>
           </body>
         </body>
       </worldbody>
@@ -27,10 +35,11 @@ def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(xml)
 
 
-@pytest.fixture(scope="module")
-def sim():
-    model = _mujoco_two_link(LEG)
-    return model, mujoco.MjData(model)
+@pytest.fixture(scope="module", params=["on-axis", "offset"])
+def sim(request):
+    leg = LEG if request.param == "on-axis" else OFFSET_LEG
+    model = _mujoco_two_link(leg)
+    return leg, model, mujoco.MjData(model)
 
 
 def _random_states(n: int, seed: int = 0):
@@ -42,9 +51,9 @@ def _random_states(n: int, seed: int = 0):
 
 
 def test_inverse_dynamics_matches_mj_inverse(sim):
-    model, data = sim
+    leg, model, data = sim
     q, qd, qdd = _random_states(500)
-    ours = dyn.inverse_dynamics(LEG, q, qd, qdd)
+    ours = dyn.inverse_dynamics(leg, q, qd, qdd)
     for k in range(len(q)):
         data.qpos[:], data.qvel[:], data.qacc[:] = q[k], qd[k], qdd[k]
         mujoco.mj_inverse(model, data)
@@ -52,15 +61,15 @@ def test_inverse_dynamics_matches_mj_inverse(sim):
 
 
 def test_mass_matrix_and_bias_match_mujoco(sim):
-    model, data = sim
+    leg, model, data = sim
     q, qd, _ = _random_states(100, seed=1)
     full = np.zeros((2, 2))
     for k in range(len(q)):
         data.qpos[:], data.qvel[:] = q[k], qd[k]
         mujoco.mj_forward(model, data)
         mujoco.mj_fullM(model, data, full)
-        np.testing.assert_allclose(dyn.mass_matrix(LEG, q[k]), full, atol=1e-12)
-        bias = dyn.coriolis_centrifugal(LEG, q[k], qd[k]) + dyn.gravity_torques(LEG, q[k])
+        np.testing.assert_allclose(dyn.mass_matrix(leg, q[k]), full, atol=1e-12)
+        bias = dyn.coriolis_centrifugal(leg, q[k], qd[k]) + dyn.gravity_torques(leg, q[k])
         np.testing.assert_allclose(bias, data.qfrc_bias, atol=1e-10)
 
 
@@ -107,13 +116,13 @@ def test_forward_dynamics_inverts_inverse_dynamics():
 
 
 def test_forward_dynamics_matches_mujoco(sim):
-    model, data = sim
+    leg, model, data = sim
     q, qd, _ = _random_states(50, seed=3)
     tau = np.random.default_rng(4).uniform(-50, 50, size=q.shape)
     for k in range(len(q)):
         data.qpos[:], data.qvel[:], data.qfrc_applied[:] = q[k], qd[k], tau[k]
         mujoco.mj_forward(model, data)
-        np.testing.assert_allclose(dyn.forward_dynamics(LEG, q[k], qd[k], tau[k]), data.qacc)
+        np.testing.assert_allclose(dyn.forward_dynamics(leg, q[k], qd[k], tau[k]), data.qacc)
 
 
 def test_published_equations_differ_by_exactly_the_named_terms():
@@ -153,6 +162,11 @@ def test_static_gravity_holds_the_leg():
 def test_bad_state_input(q, qd, qdd, message):
     with pytest.raises(ValueError, match=message):
         dyn.inverse_dynamics(LEG, q, qd, qdd)
+
+
+def test_published_equations_refuse_offset_centres_of_mass():
+    with pytest.raises(ValueError, match="offsets"):
+        dyn.paper_inverse_dynamics(OFFSET_LEG, [0.1, -0.2], [0.0, 0.0], [0.0, 0.0])
 
 
 def test_bad_leg_parameters():

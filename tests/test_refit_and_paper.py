@@ -47,7 +47,7 @@ def test_refit_reproduces_the_trial_in_clinical_signs(opensim_dir):
 
 
 def test_gait_torques_are_inverse_dynamics_along_the_reference():
-    leg = combined_leg(PAPER_WEARER)
+    leg = combined_leg(PAPER_WEARER)  # exact centres of mass (off the link axes)
     gait = load_gait()
     curves = gait_torques(leg, gait, n_samples=64)
     ref = gait.state_at_phase(curves.phase)

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import butter, filtfilt, savgol_filter
 
-from exo_rl.anthropometry import Wearer, combined_leg, human_leg
+from exo_rl.anthropometry import DEFAULT_EXO, ExoLinks, Wearer, combined_leg
 from exo_rl.dynamics import GaitTorques, TwoLinkLeg, gait_torques, inverse_dynamics
 from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait, load_refit_data
 from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN, refit_opensim_trial
@@ -42,6 +42,17 @@ IK_EXAMPLE_POSE = (0.6867, 0.6725)
 IK_EXAMPLE_PAPER_THETA = (np.pi / 6, np.pi / 6, 0.0)
 IK_EXAMPLE_PAPER_PHI = np.pi / 2  # as printed; θ = (π/6, π/6, 0) needs π/3
 SAMPLES_PER_CYCLE = 1000
+
+
+def paper_model_leg(
+    wearer: Wearer, exo: ExoLinks | None = DEFAULT_EXO, check_fit: bool = True
+) -> TwoLinkLeg:
+    """The wearer's two-link leg as the paper models it: centres of mass on the link axes.
+
+    Eqs. 19-20 have no centre-of-mass offsets; every comparison in this analysis uses this leg
+    so that published and corrected equations see the same parameters.
+    """
+    return combined_leg(wearer, exo, check_fit=check_fit, com_offsets=False)
 
 
 @dataclass(frozen=True)
@@ -167,7 +178,10 @@ class TorqueRow:
 def torque_rows(wearer: Wearer, gaits: tuple[GaitReference, ...] | None = None) -> list[TorqueRow]:
     """Swing and stance peaks for every gait × equations × load combination."""
     gaits = gaits or (load_gait("paper"), load_gait("opensim_refit"))
-    legs: dict[Load, TwoLinkLeg] = {"human": human_leg(wearer), "human+exo": combined_leg(wearer)}
+    legs: dict[Load, TwoLinkLeg] = {
+        "human": paper_model_leg(wearer, None),
+        "human+exo": paper_model_leg(wearer),
+    }
     equation_sets: tuple[Equations, ...] = ("paper", "corrected")
     rows = []
     for gait in gaits:
@@ -209,7 +223,7 @@ def order_rows(data_dir: Path, wearer: Wearer, orders: tuple[int, ...]) -> list[
     Accelerations weigh harmonic n by n² ω², so the upper harmonics of a fit (which carry the
     trial's sub-degree noise) move the torque more than the angle.
     """
-    leg = combined_leg(wearer)
+    leg = paper_model_leg(wearer)
     rows = []
     for order in orders:
         data = refit_opensim_trial(data_dir, order)
@@ -294,7 +308,7 @@ def trial_id_rows(data_dir: Path, wearer: Wearer) -> list[TrialIdRow]:
     reference = clinical_from_opensim(
         osim.column("hip_flexion_r_moment"), osim.column("knee_angle_r_moment")
     )
-    leg = human_leg(wearer)
+    leg = paper_model_leg(wearer, None)
     gait = load_gait()
     ref = gait.state(t - events["right_heel_strike_s"])
     q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))

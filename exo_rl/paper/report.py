@@ -20,7 +20,6 @@ from exo_rl.anthropometry import (
     ExoskeletonFitError,
     Wearer,
     check_fits_exoskeleton,
-    combined_leg,
     segment_parameters,
 )
 from exo_rl.dynamics import gait_torques
@@ -44,6 +43,7 @@ from exo_rl.paper.analysis import (
     gait_fit_rows,
     kinematics_examples,
     order_rows,
+    paper_model_leg,
     read_trial,
     torque_rows,
     trial_id_rows,
@@ -227,7 +227,7 @@ def _plot_gait(trial: TrialCurves | None, path: Path) -> None:
 
 
 def _leg_markdown(wearer: Wearer) -> str:
-    legs = {"human": combined_leg(wearer, exo=None), "human+exo": combined_leg(wearer)}
+    legs = {"human": paper_model_leg(wearer, None), "human+exo": paper_model_leg(wearer)}
     fields = ("m1", "l1", "lc1", "i1", "m2", "lc2", "i2")
     units = ("kg", "m", "m", "kg·m²", "kg", "m", "kg·m²")
     body = [
@@ -279,7 +279,7 @@ def _table_sensitivity_markdown() -> str:
             fits = f"no: {str(err).split(':', 1)[1].split('(pass')[0].strip()}"
         seg = segment_parameters(wearer)
         peaks = [
-            gait_torques(combined_leg(wearer, exo, check_fit=False), gait).peak_abs("swing")
+            gait_torques(paper_model_leg(wearer, exo, check_fit=False), gait).peak_abs("swing")
             for exo in (None, DEFAULT_EXO)
         ]
         body.append(
