@@ -28,9 +28,9 @@ JOINTS = ("hip", "knee", "ankle")
 JointName = Literal["hip", "knee", "ankle"]
 SIDES: tuple[Side, Side] = ("left", "right")
 
-# Stiffness of a contracture beyond the reduced range of motion, N·m/rad: stiff enough that
-# 5° beyond the bound costs about 25 N·m (passive joint moments of that order are reported
-# at the end of the range, e.g. Riener & Edrich 1999), soft enough for a 2 ms timestep.
+# Stiffness of a contracture beyond the reduced range of motion, N·m/rad: 5° beyond the bound
+# costs about 26 N·m, the order of the passive joint moments reported near the ends of the
+# normal ranges (Riener & Edrich 1999, J. Biomech. 32:539-544); a modelling assumption.
 ROM_STIFFNESS_NM_PER_RAD = 300.0
 
 
