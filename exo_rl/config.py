@@ -10,12 +10,14 @@ objects.
 
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from exo_rl.anthropometry import DEFAULT_EXO, ExoLinks, Wearer
+from exo_rl.rewards import TERM_NAMES
 
 Side = Literal["left", "right"]
 Range = tuple[float, float]
@@ -219,6 +221,63 @@ class SimConfig(Section):
         return round(self.episode_duration_s / self.control_dt_s)
 
 
+class RewardConfig(Section):
+    """Reward weights by term name (see :mod:`exo_rl.rewards`) and the terms' parameters.
+
+    The reward is Σ weight[term] · term; the terms are >= 0, so penalties take negative weights.
+    """
+
+    weights: dict[str, float] = Field(
+        default_factory=lambda: {
+            "tracking_exp": 1.0,
+            "design_limit_l2": -1.0,
+            "effort_l2": -0.05,
+            "action_rate_l2": -0.05,
+        }
+    )
+    tracking_sigma_deg: float = Field(
+        10.0, gt=0.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+    )
+    impaired_leg_weight: float = Field(
+        3.0, ge=0.0, description="weight of the impaired leg's error against the healthy leg's 1"
+    )
+
+    @model_validator(mode="after")
+    def _known_terms(self) -> RewardConfig:
+        unknown = sorted(set(self.weights) - set(TERM_NAMES))
+        if unknown:
+            hints = []
+            for name in unknown:
+                close = difflib.get_close_matches(name, TERM_NAMES, n=1)
+                hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+            raise ValueError(
+                f"unknown reward term(s) {', '.join(hints)}; known: {', '.join(TERM_NAMES)}"
+            )
+        return self
+
+    @property
+    def tracking_sigma_rad(self) -> float:
+        """Tracking kernel width, rad."""
+        return math.radians(self.tracking_sigma_deg)
+
+
+class ObservationConfig(Section):
+    """What the policy sees besides the current state (layout: :mod:`exo_rl.observations`)."""
+
+    lookahead_s: tuple[float, ...] = Field(
+        (0.05, 0.1, 0.2), description="times ahead at which the reference is also shown, s"
+    )
+    velocity_clip_deg_s: float = Field(
+        1500.0, gt=0.0, description="joint velocities are clipped to ± this, deg/s"
+    )
+
+    @model_validator(mode="after")
+    def _positive_lookahead(self) -> ObservationConfig:
+        if any(not (0.0 < t <= 2.0) for t in self.lookahead_s):
+            raise ValueError(f"lookahead_s must lie in (0, 2] s, got {self.lookahead_s}")
+        return self
+
+
 class EnvConfig(Section):
     """Everything the assist environment needs."""
 
@@ -230,3 +289,5 @@ class EnvConfig(Section):
     support: SupportConfig = SupportConfig()
     gait: GaitConfig = GaitConfig()
     sim: SimConfig = SimConfig()
+    reward: RewardConfig = RewardConfig()
+    observation: ObservationConfig = ObservationConfig()
