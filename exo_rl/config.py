@@ -278,6 +278,25 @@ class ObservationConfig(Section):
         return self
 
 
+class TerminationConfig(Section):
+    """When an episode ends on physical failure (the time limit truncates; see ``sim``)."""
+
+    joint_stop_tolerance_deg: float = Field(
+        10.0, gt=0.0, description="a joint this far beyond its mechanical stop ends the episode"
+    )
+    collapse_height_fraction: float = Field(
+        0.6,
+        gt=0.0,
+        lt=1.0,
+        description="pelvis below this fraction of the standing hip height is a collapse",
+    )
+
+    @property
+    def joint_stop_tolerance_rad(self) -> float:
+        """Tolerance beyond a stop, rad."""
+        return math.radians(self.joint_stop_tolerance_deg)
+
+
 class EnvConfig(Section):
     """Everything the assist environment needs."""
 
@@ -291,3 +310,4 @@ class EnvConfig(Section):
     sim: SimConfig = SimConfig()
     reward: RewardConfig = RewardConfig()
     observation: ObservationConfig = ObservationConfig()
+    termination: TerminationConfig = TerminationConfig()

@@ -24,8 +24,8 @@ from numpy.typing import NDArray
 from exo_rl.config import ImpairmentConfig, JointImpairmentConfig, Side
 
 FloatArray = NDArray[np.float64]
-JOINTS = ("hip", "knee", "ankle")
 JointName = Literal["hip", "knee", "ankle"]
+JOINTS: tuple[JointName, JointName, JointName] = ("hip", "knee", "ankle")
 SIDES: tuple[Side, Side] = ("left", "right")
 
 # Stiffness of a contracture beyond the reduced range of motion, N·m/rad: 5° beyond the bound
