@@ -5,3 +5,6 @@ The numeric core (pure numpy, no simulator) lives in :mod:`exo_rl.gait`,
 """
 
 __version__ = "0.1.0"
+
+# Registers exo_rl's Gymnasium environments (entry points are strings: nothing heavy loads).
+import exo_rl.envs  # noqa: F401

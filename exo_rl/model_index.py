@@ -179,7 +179,9 @@ def servo_ctrl(index: ModelIndex, q_ref: ArrayLike, qd_ref: ArrayLike) -> FloatA
 
 
 def reference_angles(gait: GaitReference, t: float) -> tuple[FloatArray, FloatArray]:
-    """Reference (q, qd) of both legs at time ``t`` (s since right heel strike), ankle 0.
+    """Reference (q, qd) of both legs at time ``t`` (s since right heel strike).
+
+    The ankle follows the gait's ankle series, or stays neutral where the gait has none.
 
     Returns:
         Angles (rad) and velocities (rad/s), each shape (2, 3) [side, joint].
@@ -188,6 +190,7 @@ def reference_angles(gait: GaitReference, t: float) -> tuple[FloatArray, FloatAr
     for i, side in enumerate(SIDES):
         state = gait.state(t, side)
         q[i, :2], qd[i, :2] = state.q, state.qd
+        q[i, 2], qd[i, 2] = gait.ankle_state(t, side)
     return q, qd
 
 

@@ -1,89 +1,104 @@
 """What the wearer's nervous system does: track the reference gait with its own joint torques.
 
-Pure numpy. The wearer's muscles are PD servos that run inside MuJoCo at every physics step
-(position actuators ``human_<side>_<joint>``, gains and torque limits written by
-:mod:`exo_rl.model` from :class:`exo_rl.config.NeuralConfig` and the impairment's strength).
-Once per control step the wearer sets each servo's target to
+The wearer's muscles are PD servos that run inside MuJoCo at every physics step (position
+actuators ``human_<side>_<joint>``, gains and torque limits written by :mod:`exo_rl.model`
+from :class:`exo_rl.config.NeuralConfig` and the impairment's strength, so weakness caps
+what the wearer can produce). Once per control step the wearer sets each servo's target to
 
-    u = q_ref + (k_v / k_p) · q̇_ref,
+    u = q_ref + (k_v / k_p) · q̇_ref + τ_support / k_p,
 
-so that the servo torque k_p (u - q) - k_v q̇ = k_p (q_ref - q) + k_v (q̇_ref - q̇) tracks the
-reference velocity as well as its angle; k_v / k_p = 2ζ / ωn for every joint. The ankle has
-no reference in the gait presets: its target is neutral (0). The impaired leg's spasticity and
-contractures (:func:`exo_rl.impairment.resistance_torques`) go to the ``reflex_*`` motors.
+so that the servo torque k_p (u - q) - k_v q̇ = k_p (q_ref - q) + k_v (q̇_ref - q̇) + τ_support:
+tracking of the reference angle and velocity plus a feedforward τ_support that holds the body
+up. τ_support (computed by :mod:`exo_rl.envs.physics`) is the joint torque that balances
+gravity with the body weight (less the harness) carried by the feet on the floor: an
+anti-gravity support synergy; without it a PD servo of physiological bandwidth cannot carry
+stance (the model's stability sweep shows the collapse). The ankle follows the gait's ankle
+curve where the preset has one (the OpenSim refit), else neutral (0). The impaired leg's
+spasticity and contractures
+(:func:`exo_rl.impairment.resistance_torques`) go to the ``reflex_*`` motors.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config import NeuralConfig, Side
-from exo_rl.gait.reference import GaitReference
-from exo_rl.impairment import JOINTS, ImpairmentSample, resistance_torques
+from exo_rl.gait.reference import GaitReference, GaitTable
+from exo_rl.impairment import ImpairmentSample, resistance_torques
+from exo_rl.names import JOINTS, SIDES
 
 FloatArray = NDArray[np.float64]
-LEG_ORDER: tuple[Side, Side] = ("left", "right")
-
-
-def velocity_lead_s(neural: NeuralConfig) -> float:
-    """k_v / k_p of the wearer's servos, s (2ζ / ωn)."""
-    return 2.0 * neural.damping_ratio / (2.0 * math.pi * neural.natural_frequency_hz)
 
 
 @dataclass(frozen=True)
 class WearerCommand:
-    """The wearer's commands of one control step.
-
-    Joint order: left hip, knee, ankle, right hip, knee, ankle.
+    """The wearer's commands of one control step, arrays of shape (2, 3) [side, joint].
 
     Attributes:
-        servo_target_rad: targets u of the ``human_*`` servos, rad, shape (6,).
-        reflex_torque_nm: torques of the ``reflex_*`` motors, N·m, shape (6,).
-        reference_rad: the reference angles of hip and knee (left hip, left knee, right hip,
-            right knee), rad, shape (4,).
+        servo_target: targets u of the ``human_*`` servos, rad.
+        reflex_torque_nm: torques of the ``reflex_*`` motors, N·m.
+        q_ref: the reference angles, rad (ankle 0).
     """
 
-    servo_target_rad: FloatArray
+    servo_target: FloatArray
     reflex_torque_nm: FloatArray
-    reference_rad: FloatArray
+    q_ref: FloatArray
 
 
 class Wearer:
-    """The wearer's controller for one episode (a gait, a neural config, an impairment)."""
+    """The wearer's controller for one episode (a gait, servo gains, an impairment)."""
 
-    def __init__(self, gait: GaitReference, neural: NeuralConfig, impairment: ImpairmentSample):
+    def __init__(
+        self,
+        gait: GaitReference,
+        impairment: ImpairmentSample,
+        servo_lead_s: FloatArray,
+        servo_kp: FloatArray,
+    ) -> None:
         """Prepares the controller.
 
         Args:
             gait: the reference gait (right leg at phase 0 = right heel strike).
-            neural: the wearer's servo bandwidth and damping.
             impairment: this episode's impairment.
+            servo_lead_s: k_v / k_p of each servo, s, shape (2, 3).
+            servo_kp: k_p of each servo, N·m/rad, shape (2, 3).
         """
         self.gait = gait
+        self.table = GaitTable(gait)
         self.impairment = impairment
-        self.lead_s = velocity_lead_s(neural)
-        self._joints = [(side, joint) for side in LEG_ORDER for joint in JOINTS]
+        self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
+        self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
+        self._joints = [
+            (i, j, impairment.joint(side, joint))
+            for i, side in enumerate(SIDES)
+            for j, joint in enumerate(JOINTS)
+        ]
+        self._impaired = [
+            (i, j, imp)
+            for i, j, imp in self._joints
+            if imp.strength < 1.0 or imp.spasticity_nm_s_per_rad > 0.0 or imp.rom_rad is not None
+        ]
 
-    def reference(self, t: float) -> FloatArray:
-        """Hip and knee reference of both legs at time t (s), rad, shape (4,)."""
-        return np.concatenate([self.gait.state(t, side).q for side in LEG_ORDER])
+    def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint]."""
+        return self.table.at(t)
 
-    def command(self, t: float, q: FloatArray, qd: FloatArray) -> WearerCommand:
-        """The servo targets and reflex torques at time t (s) for joint state q, qd (6,)."""
-        targets = np.zeros(6)
-        reference = np.empty(4)
-        for leg, side in enumerate(LEG_ORDER):
-            state = self.gait.state(t, side)
-            targets[3 * leg : 3 * leg + 2] = state.q + self.lead_s * state.qd
-            reference[2 * leg : 2 * leg + 2] = state.q
-        reflex = np.array(
-            [
-                resistance_torques(self.impairment.joint(side, joint), float(q[k]), float(qd[k]))
-                for k, (side, joint) in enumerate(self._joints)
-            ]
-        )
-        return WearerCommand(targets, reflex, reference)
+    def command(
+        self, t: float, q: FloatArray, qd: FloatArray, support_nm: FloatArray
+    ) -> WearerCommand:
+        """Servo targets and reflex torques at time ``t`` (s since right heel strike).
+
+        Args:
+            t: time, s.
+            q: joint angles, rad, shape (2, 3).
+            qd: joint velocities, rad/s, shape (2, 3).
+            support_nm: the support feedforward torque, N·m, shape (2, 3).
+        """
+        q_ref, qd_ref = self.reference(t)
+        target = q_ref + self.servo_lead_s * qd_ref + support_nm / self.servo_kp
+        reflex = np.zeros((2, 3))
+        for i, j, impairment in self._impaired:
+            reflex[i, j] = resistance_torques(impairment, float(q[i, j]), float(qd[i, j]))
+        return WearerCommand(target, reflex, q_ref)

@@ -5,6 +5,7 @@ from exo_rl.gait.reference import (
     PAPER_HIP_DEG,
     PAPER_KNEE_DEG,
     GaitReference,
+    GaitTable,
     load_gait,
     load_refit_data,
 )
@@ -135,3 +136,26 @@ def test_unknown_preset_and_side():
         load_gait("normal")
     with pytest.raises(ValueError, match="side"):
         load_gait().state(0.0, side="middle")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("preset", ["opensim_refit", "paper"])
+def test_gait_table_matches_the_series(preset):
+    gait = load_gait(preset)
+    table = GaitTable(gait)
+    for t in np.linspace(-0.3, 3.1, 41):
+        q, qd = table.at(float(t))
+        for i, side in enumerate(("left", "right")):
+            state = gait.state(t, side)
+            ankle, ankle_rate = gait.ankle_state(t, side)
+            np.testing.assert_allclose(q[i], [*state.q, ankle], atol=1e-5)
+            np.testing.assert_allclose(qd[i], [*state.qd, ankle_rate], atol=1e-3)
+
+
+def test_refit_has_an_ankle_and_the_paper_preset_has_none():
+    refit, paper = load_gait(), load_gait("paper")
+    ankle = np.rad2deg(refit.ankle_state(np.linspace(0, refit.period_s, 200))[0])
+    assert -10 < ankle.min() < -5 and 12 < ankle.max() < 18  # the trial: -7.9..15.0°
+    assert paper.ankle is None
+    np.testing.assert_array_equal(paper.ankle_state(np.array([0.1, 0.2])), np.zeros((2, 2)))
+    slow = refit.with_stride_time(2 * refit.period_s)
+    assert slow.ankle_state(1.0)[0] == pytest.approx(refit.ankle_state(0.5)[0])

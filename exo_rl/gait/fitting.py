@@ -183,6 +183,23 @@ def fit_fourier_shared(t: ArrayLike, ys: Sequence[ArrayLike], order: int = 8) ->
     return _fourier_fits(t_arr, y_mat, order)
 
 
+def fit_fourier_at(t: ArrayLike, y: ArrayLike, omega: float, order: int = 8) -> FitResult:
+    """Fourier fit of y(t) at a given ω (rad/s): the coefficients by linear least squares.
+
+    For a signal that must share the period of others already fitted (the ankle of a gait
+    whose ω the hip and knee set). Its statistics count 2N + 1 parameters (ω is not fitted).
+
+    Raises:
+        ValueError: as :func:`fit`, or for a non-positive or non-finite ω.
+    """
+    if not (np.isfinite(omega) and omega > 0.0):
+        raise ValueError(f"omega must be a positive number of rad/s, got {omega}")
+    t_arr, ys = _checked(t, [y], order, 2 * order + 1)
+    result = _fourier_fits(t_arr, ys, order, float(omega))[0]
+    n_params = 2 * order + 1
+    return _result("fourier", order, result.params, ys[:, 0], result(t_arr), n_params)
+
+
 def omega_grid(t: FloatArray, order: int) -> FloatArray:
     """The ω grid scanned by the Fourier fit, rad/s, uniform and ascending.
 
@@ -299,11 +316,14 @@ def _global_omega(tc: FloatArray, ys: FloatArray, order: int, grid: FloatArray) 
     return best_w
 
 
-def _fourier_fits(t: FloatArray, ys: FloatArray, order: int) -> list[FitResult]:
-    """Fourier fits of the columns of ``ys`` (n, k) with one globally optimal shared ω."""
+def _fourier_fits(
+    t: FloatArray, ys: FloatArray, order: int, omega: float | None = None
+) -> list[FitResult]:
+    """Fourier fits of the columns of ``ys`` (n, k), one shared ω: the global optimum, or given."""
     t_mid = 0.5 * (t[0] + t[-1])
     tc = t - t_mid
-    omega = _global_omega(tc, ys, order, omega_grid(t, order))
+    if omega is None:
+        omega = _global_omega(tc, ys, order, omega_grid(t, order))
     coef = _linear_fourier(tc, ys, omega, order)[0]
     results = []
     for j in range(ys.shape[1]):

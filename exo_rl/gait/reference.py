@@ -84,6 +84,8 @@ class GaitReference:
         toe_off_phase: fraction of the cycle at which the right foot leaves the floor
             (stance is phase < toe_off_phase, swing the rest).
         source: provenance of the coefficients.
+        ankle: clinical ankle dorsiflexion (rad) on the same clock, or None where the preset
+            has none (the paper fits hip and knee only): then the ankle's reference is neutral.
     """
 
     name: str
@@ -91,6 +93,7 @@ class GaitReference:
     knee: FourierSeries
     toe_off_phase: float
     source: str = ""
+    ankle: FourierSeries | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 < self.toe_off_phase < 1.0:
@@ -123,6 +126,13 @@ class GaitReference:
         qdd = np.stack([self.hip.derivative(tt, 2), self.knee.derivative(tt, 2)], axis=-1)
         return GaitState(q=q, qd=qd, qdd=qdd)
 
+    def ankle_state(self, t: ArrayLike, side: Side = "right") -> tuple[FloatArray, FloatArray]:
+        """Ankle dorsiflexion (rad) and its velocity (rad/s) at time ``t``; zeros without one."""
+        tt = np.asarray(t, dtype=np.float64) - self._lag_s(side)
+        if self.ankle is None:
+            return np.zeros_like(tt), np.zeros_like(tt)
+        return self.ankle(tt), self.ankle.derivative(tt, 1)
+
     def state_at_phase(self, phase: ArrayLike, side: Side = "right") -> GaitState:
         """Reference of one leg at gait phase ``phase`` of the right leg (0 = right heel strike).
 
@@ -143,7 +153,10 @@ class GaitReference:
         if not np.isfinite(stride_time_s) or stride_time_s <= 0.0:
             raise ValueError(f"stride_time_s must be a positive number of s, got {stride_time_s}")
         rate = self.period_s / stride_time_s
-        return replace(self, hip=self.hip.time_scaled(rate), knee=self.knee.time_scaled(rate))
+        ankle = None if self.ankle is None else self.ankle.time_scaled(rate)
+        return replace(
+            self, hip=self.hip.time_scaled(rate), knee=self.knee.time_scaled(rate), ankle=ankle
+        )
 
     def with_cadence(self, steps_per_min: float) -> GaitReference:
         """The same walk at a cadence of ``steps_per_min`` steps/min."""
@@ -157,6 +170,49 @@ class GaitReference:
         if side == "left":
             return 0.5 * self.period_s
         raise ValueError(f"side must be 'right' or 'left', got {side!r}")
+
+
+class GaitTable:
+    """A reference tabulated over one cycle for fast lookup at run time (linear interpolation).
+
+    Evaluating the Fourier series costs tens of µs per call; an environment asks for the
+    reference several times per step. With ``n`` samples per cycle the interpolation error of
+    the angle is at most max|q̈| (T/n)² / 8 (about 1e-6 rad for n = 2048 at a 1.2 s stride).
+    A gait whose hip and knee periods differ (the published ``paper`` curves) is not periodic
+    in one cycle and is evaluated directly instead.
+    """
+
+    def __init__(self, gait: GaitReference, n: int = 2048) -> None:
+        """Tabulates both legs' hip and knee angles and velocities of ``gait``."""
+        if n < 16:
+            raise ValueError(f"a gait table needs at least 16 samples per cycle, got {n}")
+        self.period_s = gait.period_s
+        self._direct = None if gait.shares_period else gait
+        phase = np.arange(n + 1) / n
+        q, qd = np.zeros((n + 1, 2, 3)), np.zeros((n + 1, 2, 3))
+        t = phase * self.period_s
+        for i, side in enumerate(("left", "right")):
+            state = gait.state(t, side)  # type: ignore[arg-type]
+            q[:, i, :2], qd[:, i, :2] = state.q, state.qd
+            q[:, i, 2], qd[:, i, 2] = gait.ankle_state(t, side)  # type: ignore[arg-type]
+        # Shape (n + 1, 2 sides [left, right], 3 joints [hip, knee, ankle]).
+        self._q, self._qd, self._n = q, qd, n
+
+    def at(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """(q, q̇) of [left, right] × [hip, knee, ankle] at time ``t`` (s), shapes (2, 3)."""
+        if self._direct is not None:
+            q, qd = np.zeros((2, 3)), np.zeros((2, 3))
+            for i, side in enumerate(("left", "right")):
+                state = self._direct.state(t, side)  # type: ignore[arg-type]
+                q[i, :2], qd[i, :2] = state.q, state.qd
+                q[i, 2], qd[i, 2] = self._direct.ankle_state(t, side)  # type: ignore[arg-type]
+            return q, qd
+        x = (t / self.period_s) % 1.0 * self._n
+        i = min(int(x), self._n - 1)
+        f = x - i
+        q = self._q[i] + f * (self._q[i + 1] - self._q[i])
+        qd = self._qd[i] + f * (self._qd[i + 1] - self._qd[i])
+        return q, qd
 
 
 def _radians(series_deg: FourierSeries, sign: float) -> FourierSeries:
@@ -182,12 +238,14 @@ def refit_gait() -> GaitReference:
 def gait_from_refit(data: dict[str, Any]) -> GaitReference:
     """A reference from refit data (the shipped file, or a fresh ``refit_opensim_trial``)."""
     omega = float(data["omega_rad_s"])
+    ankle = data.get("ankle_dorsiflexion_rad")
     return GaitReference(
         name="opensim_refit",
         hip=_series_from_json(data["hip_flexion_rad"], omega),
         knee=_series_from_json(data["knee_flexion_rad"], omega),
         toe_off_phase=float(data["gait_events"]["toe_off_phase"]),
         source=data["source"],
+        ankle=None if ankle is None else _series_from_json(ankle, omega),
     )
 
 

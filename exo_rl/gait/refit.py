@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from exo_rl.gait.events import RIGHT_VERTICAL_FORCE, detect_gait_events
-from exo_rl.gait.fitting import FitResult, fit_fourier_shared
+from exo_rl.gait.fitting import FitResult, fit_fourier_at, fit_fourier_shared
 from exo_rl.gait.series import FourierSeries
 from exo_rl.gait.storage import read_storage
 from exo_rl.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
@@ -27,6 +27,7 @@ IK_FILE = "subject01_walk1_ik.mot"
 GRF_FILE = "subject01_walk1_grf.mot"
 HIP_COLUMN = "hip_flexion_r"
 KNEE_COLUMN = "knee_angle_r"  # OpenSim sign: negative in flexion
+ANKLE_COLUMN = "ankle_angle_r"  # OpenSim sign: dorsiflexion positive, as the clinical one
 REFIT_ORDER = 8  # the paper's fourier8
 CREDIT = (
     "OpenSim Gait2354_Simbody example trial subject01_walk1 (opensim-org/opensim-models, "
@@ -86,12 +87,15 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
     hip_fit, knee_fit = fit_fourier_shared(
         ik.time, [ik.column(HIP_COLUMN), ik.column(KNEE_COLUMN)], order=order
     )
+    # The ankle shares the hip and knee's ω, fitted at it (it does not move ω).
+    ankle_fit = fit_fourier_at(ik.time, ik.column(ANKLE_COLUMN), hip_fit.params["w"], order)
     inside = events.heel_strikes_s[events.heel_strikes_s >= ik.time[0]]
     t_strike = float(inside[0])
     toe_off = float(events.toe_offs_s[events.toe_offs_s > t_strike][0])
     deg = np.pi / 180.0
     hip = hip_fit.series.shifted(t_strike).scaled(OPENSIM_HIP_SIGN * deg)
     knee = knee_fit.series.shifted(t_strike).scaled(OPENSIM_KNEE_SIGN * deg)
+    ankle = ankle_fit.series.shifted(t_strike).scaled(deg)
     return {
         "name": "opensim_refit",
         "source": f"exo_rl shared-omega fourier{order} refit of {IK_FILE}",
@@ -99,13 +103,19 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
         "generated_by": "python -m exo_rl.gait refit DATA_DIR",
         "clock": "t in s since the right heel strike (gait phase 0)",
         "unit": "rad",
-        "sign": "clinical: hip flexion positive, knee flexion positive (= -knee_angle_r)",
+        "sign": "clinical: hip and knee flexion positive (knee = -knee_angle_r), ankle "
+        "dorsiflexion positive (= ankle_angle_r)",
         "order": order,
         "omega_rad_s": hip.omega,
         "period_s": hip.period,
         "hip_flexion_rad": _coefficients(hip),
         "knee_flexion_rad": _coefficients(knee),
-        "fit": {HIP_COLUMN: _stats(hip_fit), KNEE_COLUMN: _stats(knee_fit)},
+        "ankle_dorsiflexion_rad": _coefficients(ankle),
+        "fit": {
+            HIP_COLUMN: _stats(hip_fit),
+            KNEE_COLUMN: _stats(knee_fit),
+            ANKLE_COLUMN: _stats(ankle_fit),
+        },
         "gait_events": {
             "source": f"{GRF_FILE}, {RIGHT_VERTICAL_FORCE} threshold crossings",
             "right_heel_strike_s": t_strike,
@@ -115,7 +125,7 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
         },
         "trial": {
             "file": IK_FILE,
-            "columns": [HIP_COLUMN, KNEE_COLUMN],
+            "columns": [HIP_COLUMN, KNEE_COLUMN, ANKLE_COLUMN],
             "time_range_s": [float(ik.time[0]), float(ik.time[-1])],
             "samples": int(ik.time.size),
             "unit": "deg",

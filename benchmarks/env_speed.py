@@ -1,0 +1,124 @@
+"""Benchmark: exo_rl's assist env against its raw physics and against Gymnasium's Walker2d-v5.
+
+Prints, measured side by side in one run:
+- env steps per second and simulated seconds per wall-clock second, one env with random
+  actions, and vectors of N envs with each vector class that applies (Gymnasium's sync and
+  async vector envs, SB3's DummyVecEnv and SubprocVecEnv);
+- the raw ``mj_step`` rate of the same compiled model, divided by the frame skip (the cost
+  floor of one env step);
+- the ratios the issue sets as goals: env step cost / raw physics cost (goal <= 1.3) and
+  simulated seconds per wall second against Walker2d-v5 (goal >= 1).
+
+Usage: ``python benchmarks/env_speed.py [--seconds 3] [--n-envs 8]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
+
+EXO_ID = "exo_rl/ExoAssist-v0"
+WALKER_ID = "Walker2d-v5"
+
+
+def _rate(step: Callable[[], None], seconds: float) -> float:
+    """Calls per second of ``step`` over about ``seconds`` of wall time."""
+    step()  # warm-up
+    n, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < seconds:
+        for _ in range(100):
+            step()
+        n += 100
+    return n / elapsed
+
+
+def single_env(env_id: str, seconds: float) -> tuple[float, float, float]:
+    """(env steps/s, simulated s per wall s, raw mj_step calls/s / frame_skip)."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, size=(4096, *env.action_space.shape)).astype(np.float32)
+    counter = {"k": 0}
+
+    def step() -> None:
+        k = counter["k"] = (counter["k"] + 1) % len(actions)
+        _, _, terminated, truncated, _ = env.step(actions[k])
+        if terminated or truncated:
+            env.reset()
+
+    steps = _rate(step, seconds)
+    base = env.unwrapped
+    model, data = base.model, base.data
+    frame_skip = round(base.dt / model.opt.timestep)
+    raw = _rate(lambda: mujoco.mj_step(model, data), seconds) / frame_skip
+    env.close()
+    return steps, steps * base.dt, raw
+
+
+def vector_envs(env_id: str, n: int, seconds: float) -> dict[str, float]:
+    """Env steps per second (summed over the N envs) for each vector class."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    makers: dict[str, Callable[[], object]] = {
+        "gymnasium sync": lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="sync"),
+        "gymnasium async": lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="async"),
+        "sb3 DummyVecEnv": lambda: make_vec_env(env_id, n_envs=n, vec_env_cls=DummyVecEnv),
+        "sb3 SubprocVecEnv": lambda: make_vec_env(env_id, n_envs=n, vec_env_cls=SubprocVecEnv),
+    }
+    rates = {}
+    for name, make in makers.items():
+        venv = make()
+        space = venv.action_space
+        venv.reset()
+        # Gymnasium's vector spaces are batched; SB3's VecEnv keeps the single-env space.
+        batch = space.shape if space.shape[0] == n and len(space.shape) == 2 else (n, *space.shape)
+        actions = np.random.default_rng(0).uniform(-1, 1, size=(256, *batch))
+        actions = actions.astype(np.float32)
+
+        def step(
+            venv: object = venv,
+            actions: np.ndarray = actions,
+            counter: list[int] = [0],  # noqa: B006
+        ) -> None:
+            counter[0] = (counter[0] + 1) % len(actions)
+            venv.step(actions[counter[0]])  # type: ignore[attr-defined]
+
+        rates[name] = n * _rate(step, seconds)
+        venv.close()  # type: ignore[attr-defined]
+    return rates
+
+
+def main() -> None:
+    """Runs the benchmark and prints the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0, help="wall time per measurement")
+    parser.add_argument("--n-envs", type=int, default=8, help="envs per vector")
+    args = parser.parse_args()
+    results = {}
+    for env_id in (EXO_ID, WALKER_ID):
+        steps, sim_rate, raw = single_env(env_id, args.seconds)
+        dt = gym.make(env_id).unwrapped.dt
+        vec = vector_envs(env_id, args.n_envs, args.seconds)
+        results[env_id] = (steps, sim_rate, raw, dt, vec)
+        print(f"\n{env_id}: control dt {dt * 1000:.1f} ms")
+        print(f"  one env: {steps:10.0f} steps/s  {sim_rate:8.1f} sim-s/s")
+        print(f"  raw mj_step / frame skip: {raw:10.0f} steps/s (physics only)")
+        print(f"  env step cost / raw physics cost: {raw / steps:5.2f}")
+        for name, rate in vec.items():
+            print(f"  {args.n_envs} envs, {name:18s}: {rate:9.0f} steps/s {rate * dt:8.1f} sim-s/s")
+    exo, walker = results[EXO_ID], results[WALKER_ID]
+    print("\nGoals:")
+    print(f"  exo env step / raw physics: {exo[2] / exo[0]:.2f} (goal <= 1.3)")
+    print(f"  exo sim-s/s over Walker2d-v5 sim-s/s, one env: {exo[1] / walker[1]:.2f} (goal >= 1)")
+
+
+if __name__ == "__main__":
+    main()
