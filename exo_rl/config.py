@@ -153,8 +153,11 @@ class ImpairmentConfig(Section):
 class NeuralConfig(Section):
     """The wearer's own control of its joints (healthy values; impairment scales them).
 
-    Peak torques are per kg of body mass; gains are per kg·m² of the joint's distal inertia
-    (set by :mod:`exo_rl.wearer`), so that a heavier wearer gets proportionally stiffer joints.
+    Peak torques are per kg of body mass. A servo's stiffness is k_p = max(I ωn², k · m): the
+    bandwidth ωn on the joint's distal inertia I (what swing needs), but at least the per-kg
+    stiffness k times the body mass m (what stance needs: joint quasi-stiffness in the stance
+    phase of walking is of the order of a few N·m/rad per kg, Shamaei et al. 2013, PLoS ONE
+    8(3):e59935; the defaults are assumptions of that order). Damping k_v = 2ζ √(k_p I).
     """
 
     hip_peak_nm_per_kg: float = Field(1.8, gt=0.0, description="healthy hip peak, N·m/kg")
@@ -162,6 +165,15 @@ class NeuralConfig(Section):
     ankle_peak_nm_per_kg: float = Field(2.0, gt=0.0, description="healthy ankle peak, N·m/kg")
     natural_frequency_hz: float = Field(
         4.0, gt=0.0, description="bandwidth of the wearer's joint tracking, Hz"
+    )
+    hip_stiffness_nm_per_rad_per_kg: float = Field(
+        3.0, ge=0.0, description="least hip servo stiffness (stance), N·m/rad per kg"
+    )
+    knee_stiffness_nm_per_rad_per_kg: float = Field(
+        3.0, ge=0.0, description="least knee servo stiffness (stance), N·m/rad per kg"
+    )
+    ankle_stiffness_nm_per_rad_per_kg: float = Field(
+        5.0, ge=0.0, description="least ankle servo stiffness (stance), N·m/rad per kg"
     )
     damping_ratio: float = Field(1.0, gt=0.0, description="of the wearer's joint tracking")
 

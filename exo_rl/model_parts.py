@@ -55,6 +55,9 @@ FOOT_CONTACT_RADIUS_M = 0.02
 SUSPENDED_CLEARANCE_M = 0.05
 # A forcerange must satisfy lo < hi in MuJoCo; a joint of zero strength gets this, N·m (none).
 ZERO_STRENGTH_FORCE_NM = 1e-9
+# Least strength factor applied to a servo's gains, so that a fully paralysed joint (strength
+# 0) keeps a well-defined, negligible servo instead of a zero gain (unitless).
+MIN_SERVO_STRENGTH = 1e-6
 
 
 @dataclass(frozen=True)
@@ -238,11 +241,15 @@ def _servos(
     for side in SIDES:
         for joint in JOINTS:
             inertia = inertias[joint]
-            peak = getattr(cfg.neural, f"{joint}_peak_nm_per_kg") * cfg.wearer.mass_kg
+            mass = cfg.wearer.mass_kg
+            peak = getattr(cfg.neural, f"{joint}_peak_nm_per_kg") * mass
             limit = max(impairment.strength(side, joint) * peak, ZERO_STRENGTH_FORCE_NM)
-            out[side, joint] = ServoPlan(
-                inertia, inertia * wn**2, 2.0 * zeta * inertia * wn, limit, peak
-            )
+            floor = getattr(cfg.neural, f"{joint}_stiffness_nm_per_rad_per_kg") * mass
+            # Weakness scales what the wearer produces for a given error, not only its peak.
+            strength = max(impairment.strength(side, joint), MIN_SERVO_STRENGTH)
+            kp = max(inertia * wn**2, floor)
+            kv = 2.0 * zeta * math.sqrt(kp * inertia)
+            out[side, joint] = ServoPlan(inertia, strength * kp, strength * kv, limit, peak)
     return out
 
 
@@ -258,11 +265,15 @@ def foot_geometry(seg: LegSegments, height_m: float) -> FootGeometry:
 
 
 def reference_gait(cfg: EnvConfig) -> GaitReference:
-    """The configured reference gait (preset, optionally with the configured stride time)."""
+    """The configured reference gait for the model (whose pelvis is always held upright).
+
+    The preset, at the configured stride time if one is set, with the trial's pelvis tilt
+    folded into the hip (:meth:`GaitReference.with_upright_pelvis`).
+    """
     gait = load_gait(cfg.gait.preset)
     if cfg.gait.stride_time_s is not None:
         gait = gait.with_stride_time(cfg.gait.stride_time_s)
-    return gait
+    return gait.with_upright_pelvis()
 
 
 def walking_speed_m_s(cfg: EnvConfig) -> float:

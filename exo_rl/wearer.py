@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from exo_rl.gait.reference import GaitReference, GaitTable
 from exo_rl.impairment import ImpairmentSample, resistance_torques
+from exo_rl.model_parts import MIN_SERVO_STRENGTH
 from exo_rl.names import JOINTS, SIDES
 
 FloatArray = NDArray[np.float64]
@@ -70,6 +71,10 @@ class Wearer:
         self.impairment = impairment
         self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
         self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
+        strength = np.array([[impairment.strength(side, j) for j in JOINTS] for side in SIDES])
+        # The servo's gains carry the strength (the model scales them), so the feedforward is
+        # divided by the healthy gain: a weak joint delivers strength × the support torque.
+        self.healthy_kp = self.servo_kp / np.maximum(strength, MIN_SERVO_STRENGTH)
         self._joints = [
             (i, j, impairment.joint(side, joint))
             for i, side in enumerate(SIDES)
@@ -97,7 +102,7 @@ class Wearer:
             support_nm: the support feedforward torque, N·m, shape (2, 3).
         """
         q_ref, qd_ref = self.reference(t)
-        target = q_ref + self.servo_lead_s * qd_ref + support_nm / self.servo_kp
+        target = q_ref + self.servo_lead_s * qd_ref + support_nm / self.healthy_kp
         reflex = np.zeros((2, 3))
         for i, j, impairment in self._impaired:
             reflex[i, j] = resistance_torques(impairment, float(q[i, j]), float(qd[i, j]))

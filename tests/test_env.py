@@ -146,3 +146,30 @@ def test_observation_layout_is_exposed_and_decodes_the_state(env):
     np.testing.assert_allclose(angles, env.physics.joint_angles().ravel(), atol=1e-6)
     sin, cos = layout.part(obs, "gait_phase_sin_cos")
     assert np.arctan2(sin, cos) == pytest.approx(2 * np.pi * 0.25, abs=1e-5)
+
+
+def _tracking_rms_deg(cfg, seconds=4.0, settle_s=1.0):
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=0, options={"phase": 0.0})
+    errors = []
+    for k in range(round(seconds / env.dt)):
+        _, _, terminated, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
+        assert not terminated, info["failure"]
+        if k * env.dt >= settle_s:
+            q_ref = env.wearer.reference(env._t)[0]
+            errors.append(env.physics.joint_angles()[:, :2] - q_ref[:, :2])
+    return np.rad2deg(np.sqrt(np.mean(np.square(errors), axis=0)))  # [side, (hip, knee)]
+
+
+@pytest.mark.parametrize("mode", ["treadmill", "overground", "suspended"])
+def test_healthy_wearer_tracks_the_reference(mode):
+    healthy = {"hip": {}, "knee": {}, "ankle": {}}
+    rms = _tracking_rms_deg(EnvConfig(impairment=healthy, support={"mode": mode}))
+    assert rms[:, 0].max() < 3.0 and rms[:, 1].max() < 7.0, rms
+
+
+def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows():
+    rms = _tracking_rms_deg(EnvConfig())  # default: left leg impaired
+    left, right = rms
+    assert right[0] < 3.0 and right[1] < 7.0
+    assert left[1] > 1.5 * right[1] and left[0] > 1.5 * right[0], rms

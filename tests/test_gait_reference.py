@@ -159,3 +159,15 @@ def test_refit_has_an_ankle_and_the_paper_preset_has_none():
     np.testing.assert_array_equal(paper.ankle_state(np.array([0.1, 0.2])), np.zeros((2, 2)))
     slow = refit.with_stride_time(2 * refit.period_s)
     assert slow.ankle_state(1.0)[0] == pytest.approx(refit.ankle_state(0.5)[0])
+
+
+def test_upright_pelvis_folds_the_trial_tilt_into_the_hip():
+    gait = load_gait()
+    upright = gait.with_upright_pelvis()
+    t = np.linspace(0.0, 1.2, 25)
+    tilt = gait.pelvis_tilt(t)
+    assert 3.0 < np.rad2deg(tilt).min() and np.rad2deg(tilt).max() < 8.0  # trial: 3.7..6.7°
+    np.testing.assert_allclose(upright.state(t).q[:, 0], gait.state(t).q[:, 0] + tilt, atol=1e-12)
+    np.testing.assert_array_equal(upright.state(t).q[:, 1], gait.state(t).q[:, 1])
+    assert upright.pelvis_tilt is None and upright.with_upright_pelvis() == upright
+    assert load_gait("paper").with_upright_pelvis() == load_gait("paper")

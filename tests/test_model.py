@@ -30,6 +30,7 @@ from exo_rl.model import (
 from exo_rl.model_index import lowest_foot_point, reference_angles
 from exo_rl.model_parts import (
     EXO_WAIST_FRAME_KG,
+    MIN_SERVO_STRENGTH,
     SUSPENDED_CLEARANCE_M,
     exo_mass_kg,
     mass_breakdown,
@@ -163,6 +164,7 @@ def test_compiled_parameters_equal_config():
 
 
 def test_servo_gains_and_limits_follow_the_neural_config():
+    """k_p = strength · max(I ωn², k·m), k_v = strength · 2ζ√(k_p,healthy I)."""
     cfg = _cfg("suspended")
     model = build_model(cfg, WEAK)
     index = ModelIndex.from_model(model)
@@ -175,10 +177,16 @@ def test_servo_gains_and_limits_follow_the_neural_config():
         for j, joint in enumerate(names.JOINTS):
             act, dof = index.human_actuator[s, j], index.dof[s, j]
             inertia = full[dof, dof]  # the distal inertia about the joint, from MuJoCo itself
-            assert model.actuator_gainprm[act, 0] == pytest.approx(inertia * wn**2, rel=1e-9)
+            mass = cfg.wearer.mass_kg
+            floor = getattr(cfg.neural, f"{joint}_stiffness_nm_per_rad_per_kg") * mass
+            healthy_kp = max(inertia * wn**2, floor)
+            strength = max(WEAK.strength(side, joint), MIN_SERVO_STRENGTH)
+            kp = model.actuator_gainprm[act, 0]
+            assert kp == pytest.approx(strength * healthy_kp, rel=1e-9)
             kv = -model.actuator_biasprm[act, 2]
-            assert kv == pytest.approx(2 * cfg.neural.damping_ratio * inertia * wn, rel=1e-9)
-            peak = getattr(cfg.neural, f"{joint}_peak_nm_per_kg") * cfg.wearer.mass_kg
+            healthy_kv = 2 * cfg.neural.damping_ratio * np.sqrt(healthy_kp * inertia)
+            assert kv == pytest.approx(strength * healthy_kv, rel=1e-9)
+            peak = getattr(cfg.neural, f"{joint}_peak_nm_per_kg") * mass
             limit = WEAK.strength(side, joint) * peak
             np.testing.assert_allclose(model.actuator_forcerange[act], [-limit, limit])
             np.testing.assert_allclose(

@@ -22,7 +22,12 @@ def test_shipped_refit_equals_a_fresh_refit(opensim_dir):
     fresh = refit_opensim_trial(opensim_dir)
     shipped = load_refit_data()
     assert fresh["omega_rad_s"] == pytest.approx(shipped["omega_rad_s"], rel=1e-9)
-    for joint in ("hip_flexion_rad", "knee_flexion_rad", "ankle_dorsiflexion_rad"):
+    for joint in (
+        "hip_flexion_rad",
+        "knee_flexion_rad",
+        "ankle_dorsiflexion_rad",
+        "pelvis_tilt_rad",
+    ):
         for key in ("a0", "a", "b"):
             np.testing.assert_allclose(fresh[joint][key], shipped[joint][key], atol=1e-9)
     for key in ("right_heel_strike_s", "right_toe_off_s", "stride_s", "toe_off_phase"):

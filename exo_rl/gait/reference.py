@@ -86,6 +86,8 @@ class GaitReference:
         source: provenance of the coefficients.
         ankle: clinical ankle dorsiflexion (rad) on the same clock, or None where the preset
             has none (the paper fits hip and knee only): then the ankle's reference is neutral.
+        pelvis_tilt: the pelvis's sagittal rotation (rad, OpenSim's ``pelvis_tilt``: the same
+            sense as hip flexion, so thigh-to-vertical = pelvis_tilt + hip flexion), or None.
     """
 
     name: str
@@ -94,6 +96,7 @@ class GaitReference:
     toe_off_phase: float
     source: str = ""
     ankle: FourierSeries | None = None
+    pelvis_tilt: FourierSeries | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 < self.toe_off_phase < 1.0:
@@ -154,8 +157,31 @@ class GaitReference:
             raise ValueError(f"stride_time_s must be a positive number of s, got {stride_time_s}")
         rate = self.period_s / stride_time_s
         ankle = None if self.ankle is None else self.ankle.time_scaled(rate)
+        tilt = None if self.pelvis_tilt is None else self.pelvis_tilt.time_scaled(rate)
         return replace(
-            self, hip=self.hip.time_scaled(rate), knee=self.knee.time_scaled(rate), ankle=ankle
+            self,
+            hip=self.hip.time_scaled(rate),
+            knee=self.knee.time_scaled(rate),
+            ankle=ankle,
+            pelvis_tilt=tilt,
+        )
+
+    def with_upright_pelvis(self) -> GaitReference:
+        """The gait for a pelvis held upright: the hip follows the thigh's angle to the vertical.
+
+        A model whose trunk orientation is held (the paper's waist-to-ground constraint, exo_rl's
+        harness) reproduces the trial's thigh orientation only if its hip joint turns by
+        pelvis tilt + hip flexion; with hip flexion alone the swing foot of the sagittal model
+        scuffs the floor late in swing (its clearance drops from about 10 mm to 0). A gait
+        without a pelvis series is returned unchanged.
+        """
+        if self.pelvis_tilt is None:
+            return self
+        return replace(
+            self,
+            name=f"{self.name}_upright_pelvis",
+            hip=self.hip.plus(self.pelvis_tilt),
+            pelvis_tilt=None,
         )
 
     def with_cadence(self, steps_per_min: float) -> GaitReference:
@@ -239,6 +265,7 @@ def gait_from_refit(data: dict[str, Any]) -> GaitReference:
     """A reference from refit data (the shipped file, or a fresh ``refit_opensim_trial``)."""
     omega = float(data["omega_rad_s"])
     ankle = data.get("ankle_dorsiflexion_rad")
+    tilt = data.get("pelvis_tilt_rad")
     return GaitReference(
         name="opensim_refit",
         hip=_series_from_json(data["hip_flexion_rad"], omega),
@@ -246,6 +273,7 @@ def gait_from_refit(data: dict[str, Any]) -> GaitReference:
         toe_off_phase=float(data["gait_events"]["toe_off_phase"]),
         source=data["source"],
         ankle=None if ankle is None else _series_from_json(ankle, omega),
+        pelvis_tilt=None if tilt is None else _series_from_json(tilt, omega),
     )
 
 

@@ -28,6 +28,7 @@ GRF_FILE = "subject01_walk1_grf.mot"
 HIP_COLUMN = "hip_flexion_r"
 KNEE_COLUMN = "knee_angle_r"  # OpenSim sign: negative in flexion
 ANKLE_COLUMN = "ankle_angle_r"  # OpenSim sign: dorsiflexion positive, as the clinical one
+PELVIS_TILT_COLUMN = "pelvis_tilt"  # about the same axis as hip_flexion, same sense
 REFIT_ORDER = 8  # the paper's fourier8
 CREDIT = (
     "OpenSim Gait2354_Simbody example trial subject01_walk1 (opensim-org/opensim-models, "
@@ -88,7 +89,9 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
         ik.time, [ik.column(HIP_COLUMN), ik.column(KNEE_COLUMN)], order=order
     )
     # The ankle shares the hip and knee's ω, fitted at it (it does not move ω).
-    ankle_fit = fit_fourier_at(ik.time, ik.column(ANKLE_COLUMN), hip_fit.params["w"], order)
+    omega = hip_fit.params["w"]
+    ankle_fit = fit_fourier_at(ik.time, ik.column(ANKLE_COLUMN), omega, order)
+    tilt_fit = fit_fourier_at(ik.time, ik.column(PELVIS_TILT_COLUMN), omega, order)
     inside = events.heel_strikes_s[events.heel_strikes_s >= ik.time[0]]
     t_strike = float(inside[0])
     toe_off = float(events.toe_offs_s[events.toe_offs_s > t_strike][0])
@@ -96,6 +99,7 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
     hip = hip_fit.series.shifted(t_strike).scaled(OPENSIM_HIP_SIGN * deg)
     knee = knee_fit.series.shifted(t_strike).scaled(OPENSIM_KNEE_SIGN * deg)
     ankle = ankle_fit.series.shifted(t_strike).scaled(deg)
+    tilt = tilt_fit.series.shifted(t_strike).scaled(deg)
     return {
         "name": "opensim_refit",
         "source": f"exo_rl shared-omega fourier{order} refit of {IK_FILE}",
@@ -111,10 +115,12 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
         "hip_flexion_rad": _coefficients(hip),
         "knee_flexion_rad": _coefficients(knee),
         "ankle_dorsiflexion_rad": _coefficients(ankle),
+        "pelvis_tilt_rad": _coefficients(tilt),
         "fit": {
             HIP_COLUMN: _stats(hip_fit),
             KNEE_COLUMN: _stats(knee_fit),
             ANKLE_COLUMN: _stats(ankle_fit),
+            PELVIS_TILT_COLUMN: _stats(tilt_fit),
         },
         "gait_events": {
             "source": f"{GRF_FILE}, {RIGHT_VERTICAL_FORCE} threshold crossings",
@@ -125,7 +131,7 @@ def refit_opensim_trial(data_dir: str | Path, order: int = REFIT_ORDER) -> dict[
         },
         "trial": {
             "file": IK_FILE,
-            "columns": [HIP_COLUMN, KNEE_COLUMN, ANKLE_COLUMN],
+            "columns": [HIP_COLUMN, KNEE_COLUMN, ANKLE_COLUMN, PELVIS_TILT_COLUMN],
             "time_range_s": [float(ik.time[0]), float(ik.time[-1])],
             "samples": int(ik.time.size),
             "unit": "deg",

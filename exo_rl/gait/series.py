@@ -96,6 +96,20 @@ class FourierSeries:
             self.omega,
         )
 
+    def plus(self, other: FourierSeries) -> FourierSeries:
+        """The sum of two series of the same ω and order."""
+        if other.omega != self.omega or other.order != self.order:
+            raise ValueError(
+                f"can only add series of one ω and order, got ω {self.omega} / {other.omega} "
+                f"and order {self.order} / {other.order}"
+            )
+        return FourierSeries.from_arrays(
+            self.a0 + other.a0,
+            np.add(self.a, other.a),
+            np.add(self.b, other.b),
+            self.omega,
+        )
+
     def time_scaled(self, rate: float) -> FourierSeries:
         """The same shape traversed ``rate`` times faster: y'(t) = y(rate · t)."""
         if rate <= 0.0 or not np.isfinite(rate):
