@@ -56,6 +56,12 @@ def unassisted_episode(out: Path) -> None:
     q = np.rad2deg(np.array([r[1] for r in rows]))
     ref = np.rad2deg(np.array([r[2] for r in rows]))
     impaired = env.physics.impairment.side
+    rms = np.sqrt(np.mean((q - ref) ** 2, axis=0))
+    for col, side in enumerate(("left", "right")):
+        label = "impaired" if side == impaired else "healthy"
+        print(
+            f"{side} leg ({label}): RMS error hip {rms[2 * col]:.1f}°, knee {rms[2 * col + 1]:.1f}°"
+        )
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
     bins = np.minimum((phase * BINS).astype(int), BINS - 1)
     centres = 100.0 * (np.arange(BINS) + 0.5) / BINS
