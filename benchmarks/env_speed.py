@@ -9,7 +9,11 @@ Prints, measured side by side in one run:
 - the ratios the issue sets as goals: env step cost / raw physics cost (goal <= 1.3) and
   simulated seconds per wall second against Walker2d-v5 (goal >= 1).
 
-Usage: ``python benchmarks/env_speed.py [--seconds 3] [--n-envs 8]``.
+``--control-dt`` measures the assist env at one or more policy steps (``sim.control_dt_s``,
+s; default: the config's), e.g. ``--control-dt 0.01 0.02`` for 100 Hz and 50 Hz side by side.
+``--n-envs 0`` skips the vector envs.
+
+Usage: ``python benchmarks/env_speed.py [--seconds 3] [--n-envs 8] [--control-dt 0.01 0.02]``.
 """
 
 from __future__ import annotations
@@ -17,15 +21,18 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 
 import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
+from exo_rl.config import EnvConfig
 
 EXO_ID = "exo_rl/ExoAssist-v0"
 WALKER_ID = "Walker2d-v5"
+RAW_GOAL = 1.3  # env step cost / raw physics cost, at most (issue 3)
 
 
 def _rate(step: Callable[[], None], seconds: float) -> float:
@@ -39,9 +46,9 @@ def _rate(step: Callable[[], None], seconds: float) -> float:
     return n / elapsed
 
 
-def single_env(env_id: str, seconds: float) -> tuple[float, float, float]:
-    """(env steps/s, simulated s per wall s, raw mj_step calls/s / frame_skip)."""
-    env = gym.make(env_id)
+def single_env(env_id: str, seconds: float, kwargs: dict[str, Any]) -> tuple[float, float, float]:
+    """(env steps/s, control dt in s, raw mj_step calls/s / frame_skip) of one env."""
+    env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(4096, *env.action_space.shape)).astype(np.float32)
@@ -59,19 +66,27 @@ def single_env(env_id: str, seconds: float) -> tuple[float, float, float]:
     frame_skip = round(base.dt / model.opt.timestep)
     raw = _rate(lambda: mujoco.mj_step(model, data), seconds) / frame_skip
     env.close()
-    return steps, steps * base.dt, raw
+    return steps, base.dt, raw
 
 
-def vector_envs(env_id: str, n: int, seconds: float) -> dict[str, float]:
+def vector_envs(env_id: str, n: int, seconds: float, kwargs: dict[str, Any]) -> dict[str, float]:
     """Env steps per second (summed over the N envs) for each vector class."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     makers: dict[str, Callable[[], object]] = {
-        "gymnasium sync": lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="sync"),
-        "gymnasium async": lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="async"),
-        "sb3 DummyVecEnv": lambda: make_vec_env(env_id, n_envs=n, vec_env_cls=DummyVecEnv),
-        "sb3 SubprocVecEnv": lambda: make_vec_env(env_id, n_envs=n, vec_env_cls=SubprocVecEnv),
+        "gymnasium sync": lambda: gym.make_vec(
+            env_id, num_envs=n, vectorization_mode="sync", **kwargs
+        ),
+        "gymnasium async": lambda: gym.make_vec(
+            env_id, num_envs=n, vectorization_mode="async", **kwargs
+        ),
+        "sb3 DummyVecEnv": lambda: make_vec_env(
+            env_id, n_envs=n, vec_env_cls=DummyVecEnv, env_kwargs=kwargs
+        ),
+        "sb3 SubprocVecEnv": lambda: make_vec_env(
+            env_id, n_envs=n, vec_env_cls=SubprocVecEnv, env_kwargs=kwargs
+        ),
     }
     rates = {}
     for name, make in makers.items():
@@ -96,28 +111,49 @@ def vector_envs(env_id: str, n: int, seconds: float) -> dict[str, float]:
     return rates
 
 
+def measure(
+    label: str, env_id: str, kwargs: dict[str, Any], seconds: float, n_envs: int
+) -> tuple[float, float, float]:
+    """Measures one env configuration, prints its figures; returns (steps/s, sim-s/s, raw)."""
+    steps, dt, raw = single_env(env_id, seconds, kwargs)
+    vec = vector_envs(env_id, n_envs, seconds, kwargs) if n_envs > 0 else {}
+    print(f"\n{label}: control dt {dt * 1000:.1f} ms")
+    print(f"  one env: {steps:10.0f} steps/s  {steps * dt:8.1f} sim-s/s")
+    print(f"  raw mj_step / frame skip: {raw:10.0f} steps/s (physics only)")
+    print(f"  env step cost / raw physics cost: {raw / steps:5.2f}")
+    for name, rate in vec.items():
+        print(f"  {n_envs} envs, {name:18s}: {rate:9.0f} steps/s {rate * dt:8.1f} sim-s/s")
+    return steps, steps * dt, raw
+
+
 def main() -> None:
     """Runs the benchmark and prints the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="wall time per measurement")
-    parser.add_argument("--n-envs", type=int, default=8, help="envs per vector")
+    parser.add_argument("--n-envs", type=int, default=8, help="envs per vector (0: none)")
+    parser.add_argument(
+        "--control-dt",
+        type=float,
+        nargs="+",
+        default=None,
+        help="policy step(s) of the assist env, s (sim.control_dt_s; default: the config's)",
+    )
     args = parser.parse_args()
-    results = {}
-    for env_id in (EXO_ID, WALKER_ID):
-        steps, sim_rate, raw = single_env(env_id, args.seconds)
-        dt = gym.make(env_id).unwrapped.dt
-        vec = vector_envs(env_id, args.n_envs, args.seconds)
-        results[env_id] = (steps, sim_rate, raw, dt, vec)
-        print(f"\n{env_id}: control dt {dt * 1000:.1f} ms")
-        print(f"  one env: {steps:10.0f} steps/s  {sim_rate:8.1f} sim-s/s")
-        print(f"  raw mj_step / frame skip: {raw:10.0f} steps/s (physics only)")
-        print(f"  env step cost / raw physics cost: {raw / steps:5.2f}")
-        for name, rate in vec.items():
-            print(f"  {args.n_envs} envs, {name:18s}: {rate:9.0f} steps/s {rate * dt:8.1f} sim-s/s")
-    exo, walker = results[EXO_ID], results[WALKER_ID]
+    exo_runs = {}
+    for control_dt in args.control_dt or [None]:
+        kwargs = (
+            {} if control_dt is None else {"config": EnvConfig(sim={"control_dt_s": control_dt})}
+        )
+        label = EXO_ID if control_dt is None else f"{EXO_ID} (sim.control_dt_s={control_dt})"
+        exo_runs[label] = measure(label, EXO_ID, kwargs, args.seconds, args.n_envs)
+    _, walker_sim_rate, _ = measure(WALKER_ID, WALKER_ID, {}, args.seconds, args.n_envs)
     print("\nGoals:")
-    print(f"  exo env step / raw physics: {exo[2] / exo[0]:.2f} (goal <= 1.3)")
-    print(f"  exo sim-s/s over Walker2d-v5 sim-s/s, one env: {exo[1] / walker[1]:.2f} (goal >= 1)")
+    for label, (steps, sim_rate, raw) in exo_runs.items():
+        print(f"  {label}")
+        print(f"    env step / raw physics: {raw / steps:.2f} (goal <= {RAW_GOAL})")
+        print(
+            f"    sim-s/s over Walker2d-v5's, one env: {sim_rate / walker_sim_rate:.2f} (goal >= 1)"
+        )
 
 
 if __name__ == "__main__":

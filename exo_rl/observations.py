@@ -9,7 +9,7 @@ bounds by construction).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,14 +53,33 @@ class ObservationLayout:
 
     def build(self, parts: Mapping[str, FloatArray]) -> Float32Array:
         """Concatenates the parts in layout order and clips them into the bounds (float32)."""
-        if parts.keys() != self.slices.keys():
-            missing = set(self.slices) - set(parts)
-            extra = set(parts) - set(self.slices)
-            raise ValueError(f"observation parts differ: missing {missing}, unexpected {extra}")
+        self._check_names(parts)
         flat = np.concatenate([np.ravel(parts[name]) for name in self.slices]).astype(np.float32)
         if flat.size != self.size:
             raise ValueError(f"observation has {flat.size} values, layout expects {self.size}")
         return np.clip(flat, self.low, self.high)
+
+    def pack(self, parts: Mapping[str, Sequence[float]]) -> Float32Array:
+        """:meth:`build` for parts given as sequences of floats: the same vector, faster.
+
+        The environment's step builds its parts as lists of floats; joining the lists and
+        making one array costs less than a numpy call per part.
+        """
+        self._check_names(parts)
+        flat: list[float] = []
+        for name in self.slices:
+            flat += parts[name]
+        if len(flat) != self.size:
+            raise ValueError(f"observation has {len(flat)} values, layout expects {self.size}")
+        values = np.array(flat, dtype=np.float32)
+        np.maximum(values, self.low, out=values)
+        return np.minimum(values, self.high, out=values)
+
+    def _check_names(self, parts: Mapping[str, object]) -> None:
+        if parts.keys() != self.slices.keys():
+            missing = set(self.slices) - set(parts)
+            extra = set(parts) - set(self.slices)
+            raise ValueError(f"observation parts differ: missing {missing}, unexpected {extra}")
 
 
 def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) -> ObservationLayout:

@@ -20,6 +20,7 @@ spasticity and contractures
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,7 @@ class Wearer:
         impairment: ImpairmentSample,
         servo_lead_s: FloatArray,
         servo_kp: FloatArray,
+        table: GaitTable | None = None,
     ) -> None:
         """Prepares the controller.
 
@@ -65,9 +67,11 @@ class Wearer:
             impairment: this episode's impairment.
             servo_lead_s: k_v / k_p of each servo, s, shape (2, 3).
             servo_kp: k_p of each servo, N·m/rad, shape (2, 3).
+            table: ``gait`` tabulated (an environment builds it once, not per episode);
+                None tabulates it here.
         """
         self.gait = gait
-        self.table = GaitTable(gait)
+        self.table = GaitTable(gait) if table is None else table
         self.impairment = impairment
         self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
         self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
@@ -75,16 +79,17 @@ class Wearer:
         # The servo's gains carry the strength (the model scales them), so the feedforward is
         # divided by the healthy gain: a weak joint delivers strength × the support torque.
         self.healthy_kp = self.servo_kp / np.maximum(strength, MIN_SERVO_STRENGTH)
-        self._joints = [
-            (i, j, impairment.joint(side, joint))
+        # Only spasticity and contractures cause reflex torques (weakness is in the servo's
+        # gains): the other joints' reflex torque is 0 and is not evaluated.
+        self._resisting = [
+            (len(JOINTS) * i + j, imp)
             for i, side in enumerate(SIDES)
             for j, joint in enumerate(JOINTS)
+            if (imp := impairment.joint(side, joint)).spasticity_nm_s_per_rad > 0.0
+            or imp.rom_rad is not None
         ]
-        self._impaired = [
-            (i, j, imp)
-            for i, j, imp in self._joints
-            if imp.strength < 1.0 or imp.spasticity_nm_s_per_rad > 0.0 or imp.rom_rad is not None
-        ]
+        self._lead = self.servo_lead_s.ravel().tolist()
+        self._healthy_kp = self.healthy_kp.ravel().tolist()
 
     def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
         """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint]."""
@@ -102,8 +107,33 @@ class Wearer:
             support_nm: the support feedforward torque, N·m, shape (2, 3).
         """
         q_ref, qd_ref = self.reference(t)
-        target = q_ref + self.servo_lead_s * qd_ref + support_nm / self.healthy_kp
-        reflex = np.zeros((2, 3))
-        for i, j, impairment in self._impaired:
-            reflex[i, j] = resistance_torques(impairment, float(q[i, j]), float(qd[i, j]))
-        return WearerCommand(target, reflex, q_ref)
+        flat = [np.ravel(x).tolist() for x in (q_ref, qd_ref, q, qd, support_nm)]
+        target, reflex = self.controls(*flat)
+        return WearerCommand(np.reshape(target, (2, 3)), np.reshape(reflex, (2, 3)), q_ref)
+
+    def controls(
+        self,
+        q_ref: Sequence[float],
+        qd_ref: Sequence[float],
+        q: Sequence[float],
+        qd: Sequence[float],
+        support_nm: Sequence[float],
+    ) -> tuple[list[float], list[float]]:
+        """:meth:`command` on flat side-major sequences of 6 floats (the environment's step).
+
+        Args:
+            q_ref: reference angles, rad.
+            qd_ref: reference velocities, rad/s.
+            q: joint angles, rad.
+            qd: joint velocities, rad/s.
+            support_nm: the support feedforward torque, N·m.
+
+        Returns:
+            (servo targets u, rad; reflex torques, N·m), flat side-major lists of 6.
+        """
+        lead, kp = self._lead, self._healthy_kp
+        target = [q_ref[k] + lead[k] * qd_ref[k] + support_nm[k] / kp[k] for k in range(len(kp))]
+        reflex = [0.0] * len(kp)
+        for k, impairment in self._resisting:
+            reflex[k] = resistance_torques(impairment, q[k], qd[k])
+        return target, reflex
