@@ -11,17 +11,17 @@ OFFSET_LEG = dyn.TwoLinkLeg(
 )
 
 
-def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
-    """The same chain in MuJoCo: hinges about -y so that +θ swings the link forward (+x)."""
+def _mujoco_two_link(leg: dyn.TwoLinkLeg, sliding_hip: bool = False) -> mujoco.MjModel:
+    """The same chain in MuJoCo: hinges about -y so that +θ swings the link forward (+x).
+
+    With ``sliding_hip`` the hip rides on x and z slides (a moving pelvis of 10 kg).
+    """
     i1, i2 = (f"{i!r} {i!r} {i!r}" for i in (leg.i1, leg.i2))
     com1, com2 = (
         f"{float(lc * np.sin(d))!r} 0 {float(-lc * np.cos(d))!r}"
         for lc, d in ((leg.lc1, leg.delta1), (leg.lc2, leg.delta2))
     )
-    xml = f"""
-    <mujoco>
-      <option gravity="0 0 {-leg.g}"/>
-      <worldbody>
+    leg_xml = f"""
         <body name="thigh">
           <joint name="hip" type="hinge" axis="0 -1 0"/>
           <inertial pos="{com1}" mass="{leg.m1!r}" diaginertia="{i1}"/>
@@ -29,7 +29,19 @@ def _mujoco_two_link(leg: dyn.TwoLinkLeg) -> mujoco.MjModel:
             <joint name="knee" type="hinge" axis="0 -1 0"/>
             <inertial pos="{com2}" mass="{leg.m2!r}" diaginertia="{i2}"/>
           </body>
-        </body>
+        </body>"""
+    if sliding_hip:
+        leg_xml = f"""
+        <body name="pelvis">
+          <joint name="x" type="slide" axis="1 0 0"/>
+          <joint name="z" type="slide" axis="0 0 1"/>
+          <inertial pos="0 0 0" mass="10" diaginertia="1 1 1"/>
+          {leg_xml}
+        </body>"""
+    xml = f"""
+    <mujoco>
+      <option gravity="0 0 {-leg.g}"/>
+      <worldbody>{leg_xml}
       </worldbody>
     </mujoco>"""
     return mujoco.MjModel.from_xml_string(xml)
@@ -75,27 +87,7 @@ def test_mass_matrix_and_bias_match_mujoco(sim):
 
 def test_moving_hip_matches_mj_inverse_with_a_sliding_hip():
     """The hip on x/z sliders: MuJoCo's hinge forces equal ours with the hip's acceleration."""
-    i1, i2 = (f"{i!r} {i!r} {i!r}" for i in (LEG.i1, LEG.i2))
-    xml = f"""
-    <mujoco>
-      <option gravity="0 0 {-LEG.g}"/>
-      <worldbody>
-        <body name="pelvis">
-          <joint name="x" type="slide" axis="1 0 0"/>
-          <joint name="z" type="slide" axis="0 0 1"/>
-          <inertial pos="0 0 0" mass="10" diaginertia="1 1 1"/>
-          <body name="thigh">
-            <joint name="hip" type="hinge" axis="0 -1 0"/>
-            <inertial pos="0 0 {-LEG.lc1!r}" mass="{LEG.m1!r}" diaginertia="{i1}"/>
-            <body name="shank_foot" pos="0 0 {-LEG.l1!r}">
-              <joint name="knee" type="hinge" axis="0 -1 0"/>
-              <inertial pos="0 0 {-LEG.lc2!r}" mass="{LEG.m2!r}" diaginertia="{i2}"/>
-            </body>
-          </body>
-        </body>
-      </worldbody>
-    </mujoco>"""
-    model = mujoco.MjModel.from_xml_string(xml)
+    model = _mujoco_two_link(LEG, sliding_hip=True)
     data = mujoco.MjData(model)
     q, qd, qdd = _random_states(200, seed=7)
     acc = np.random.default_rng(8).uniform(-6.0, 6.0, size=q.shape)
