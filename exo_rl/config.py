@@ -19,7 +19,6 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from exo_rl.anthropometry import DEFAULT_EXO, ExoLinks, Wearer
 from exo_rl.rewards import TERM_NAMES
 
-Side = Literal["left", "right"]
 Range = tuple[float, float]
 
 

@@ -16,17 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config import ImpairmentConfig, JointImpairmentConfig, Side
+from exo_rl.config import ImpairmentConfig, JointImpairmentConfig
+from exo_rl.names import SIDES, JointName, Side
 
 FloatArray = NDArray[np.float64]
-JointName = Literal["hip", "knee", "ankle"]
-JOINTS: tuple[JointName, JointName, JointName] = ("hip", "knee", "ankle")
-SIDES: tuple[Side, Side] = ("left", "right")
 
 # Stiffness of a contracture beyond the reduced range of motion, N·m/rad: 5° beyond the bound
 # costs about 26 N·m, the order of the passive joint moments reported near the ends of the
