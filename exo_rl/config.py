@@ -127,6 +127,12 @@ class JointImpairmentConfig(Section):
     spasticity_threshold_deg_s: float = Field(
         60.0, ge=0.0, description="stretch velocity above which spasticity resists, deg/s"
     )
+    spasticity_direction: Literal["both", "flexion", "extension"] = Field(
+        "both",
+        description="the motion that stretches the spastic muscles and is resisted: 'flexion' "
+        "for spastic extensors (e.g. the quadriceps of a stiff-knee gait), 'extension' for "
+        "spastic flexors, 'both' for both groups",
+    )
     rom_deg: Range | None = Field(None, description="reduced range of motion (clinical), deg")
 
     @model_validator(mode="after")

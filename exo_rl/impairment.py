@@ -40,12 +40,15 @@ class JointImpairment:
         spasticity_nm_s_per_rad: resistance gain above the threshold, N·m·s/rad.
         spasticity_threshold_rad_s: stretch velocity threshold, rad/s.
         rom_rad: reduced range of motion (clinical), rad, or None.
+        spasticity_direction: +1 resists flexion only (spastic extensors), -1 extension only
+            (spastic flexors), 0 both.
     """
 
     strength: float = 1.0
     spasticity_nm_s_per_rad: float = 0.0
     spasticity_threshold_rad_s: float = 0.0
     rom_rad: tuple[float, float] | None = None
+    spasticity_direction: int = 0
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,10 @@ def healthy(side: Side = "left") -> ImpairmentSample:
     return ImpairmentSample(side, HEALTHY_JOINT, HEALTHY_JOINT, HEALTHY_JOINT)
 
 
+# Sign of the joint velocity that stretches the spastic muscles (0: either sign).
+_DIRECTIONS = {"both": 0, "flexion": 1, "extension": -1}
+
+
 def _uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
     lo, hi = bounds
     return lo if lo == hi else float(rng.uniform(lo, hi))
@@ -100,6 +107,7 @@ def _sample_joint(cfg: JointImpairmentConfig, rng: np.random.Generator) -> Joint
         spasticity_nm_s_per_rad=_uniform(rng, cfg.spasticity_nm_s_per_rad),
         spasticity_threshold_rad_s=math.radians(cfg.spasticity_threshold_deg_s),
         rom_rad=rom,
+        spasticity_direction=_DIRECTIONS[cfg.spasticity_direction],
     )
 
 
@@ -135,7 +143,8 @@ def resistance_torques(impairment: JointImpairment, q: float, qd: float) -> floa
     """
     tau = 0.0
     excess = abs(qd) - impairment.spasticity_threshold_rad_s
-    if impairment.spasticity_nm_s_per_rad > 0.0 and excess > 0.0:
+    stretching = impairment.spasticity_direction * qd >= 0.0
+    if impairment.spasticity_nm_s_per_rad > 0.0 and excess > 0.0 and stretching:
         tau -= math.copysign(impairment.spasticity_nm_s_per_rad * excess, qd)
     if impairment.rom_rad is not None:
         lo, hi = impairment.rom_rad

@@ -58,3 +58,13 @@ def test_healthy_has_full_strength_everywhere():
         for joint in ("hip", "knee", "ankle"):
             assert h.strength(side, joint) == 1.0
             assert resistance_torques(h.joint(side, joint), 1.0, 50.0) == 0.0
+
+
+def test_spasticity_can_resist_one_direction_only():
+    quadriceps = JointImpairment(
+        spasticity_nm_s_per_rad=2.0, spasticity_threshold_rad_s=1.0, spasticity_direction=1
+    )
+    assert resistance_torques(quadriceps, 0.3, 3.0) == pytest.approx(-4.0)  # flexing: resisted
+    assert resistance_torques(quadriceps, 0.3, -3.0) == 0.0  # extending: free
+    cfg = ImpairmentConfig(knee=JointImpairmentConfig(spasticity_direction="extension"))
+    assert sample_impairment(cfg, np.random.default_rng(0)).knee.spasticity_direction == -1
