@@ -3,10 +3,11 @@
 Over wearers spanning Table 1 (for each table: the smallest, middle and largest fitting stature,
 each at BMI 18.5 / 25 / 32), the three support modes, body-weight support 0 / 0.3 / 0.6 (not in
 suspended mode, where it has no effect) and strengths 1 / 0.3 / 0 of the impaired (left) leg:
-build, reset to the reference pose, simulate with the wearer's servos tracking the reference
-(ctrl = q_ref + (kv/kp) qd_ref every control step) and zero exoskeleton torque, and record
-MuJoCo's warnings, the deepest foot penetration, the pelvis height relative to standing, and the
-wall time.
+build the environment, reset it to the reference pose at heel strike, run it with the wearer's
+own controller (:mod:`exo_rl.wearer`: servos tracking the reference plus the support
+feedforward) and zero exoskeleton torque until the time limit or a failure, and record MuJoCo's
+warnings, the deepest foot penetration (after each control step), the pelvis height relative to
+standing, and the wall time.
 
     .venv/bin/python scripts/stability_sweep.py [--duration 5] [--timestep 0.002] [--jobs 2]
 """
@@ -24,11 +25,15 @@ import mujoco
 import numpy as np
 
 from exo_rl import anthropometry as anth
-from exo_rl.config import EnvConfig, SimConfig, SupportConfig, WearerConfig
-from exo_rl.impairment import ImpairmentSample, JointImpairment
-from exo_rl.model import ModelIndex, build_model, reference_pose, servo_ctrl
-from exo_rl.model_index import reference_angles
-from exo_rl.model_parts import reference_gait
+from exo_rl.config import (
+    EnvConfig,
+    ImpairmentConfig,
+    JointImpairmentConfig,
+    SimConfig,
+    SupportConfig,
+    WearerConfig,
+)
+from exo_rl.envs.exo_assist import ExoAssistEnv
 
 TABLES = (("de_leva_1996", "male"), ("winter_2009", "male"), ("opensim_gait2354", "male"))
 BMIS_KG_M2 = (18.5, 25.0, 32.0)  # lean, normal, obese
@@ -75,30 +80,29 @@ def wearers() -> list[WearerConfig]:
 
 
 def simulate(run: Run) -> Result:
+    weak = JointImpairmentConfig(strength=(run.strength, run.strength))
     cfg = EnvConfig(
         wearer=run.wearer,
         support=SupportConfig(mode=run.mode, body_weight_support=run.support),
         sim=SimConfig(timestep_s=run.timestep_s),
+        impairment=ImpairmentConfig(side="left", hip=weak, knee=weak, ankle=weak),
     )
-    weak = JointImpairment(run.strength)
-    impairment = ImpairmentSample("left", weak, weak, weak)
     start = time.perf_counter()
-    model = build_model(cfg, impairment)
-    index, data, gait = ModelIndex.from_model(model), mujoco.MjData(model), reference_gait(cfg)
-    standing_m = index.standing_hip_height_m
-    data.qpos[:], data.qvel[:] = reference_pose(model, index, cfg, gait, 0.0)
-    mujoco.mj_forward(model, data)
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=0, options={"phase": 0.0})
+    data = env.data
+    standing_m = env.physics.index.standing_hip_height_m
+    idle = np.zeros(np.shape(env.action_space.sample()), np.float32)
     depth, low, high, iterations, steps = 0.0, np.inf, -np.inf, 0, 0
     for _ in range(round(run.duration_s / cfg.sim.control_dt_s)):
-        q, qd = reference_angles(gait, data.time)
-        data.ctrl[index.human_actuator.ravel()] = servo_ctrl(index, q, qd).ravel()
-        for _ in range(cfg.sim.frame_skip):
-            mujoco.mj_step(model, data)
-            if data.ncon:
-                depth = max(depth, -float(data.contact.dist.min()))
-            iterations, steps = iterations + int(data.solver_niter[0]), steps + 1
-        z = data.xpos[index.pelvis_body, 2] / standing_m
+        _, _, terminated, _, _ = env.step(idle)
+        if data.ncon:
+            depth = max(depth, -float(data.contact.dist.min()))
+        iterations, steps = iterations + int(data.solver_niter[0]), steps + 1
+        z = data.xpos[env.physics.index.pelvis_body, 2] / standing_m
         low, high = min(low, z), max(high, z)
+        if terminated:  # a collapse or a joint beyond its stop: the wearer failed
+            break
     warnings = {
         mujoco.mjtWarning(i).name.removeprefix("mjWARN_"): int(data.warning[i].number)
         for i in range(len(data.warning))
