@@ -12,6 +12,7 @@ Pure Python (no mujoco import), at the bottom of the dependency graph like ``con
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Literal
 
 Side = Literal["left", "right"]
@@ -59,23 +60,25 @@ CLASS_VISUAL = "visual"
 CLASS_COLLISION = "collision"
 
 
+def _require(value: str, choices: Collection[str], what: str) -> None:
+    if value not in choices:
+        raise ValueError(f"{what} must be one of {tuple(choices)}, got {value!r}")
+
+
 def _check_side(side: str) -> None:
-    if side not in SIDES:
-        raise ValueError(f"side must be one of {SIDES}, got {side!r}")
+    _require(side, SIDES, "side")
 
 
 def _stem(side: Side, joint: JointName) -> str:
     _check_side(side)
-    if joint not in JOINT_MOTIONS:
-        raise ValueError(f"joint must be one of {JOINTS}, got {joint!r}")
+    _require(joint, JOINTS, "joint")
     return f"{side}_{JOINT_MOTIONS[joint]}"
 
 
 def body_name(side: Side, segment: Segment) -> str:
     """Leg body, e.g. ``right_shank``."""
     _check_side(side)
-    if segment not in SEGMENTS:
-        raise ValueError(f"segment must be one of {SEGMENTS}, got {segment!r}")
+    _require(segment, SEGMENTS, "segment")
     return f"{side}_{segment}"
 
 
@@ -104,16 +107,14 @@ def reflex_actuator_name(side: Side, joint: JointName) -> str:
 def site_name(side: Side, point: LegSite) -> str:
     """Leg landmark site, e.g. ``right_sole`` (the D-H point O3) or ``left_heel``."""
     _check_side(side)
-    if point not in LEG_SITES:
-        raise ValueError(f"point must be one of {LEG_SITES}, got {point!r}")
+    _require(point, LEG_SITES, "point")
     return f"{side}_{point}"
 
 
 def foot_contact_geom_name(side: Side, point: FootPoint) -> str:
     """Contact sphere under the heel or the toe, e.g. ``right_toe_contact``."""
     _check_side(side)
-    if point not in FOOT_POINTS:
-        raise ValueError(f"point must be one of {FOOT_POINTS}, got {point!r}")
+    _require(point, FOOT_POINTS, "point")
     return f"{side}_{point}_contact"
 
 
