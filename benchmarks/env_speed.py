@@ -4,8 +4,9 @@ Prints, measured side by side in one run:
 - env steps per second and simulated seconds per wall-clock second, one env with random
   actions, and vectors of N envs with each vector class that applies (Gymnasium's sync and
   async vector envs, SB3's DummyVecEnv and SubprocVecEnv);
-- the raw ``mj_step`` rate of the same compiled model, divided by the frame skip (the cost
-  floor of one env step);
+- the raw ``mj_step`` rate of the same compiled model over the same steps, divided by the
+  frame skip (the cost floor of one env step): the states the env visits on the same random
+  actions are recorded and replayed through ``mj_step`` alone;
 - the ratios the issue sets as goals: env step cost / raw physics cost (goal <= 1.3) and
   simulated seconds per wall second against Walker2d-v5 (goal >= 1).
 
@@ -46,8 +47,63 @@ def _rate(step: Callable[[], None], seconds: float) -> float:
     return n / elapsed
 
 
+def _physics_states(env: gym.Env[Any, Any], actions: np.ndarray) -> list[np.ndarray]:
+    """The MuJoCo state at the start of the physics of each env step, ctrl included.
+
+    Runs the env on ``actions`` and records, for each step, the state it started from and
+    the ctrl it wrote (read after the step: the env writes ctrl, then steps the physics).
+    """
+    base = env.unwrapped
+    model, data = base.model, base.data  # type: ignore[attr-defined]
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    states = []
+    env.reset(seed=1)
+    for action in actions:
+        start = np.empty(mujoco.mj_stateSize(model, spec))
+        mujoco.mj_getState(model, data, start, spec)
+        _, _, terminated, truncated, _ = env.step(action)
+        # The ctrl of this step is still in data (a reset below rewrites the state, not it).
+        start[_ctrl_slice(model)] = data.ctrl
+        states.append(start)
+        if terminated or truncated:
+            env.reset()
+            model, data = base.model, base.data  # type: ignore[attr-defined]
+    return states
+
+
+def _ctrl_slice(model: mujoco.MjModel) -> slice:
+    """Where ctrl lies in an mjSTATE_INTEGRATION state vector (MuJoCo's element order)."""
+    s = mujoco.mjtState
+    before = s.mjSTATE_TIME | s.mjSTATE_QPOS | s.mjSTATE_QVEL | s.mjSTATE_ACT
+    if hasattr(s, "mjSTATE_HISTORY"):
+        before |= s.mjSTATE_HISTORY
+    start = mujoco.mj_stateSize(model, before)
+    return slice(start, start + model.nu)
+
+
+def _physics_rate(env: gym.Env[Any, Any], states: list[np.ndarray], frame_skip: int) -> float:
+    """Env steps per second of mj_step alone (``frame_skip`` steps from each state)."""
+    base = env.unwrapped
+    model, data = base.model, base.data  # type: ignore[attr-defined]
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    total = 0.0
+    for state in states:
+        if state.size != mujoco.mj_stateSize(model, spec):
+            continue  # recorded on an episode's recompiled model; skip it
+        mujoco.mj_setState(model, data, state, spec)
+        start = time.perf_counter()
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        total += time.perf_counter() - start
+    return len(states) / total
+
+
 def single_env(env_id: str, seconds: float, kwargs: dict[str, Any]) -> tuple[float, float, float]:
-    """(env steps/s, control dt in s, raw mj_step calls/s / frame_skip) of one env."""
+    """(env steps/s, control dt in s, mj_step-only rate of the same steps) of one env.
+
+    The physics-only rate replays the states the env itself visits (recorded on the same
+    actions): the cost of the physics of those very steps, contacts and all, rather than
+    of a model left idle in whatever pose the env run ended in.
+    """
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -62,9 +118,9 @@ def single_env(env_id: str, seconds: float, kwargs: dict[str, Any]) -> tuple[flo
 
     steps = _rate(step, seconds)
     base = env.unwrapped
-    model, data = base.model, base.data
-    frame_skip = round(base.dt / model.opt.timestep)
-    raw = _rate(lambda: mujoco.mj_step(model, data), seconds) / frame_skip
+    frame_skip = round(base.dt / base.model.opt.timestep)  # type: ignore[attr-defined]
+    states = _physics_states(env, actions)
+    raw = max(_physics_rate(env, states, frame_skip) for _ in range(3))
     env.close()
     return steps, base.dt, raw
 

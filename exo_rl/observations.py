@@ -9,7 +9,7 @@ bounds by construction).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,22 +59,6 @@ class ObservationLayout:
             raise ValueError(f"observation has {flat.size} values, layout expects {self.size}")
         return np.clip(flat, self.low, self.high)
 
-    def pack(self, parts: Mapping[str, Sequence[float]]) -> Float32Array:
-        """:meth:`build` for parts given as sequences of floats: the same vector, faster.
-
-        The environment's step builds its parts as lists of floats; joining the lists and
-        making one array costs less than a numpy call per part.
-        """
-        self._check_names(parts)
-        flat: list[float] = []
-        for name in self.slices:
-            flat += parts[name]
-        if len(flat) != self.size:
-            raise ValueError(f"observation has {len(flat)} values, layout expects {self.size}")
-        values = np.array(flat, dtype=np.float32)
-        np.maximum(values, self.low, out=values)
-        return np.minimum(values, self.high, out=values)
-
     def _check_names(self, parts: Mapping[str, object]) -> None:
         if parts.keys() != self.slices.keys():
             missing = set(self.slices) - set(parts)
@@ -89,7 +73,8 @@ def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) ->
     clinical), ``joint_velocity_rad_s`` (6), ``pelvis_height_m`` (1), ``pelvis_velocity_m_s``
     (2: anterior, superior), ``gait_phase_sin_cos`` (2), ``reference_angle_rad`` (4 per time:
     now, then each look-ahead; left hip, left knee, right hip, right knee), ``foot_contact``
-    (2: left, right, 0 or 1), ``previous_action`` (n_actions).
+    (2: left, right, 0 or 1), ``previous_action`` (n_actions: the clipped action of the step
+    that led to this state, 0 after a reset).
     """
     parts: list[tuple[str, int, float, float]] = [
         ("joint_angle_rad", N_JOINTS, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),

@@ -5,15 +5,15 @@ take negative weights (:class:`exo_rl.config.RewardConfig`). The environment rep
 weighted term as ``info["reward_<name>"]`` and each raw term as ``info["raw_<name>"]``; the
 weighted terms add up to the reward exactly.
 
-The named functions are the definitions. :class:`RewardFastPath` computes all of them and the
-reward at once, on floats, for the environment's step (no :class:`RewardInputs`, arrays or
-dicts per step); a test asserts that it gives the same values.
+The named functions are the definitions. The environment's step computes all of them and the
+reward at once, compiled (:func:`exo_rl.envs.kernels.observe`); a test asserts that it gives
+the same values.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,79 +101,3 @@ def combine(
     for value in weighted.values():
         total += value
     return total, weighted
-
-
-class RewardFastPath:
-    """All terms and the reward of one step at once, as :func:`compute_terms` + :func:`combine`.
-
-    For the environment's step: the inputs are a handful of floats, for which numpy's per-call
-    overhead exceeds the arithmetic, so each term's formula is evaluated on Python floats
-    (sums accumulated in index order, as ``np.dot`` does for these sizes). What is fixed for
-    an episode (joint weights and their sum, σ², the limits and peaks, the term weights in
-    :data:`TERM_NAMES` order) is taken once.
-    """
-
-    def __init__(
-        self,
-        joint_weights: FloatArray,
-        tracking_sigma_rad: float,
-        design_limit_nm: FloatArray,
-        peak_torque_nm: FloatArray,
-        weights: Mapping[str, float],
-    ) -> None:
-        """Fixes the episode's constants (see :class:`RewardInputs` for the arguments)."""
-        self._joint_weights = np.ravel(joint_weights).astype(np.float64).tolist()
-        self._weight_sum = float(np.sum(joint_weights))
-        self._sigma_sq = tracking_sigma_rad**2
-        self._limit = np.ravel(design_limit_nm).astype(np.float64).tolist()
-        self._peak = np.ravel(peak_torque_nm).astype(np.float64).tolist()
-        self._term_weights = tuple(weights.get(name, 0.0) for name in TERM_NAMES)
-
-    def __call__(
-        self,
-        q: Sequence[float],
-        q_ref: Sequence[float],
-        exo_torque_nm: Sequence[float],
-        action: Sequence[float],
-        previous_action: Sequence[float],
-    ) -> tuple[float, tuple[float, ...], tuple[float, ...]]:
-        """The reward, the raw terms and the weighted terms (both in :data:`TERM_NAMES` order).
-
-        Args:
-            q: hip and knee angles, rad, 4 values (as :attr:`RewardInputs.q`).
-            q_ref: the reference angles, rad, 4 values.
-            exo_torque_nm: exoskeleton torques, N·m, k values.
-            action: normalised action, k values.
-            previous_action: that of the previous step, k values.
-
-        Returns:
-            (total, raw, weighted) with total == sum(weighted) exactly (summed in order).
-        """
-        weights, limits, peaks = self._joint_weights, self._limit, self._peak
-        weighted_sq = 0.0
-        for k in range(len(weights)):
-            err = q[k] - q_ref[k]
-            weighted_sq += weights[k] * (err * err)
-        limit_sq, effort_sq = 0.0, 0.0
-        for k in range(len(peaks)):
-            excess = abs(exo_torque_nm[k]) - limits[k]
-            excess = (excess if excess > 0.0 else 0.0) / limits[k]
-            limit_sq += excess * excess
-            ratio = exo_torque_nm[k] / peaks[k]
-            effort_sq += ratio * ratio
-        rate_sq = 0.0
-        for k in range(len(action)):
-            delta = action[k] - previous_action[k]
-            rate_sq += delta * delta
-        raw = (
-            math.exp(-(weighted_sq / self._weight_sum) / self._sigma_sq),
-            limit_sq,
-            effort_sq / len(self._peak),
-            rate_sq / len(action),
-        )
-        term_weights = self._term_weights
-        weighted = tuple(term_weights[k] * raw[k] for k in range(len(raw)))
-        total = 0.0
-        for value in weighted:
-            total += value
-        return total, raw, weighted

@@ -20,14 +20,14 @@ spasticity and contractures
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.gait.reference import GaitReference, GaitTable
+from exo_rl.gait.reference import GaitReference
 from exo_rl.impairment import ImpairmentSample, resistance_torques
+from exo_rl.model_index import reference_angles
 from exo_rl.model_parts import MIN_SERVO_STRENGTH
 from exo_rl.names import JOINTS, SIDES
 
@@ -41,7 +41,7 @@ class WearerCommand:
     Attributes:
         servo_target: targets u of the ``human_*`` servos, rad.
         reflex_torque_nm: torques of the ``reflex_*`` motors, N·m.
-        q_ref: the reference angles, rad (ankle 0).
+        q_ref: the reference angles, rad (the ankle's from the gait, 0 without one).
     """
 
     servo_target: FloatArray
@@ -50,7 +50,11 @@ class WearerCommand:
 
 
 class Wearer:
-    """The wearer's controller for one episode (a gait, servo gains, an impairment)."""
+    """The wearer's controller for one episode (a gait, servo gains, an impairment).
+
+    This is the definition; the environment's step runs it compiled
+    (:func:`exo_rl.envs.kernels.control`, with :attr:`healthy_kp` from here).
+    """
 
     def __init__(
         self,
@@ -58,7 +62,6 @@ class Wearer:
         impairment: ImpairmentSample,
         servo_lead_s: FloatArray,
         servo_kp: FloatArray,
-        table: GaitTable | None = None,
     ) -> None:
         """Prepares the controller.
 
@@ -67,11 +70,8 @@ class Wearer:
             impairment: this episode's impairment.
             servo_lead_s: k_v / k_p of each servo, s, shape (2, 3).
             servo_kp: k_p of each servo, N·m/rad, shape (2, 3).
-            table: ``gait`` tabulated (an environment builds it once, not per episode);
-                None tabulates it here.
         """
         self.gait = gait
-        self.table = GaitTable(gait) if table is None else table
         self.impairment = impairment
         self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
         self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
@@ -79,21 +79,10 @@ class Wearer:
         # The servo's gains carry the strength (the model scales them), so the feedforward is
         # divided by the healthy gain: a weak joint delivers strength × the support torque.
         self.healthy_kp = self.servo_kp / np.maximum(strength, MIN_SERVO_STRENGTH)
-        # Only spasticity and contractures cause reflex torques (weakness is in the servo's
-        # gains): the other joints' reflex torque is 0 and is not evaluated.
-        self._resisting = [
-            (len(JOINTS) * i + j, imp)
-            for i, side in enumerate(SIDES)
-            for j, joint in enumerate(JOINTS)
-            if (imp := impairment.joint(side, joint)).spasticity_nm_s_per_rad > 0.0
-            or imp.rom_rad is not None
-        ]
-        self._lead = self.servo_lead_s.ravel().tolist()
-        self._healthy_kp = self.healthy_kp.ravel().tolist()
 
     def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
         """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint]."""
-        return self.table.at(t)
+        return reference_angles(self.gait, t)
 
     def command(
         self, t: float, q: FloatArray, qd: FloatArray, support_nm: FloatArray
@@ -107,33 +96,14 @@ class Wearer:
             support_nm: the support feedforward torque, N·m, shape (2, 3).
         """
         q_ref, qd_ref = self.reference(t)
-        flat = [np.ravel(x).tolist() for x in (q_ref, qd_ref, q, qd, support_nm)]
-        target, reflex = self.controls(*flat)
-        return WearerCommand(np.reshape(target, (2, 3)), np.reshape(reflex, (2, 3)), q_ref)
-
-    def controls(
-        self,
-        q_ref: Sequence[float],
-        qd_ref: Sequence[float],
-        q: Sequence[float],
-        qd: Sequence[float],
-        support_nm: Sequence[float],
-    ) -> tuple[list[float], list[float]]:
-        """:meth:`command` on flat side-major sequences of 6 floats (the environment's step).
-
-        Args:
-            q_ref: reference angles, rad.
-            qd_ref: reference velocities, rad/s.
-            q: joint angles, rad.
-            qd: joint velocities, rad/s.
-            support_nm: the support feedforward torque, N·m.
-
-        Returns:
-            (servo targets u, rad; reflex torques, N·m), flat side-major lists of 6.
-        """
-        lead, kp = self._lead, self._healthy_kp
-        target = [q_ref[k] + lead[k] * qd_ref[k] + support_nm[k] / kp[k] for k in range(len(kp))]
-        reflex = [0.0] * len(kp)
-        for k, impairment in self._resisting:
-            reflex[k] = resistance_torques(impairment, q[k], qd[k])
-        return target, reflex
+        target = q_ref + self.servo_lead_s * qd_ref + np.asarray(support_nm) / self.healthy_kp
+        reflex = np.array(
+            [
+                [
+                    resistance_torques(self.impairment.joint(side, joint), q[i, j], qd[i, j])
+                    for j, joint in enumerate(JOINTS)
+                ]
+                for i, side in enumerate(SIDES)
+            ]
+        )
+        return WearerCommand(target, reflex, q_ref)

@@ -5,7 +5,6 @@ from exo_rl.gait.reference import (
     PAPER_HIP_DEG,
     PAPER_KNEE_DEG,
     GaitReference,
-    GaitTable,
     load_gait,
     load_refit_data,
 )
@@ -136,19 +135,6 @@ def test_unknown_preset_and_side():
         load_gait("normal")
     with pytest.raises(ValueError, match="side"):
         load_gait().state(0.0, side="middle")  # type: ignore[arg-type]
-
-
-@pytest.mark.parametrize("preset", ["opensim_refit", "paper"])
-def test_gait_table_matches_the_series(preset):
-    gait = load_gait(preset)
-    table = GaitTable(gait)
-    for t in np.linspace(-0.3, 3.1, 41):
-        q, qd = table.at(float(t))
-        for i, side in enumerate(("left", "right")):
-            state = gait.state(t, side)
-            ankle, ankle_rate = gait.ankle_state(t, side)
-            np.testing.assert_allclose(q[i], [*state.q, ankle], atol=1e-5)
-            np.testing.assert_allclose(qd[i], [*state.qd, ankle_rate], atol=1e-3)
 
 
 def test_refit_has_an_ankle_and_the_paper_preset_has_none():

@@ -44,8 +44,6 @@ Version History:
 from __future__ import annotations
 
 import math
-import operator
-from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -56,38 +54,43 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
 from exo_rl.config import EnvConfig
-from exo_rl.envs.physics import Physics, clip
-from exo_rl.gait.reference import GaitTable
-from exo_rl.impairment import sample_impairment
+from exo_rl.envs import kernels
+from exo_rl.envs.physics import INSTABILITY_WARNINGS, Physics
+from exo_rl.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
 from exo_rl.model_parts import reference_gait
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES
 from exo_rl.observations import make_layout
-from exo_rl.rewards import TERM_NAMES, RewardFastPath
+from exo_rl.rewards import TERM_NAMES
 from exo_rl.wearer import Wearer
 
 RENDER_WIDTH, RENDER_HEIGHT = 640, 480  # pixels of rendered frames
 FloatArray = NDArray[np.float64]
 RENDER_FPS = 30  # frames per second of "human" rendering and videos
 ACTION_BOUND = 1.0  # actions are normalised to [-1, 1]
-# info keys of the weighted terms, then of the raw ones.
+# info keys of the weighted terms, then of the raw ones (kernels.observe's terms layout).
 _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
     f"raw_{name}" for name in TERM_NAMES
 )
-# Positions in the flat side-major rows of the step (see Physics and GaitTable.sample): the
-# hip and knee angles among [left hip, knee, ankle, right ...], then angles and velocities.
-_N_LEG = len(SIDES) * len(JOINTS)
-_HIP_KNEE = tuple(
-    len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS
-)
-_ANGLES_AND_RATES = tuple(range(2 * _N_LEG))
-_hip_knee_of = operator.itemgetter(*_HIP_KNEE)
+_ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
+# Where each observation part starts, by its field in kernels.CONSTANTS.
+_OBS_FIELDS = {
+    "joint_angle_rad": "obs_angle",
+    "joint_velocity_rad_s": "obs_velocity",
+    "pelvis_height_m": "obs_pelvis_height",
+    "pelvis_velocity_m_s": "obs_pelvis_velocity",
+    "gait_phase_sin_cos": "obs_phase",
+    "reference_angle_rad": "obs_reference",
+    "foot_contact": "obs_contact",
+    "previous_action": "obs_action",
+}
 
 
 class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     """Gymnasium environment ``exo_rl/ExoAssist-v0`` (see the module docstring).
 
-    The step works on flat lists of floats (see :class:`exo_rl.envs.physics.Physics`): its
-    vectors have 2 to 16 entries, for which a numpy call costs more than the arithmetic.
+    The arithmetic of a step (wearer, observation, reward, failure) runs compiled in
+    :mod:`exo_rl.envs.kernels`; this class prepares its constants per episode, checks the
+    action, steps MuJoCo and turns the kernels' results into Gymnasium's return values.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}  # noqa: RUF012
@@ -102,7 +105,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.cfg = config or EnvConfig()
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
-        self._table = GaitTable(self.gait)
+        self._gait_rows = kernels.gait_coefficients(self.gait)
         # A nominal draw sizes the spaces; reset() draws each episode's impairment.
         self.physics = Physics(
             self.cfg, self.gait, sample_impairment(self.cfg.impairment, np.random.default_rng(0))
@@ -115,20 +118,14 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.layout = make_layout(len(self.cfg.observation.lookahead_s), n_act, velocity_clip)
         self.observation_space = gym.spaces.Box(self.layout.low, self.layout.high, dtype=np.float32)
         self.observation_structure = dict(self.layout.slices)
-        exo = self.cfg.exo
-        self._peak = np.array([[exo.hip_peak_torque_nm, exo.knee_peak_torque_nm]] * 2)
-        self._limit = np.array([[exo.hip_design_limit_nm, exo.knee_design_limit_nm]] * 2)
-        self._max_delta = (
-            None
-            if exo.torque_rate_limit_nm_per_s is None
-            else (exo.torque_rate_limit_nm_per_s * self.cfg.sim.control_dt_s / self._peak)
-            .ravel()
-            .tolist()
-        )
-        self._lookahead = tuple(float(t) for t in self.cfg.observation.lookahead_s)
+        self._lookahead = np.asarray(self.cfg.observation.lookahead_s, dtype=np.float64)
         self._dt = self.cfg.sim.control_dt_s
         self._frame_skip = self.cfg.sim.frame_skip
         self._max_steps = self.cfg.sim.max_episode_steps
+        self._constants = kernels.new_constants()
+        self._state = kernels.new_state()
+        self._terms = np.zeros(kernels.TERMS_SIZE)
+        self._obs_size = self.layout.size
         self._start_episode()
         self._renderer: Any = None
 
@@ -147,37 +144,97 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Its data."""
         return self.physics.data
 
+    def __getstate__(self) -> dict[str, Any]:
+        # Views into MjData would be copied as detached arrays: rebind them instead.
+        return {k: v for k, v in self.__dict__.items() if k != "_views"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind_data()
+
+    def _bind_data(self) -> None:
+        """Binds the MjData arrays the kernels read and write.
+
+        MuJoCo's bindings return the same views on every access; binding them once saves
+        the attribute lookups.
+        """
+        d = self.physics.data
+        self._views = (
+            d.qpos,
+            d.qvel,
+            d.qfrc_bias,
+            d.qfrc_passive,
+            d.site_xpos,
+            d.xanchor,
+            d.xaxis,
+            d.xpos,
+            d.actuator_force,
+            d.warning.number,
+            d.ctrl,
+        )
+
     def _start_episode(self) -> None:
-        """Per-episode state from the current physics' impairment."""
-        p = self.physics
-        self.wearer = Wearer(
-            self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp, table=self._table
-        )
-        sides = (0, 1) if self.cfg.exo.actuated == "both" else (SIDES.index(p.impairment.side),)
+        """Per-episode constants of the kernels from the current physics and impairment."""
+        p, cfg = self.physics, self.cfg
+        self.wearer = Wearer(self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp)
+        impaired = SIDES.index(p.impairment.side)
+        sides = (0, 1) if cfg.exo.actuated == "both" else (impaired,)
         n_motors = len(MOTORISED_JOINTS)
-        # Position of each action entry among the motors [left hip, knee, right hip, knee].
-        self._motor_of_action = [n_motors * s + j for s in sides for j in range(n_motors)]
-        self._exo_cmd = [0.0] * (len(SIDES) * n_motors)
-        self._prev_action = [0.0] * len(self._motor_of_action)
-        weights = np.ones((2, 2))
-        weights[SIDES.index(p.impairment.side)] = self.cfg.reward.impaired_leg_weight
-        self._reward_terms = RewardFastPath(
-            joint_weights=weights.ravel(),
-            tracking_sigma_rad=self.cfg.reward.tracking_sigma_rad,
-            design_limit_nm=self._limit[list(sides)].ravel(),
-            peak_torque_nm=self._peak[list(sides)].ravel(),
-            weights=self.cfg.reward.weights,
-        )
-        tol = self.cfg.termination.joint_stop_tolerance_rad
+        motor_of_action = [n_motors * s + j for s in sides for j in range(n_motors)]
+        exo = cfg.exo
+        peak = np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * len(SIDES))
+        limit = np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * len(SIDES))
+        joint_weight = np.ones((len(SIDES), n_motors))
+        joint_weight[impaired] = cfg.reward.impaired_leg_weight
+        imp = [p.impairment.joint(side, joint) for side in SIDES for joint in JOINTS]
+        index, model = p.index, p.model
+        tol = cfg.termination.joint_stop_tolerance_rad
         lo, hi = p.joint_range
-        self._stop_bounds = list(
-            zip((lo - tol).ravel().tolist(), (hi + tol).ravel().tolist(), strict=True)
+        rate_limit = exo.torque_rate_limit_nm_per_s
+        reflex_lo, reflex_hi = model.actuator_ctrlrange[index.reflex_actuator.ravel()].T
+        c = self._constants[0]
+        c["qpos"], c["dof"], c["joint"] = index.qpos.ravel(), index.dof.ravel(), p.leg_joints
+        c["sole_site"], c["hip_site"] = p.sole_sites, p.hip_sites
+        c["foot_geom"], c["floor_geom"] = index.foot_geom, index.floor_geom
+        c["pelvis_body"] = index.pelvis_body
+        c["pelvis_tx_dof"] = -1 if index.pelvis_tx_dof is None else index.pelvis_tx_dof
+        c["pelvis_tz_dof"] = -1 if index.pelvis_tz_dof is None else index.pelvis_tz_dof
+        c["exo_actuator"] = index.exo_actuator.ravel()
+        c["servo_actuator"] = index.human_actuator.ravel()
+        c["reflex_actuator"] = index.reflex_actuator.ravel()
+        c["n_warnings"] = len(INSTABILITY_WARNINGS)
+        c["warning"][: len(INSTABILITY_WARNINGS)] = [int(w) for w in INSTABILITY_WARNINGS]
+        c["n_actions"] = len(motor_of_action)
+        c["motor_of_action"][: len(motor_of_action)] = motor_of_action
+        c["max_delta"] = np.inf if rate_limit is None else rate_limit * self._dt / peak
+        c["exo_gear"] = model.actuator_gear[index.exo_actuator.ravel(), 0]
+        c["dt_s"], c["period_s"] = self._dt, self.gait.period_s
+        c["lead_s"], c["healthy_kp"] = index.servo_lead_s.ravel(), self.wearer.healthy_kp.ravel()
+        c["carries_weight"] = int(index.mode != "suspended")
+        c["supported_weight_n"] = p.supported_weight_n
+        c["spasticity_gain"] = [j.spasticity_nm_s_per_rad for j in imp]
+        c["spasticity_threshold"] = [j.spasticity_threshold_rad_s for j in imp]
+        c["spasticity_direction"] = [j.spasticity_direction for j in imp]
+        c["rom_lo"] = [-np.inf if j.rom_rad is None else j.rom_rad[0] for j in imp]
+        c["rom_hi"] = [np.inf if j.rom_rad is None else j.rom_rad[1] for j in imp]
+        c["rom_stiffness"] = ROM_STIFFNESS_NM_PER_RAD
+        c["reflex_lo"], c["reflex_hi"] = reflex_lo, reflex_hi
+        c["joint_weight"] = joint_weight.ravel()
+        c["joint_weight_sum"] = float(np.sum(joint_weight))
+        c["sigma_sq"] = cfg.reward.tracking_sigma_rad**2
+        c["design_limit"][: len(motor_of_action)] = limit[motor_of_action]
+        c["peak_torque"][: len(motor_of_action)] = peak[motor_of_action]
+        c["term_weight"] = [cfg.reward.weights.get(name, 0.0) for name in TERM_NAMES]
+        c["stop_lo"], c["stop_hi"] = (lo - tol).ravel(), (hi + tol).ravel()
+        c["collapse_height_m"] = (
+            -np.inf
+            if index.mode == "suspended"
+            else cfg.termination.collapse_height_fraction * index.standing_hip_height_m
         )
-        self._collapse_height_m = (
-            None
-            if p.index.mode == "suspended"
-            else self.cfg.termination.collapse_height_fraction * p.index.standing_hip_height_m
-        )
+        for part, field in _OBS_FIELDS.items():
+            c[field] = self.layout.slices[part].start
+        self._state[0] = np.zeros((), kernels.STATE)
+        self._bind_data()
         self._t = 0.0
         self._steps = 0
 
@@ -195,125 +252,109 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         phase = float(self.np_random.uniform()) if phase is None else float(phase)
         self._t = phase * self.gait.period_s
         self.physics.reset(self._t)
-        q, qd = self.physics.leg_state()
-        return self._observation(q, qd, self._reference_angles()), self._info_at_reset()
+        qpos, qvel, *_, xpos = self._views[:8]
+        obs = np.empty(self.layout.size, np.float32)
+        layout = self.layout
+        kernels.first_observation(
+            self._constants,
+            self._state,
+            self._gait_rows,
+            self._lookahead,
+            layout.low,
+            layout.high,
+            self._t,
+            qpos,
+            qvel,
+            xpos,
+            self.physics.data.contact.geom,
+            obs,
+        )
+        self._last_obs = obs
+        return obs, self._info_at_reset()
 
     def step(
         self, action: NDArray[np.float32]
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Applies the exoskeleton torques for one policy step (see the module docstring)."""
-        a = self._checked_action(action)
-        p = self.physics
-        ref = self._table.sample((self._t + self._dt / 2,), _ANGLES_AND_RATES)
-        q, qd = p.leg_state()
-        support = p.support_torque_values(p.contact_flags())
-        servo, reflex = self.wearer.controls(ref[:_N_LEG], ref[_N_LEG:], q, qd, support)
-        p.set_controls(self._slew_exo(a), servo, reflex)
-        error = p.step(self._frame_skip)
+        a = action if type(action) is np.ndarray else np.asarray(action, dtype=np.float64)
+        if a.dtype not in _ACTION_DTYPES:
+            a = a.astype(np.float64)
+        if a.shape != self._action_shape:
+            raise ValueError(f"action must have shape {self._action_shape}, got {a.shape}")
+        qpos, qvel, bias, passive, site_xpos, xanchor, xaxis, xpos, force, warnings, ctrl = (
+            self._views
+        )
+        data = self.physics.data
+        if not kernels.control(
+            self._constants,
+            self._gait_rows,
+            self._state,
+            a,
+            self._t,
+            qpos,
+            qvel,
+            bias,
+            passive,
+            site_xpos,
+            xanchor,
+            xaxis,
+            warnings,
+            ctrl,
+        ):
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        mujoco.mj_step(self.physics.model, data, nstep=self._frame_skip)
         self._t += self._dt
         self._steps += 1
-        if error:
-            return self._failed_step(error)
-        q, qd = p.leg_state()
-        q_ref = self._reference_angles()
-        obs = self._observation(q, qd, q_ref)
-        reward, info = self._reward(a, q, q_ref[: len(_HIP_KNEE)])
-        failure = self._failure(q)
-        self._prev_action = a
+        obs = np.empty(self._obs_size, np.float32)
+        terms = self._terms
+        status = kernels.observe(
+            self._constants,
+            self._gait_rows,
+            self._lookahead,
+            self.layout.low,
+            self.layout.high,
+            self._state,
+            self._t,
+            qpos,
+            qvel,
+            xpos,
+            data.contact.geom,
+            force,
+            warnings,
+            obs,
+            terms,
+        )
+        if status == kernels.WARNING or status == kernels.NON_FINITE:
+            return self._failed_step(self._physics_error(status))
+        self._last_obs = obs
+        values = terms.tolist()
+        weighted_and_raw = values[kernels.WEIGHTED : kernels.TORQUE]
+        info: dict[str, Any] = dict(zip(_TERM_KEYS, weighted_and_raw, strict=True))
+        failure = self._failure(status)
         info.update(
-            physics_error="", failure=failure, time_s=self._t, impaired_side=p.impairment.side
+            exo_torque_nm=terms[kernels.TORQUE :].copy(),
+            physics_error="",
+            failure=failure,
+            time_s=self._t,
+            impaired_side=self.physics.impairment.side,
         )
         if self.render_mode == "human":
             self.render()
         truncated = not failure and self._steps >= self._max_steps
-        return obs, reward, bool(failure), truncated, info
+        return obs, values[kernels.TOTAL], bool(failure), truncated, info
 
-    def _checked_action(self, action: NDArray[np.float32]) -> list[float]:
-        """The action as floats clipped into [-1, 1]; ValueError on a wrong shape or a NaN."""
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != self._action_shape:
-            raise ValueError(f"action must have shape {self._action_shape}, got {a.shape}")
-        values = a.tolist()
-        if not all(map(math.isfinite, values)):
-            raise ValueError(f"action must be finite, got {values}")
-        return [clip(v, -ACTION_BOUND, ACTION_BOUND) for v in values]
+    def _physics_error(self, status: int) -> str:
+        """The name of the instability behind a failed step's status."""
+        if status == kernels.NON_FINITE:
+            return "non-finite state"
+        return str(INSTABILITY_WARNINGS[int(self._state[0]["detail"])].name)
 
-    def _slew_exo(self, action: list[float]) -> list[float]:
-        """The exo command after one step towards the action (rate-limited if configured)."""
-        target = [0.0] * len(self._exo_cmd)
-        for k, motor in enumerate(self._motor_of_action):
-            target[motor] = action[k]
-        delta = list(map(operator.sub, target, self._exo_cmd))
-        if self._max_delta is not None:
-            delta = [clip(d, -m, m) for d, m in zip(delta, self._max_delta, strict=True)]
-        self._exo_cmd = list(map(operator.add, self._exo_cmd, delta))
-        return self._exo_cmd
-
-    def _reference_angles(self) -> list[float]:
-        """Reference hip and knee angles now, then at each look-ahead time, rad (4 per time)."""
-        t = self._t
-        return self._table.sample((t, *[t + ahead for ahead in self._lookahead]), _HIP_KNEE)
-
-    def _observation(
-        self, q: Sequence[float], qd: Sequence[float], q_ref: list[float]
-    ) -> NDArray[np.float32]:
-        """The observation of the current state.
-
-        Args:
-            q: leg joint angles, rad, flat side-major (:meth:`Physics.leg_state`).
-            qd: their velocities, rad/s.
-            q_ref: the reference hip and knee angles now and ahead (:meth:`_reference_angles`).
-        """
-        p = self.physics
-        phase = 2.0 * math.pi * self._table.phase(self._t)
-        obs = self.layout.pack(
-            {
-                "joint_angle_rad": q,
-                "joint_velocity_rad_s": qd,
-                "pelvis_height_m": (p.pelvis_height(),),
-                "pelvis_velocity_m_s": p.pelvis_velocity_values(),
-                "gait_phase_sin_cos": (math.sin(phase), math.cos(phase)),
-                "reference_angle_rad": q_ref,
-                "foot_contact": p.contact_flags(),
-                "previous_action": self._prev_action,
-            }
-        )
-        self._last_obs = obs
-        return obs
-
-    def _reward(
-        self, action: list[float], q: Sequence[float], q_ref: list[float]
-    ) -> tuple[float, dict[str, Any]]:
-        """The reward and its info entries.
-
-        Args:
-            action: the clipped action of this step.
-            q: leg joint angles, rad, flat side-major (:meth:`Physics.leg_state`).
-            q_ref: the reference hip and knee angles now, rad (4).
-        """
-        torque = self.physics.exo_torques().ravel()
-        motor_torque = torque.tolist()
-        total, raw, weighted = self._reward_terms(
-            _hip_knee_of(q),
-            q_ref,
-            [motor_torque[k] for k in self._motor_of_action],
-            action,
-            self._prev_action,
-        )
-        info: dict[str, Any] = dict(zip(_TERM_KEYS, weighted + raw, strict=True))
-        info["exo_torque_nm"] = torque
-        return total, info
-
-    def _failure(self, q: Sequence[float]) -> str:
+    def _failure(self, status: int) -> str:
         """What failed (a joint beyond its stop, a collapse), or an empty string."""
-        for k, (lo, hi) in enumerate(self._stop_bounds):
-            if q[k] < lo or q[k] > hi:
-                side, joint = divmod(k, len(JOINTS))
-                return f"joint_stop: {SIDES[side]} {JOINTS[joint]}"
-        if self._collapse_height_m is not None:
-            if self.physics.pelvis_height() < self._collapse_height_m:
-                return "collapse"
-        return ""
+        if status == kernels.JOINT_STOP:
+            side, joint = divmod(int(self._state[0]["detail"]), len(JOINTS))
+            return f"joint_stop: {SIDES[side]} {JOINTS[joint]}"
+        return "collapse" if status == kernels.COLLAPSE else ""
 
     def _failed_step(
         self, error: str
@@ -321,7 +362,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Ends the episode on an instability with the last finite observation and no reward."""
         info: dict[str, Any] = dict.fromkeys(_TERM_KEYS, 0.0)
         info.update(
-            exo_torque_nm=np.zeros(len(self._exo_cmd)),
+            exo_torque_nm=np.zeros(kernels.N_MOTOR),
             physics_error=error,
             failure="instability",
             time_s=self._t,

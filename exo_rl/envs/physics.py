@@ -2,15 +2,11 @@
 
 This is the physics side of the environment (dm_control's split): it owns the MuJoCo model
 built by :mod:`exo_rl.model`, reads its state by name through :class:`ModelIndex`, applies
-controls and steps, and reports MuJoCo's instabilities. The task (observation, reward,
+steps, and reports MuJoCo's instabilities. The task (observation, reward,
 termination) lives in :mod:`exo_rl.envs.exo_assist`.
 """
 
 from __future__ import annotations
-
-import math
-import operator
-from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -31,42 +27,19 @@ INSTABILITY_WARNINGS = (
     mujoco.mjtWarning.mjWARN_CONTACTFULL,
     mujoco.mjtWarning.mjWARN_CNSTRFULL,
 )
-_WARNING_NAMES = tuple((int(w), str(w.name)) for w in INSTABILITY_WARNINGS)
 # Floor of the hip's height above the sole in the strut direction, m: keeps the support
 # force finite if a collapsing leg folds flat.
-_MIN_STRUT_HEIGHT_M = 0.2
+MIN_STRUT_HEIGHT_M = 0.2
 _X, _Z = 0, 2  # components of a world position: anterior, superior (the sagittal plane)
-# Attributes of Physics that are views into its MjData (see Physics._bind_data).
-_DATA_VIEWS = frozenset(
-    (
-        "_warnings",
-        "_qpos",
-        "_qvel",
-        "_ctrl",
-        "_site_xpos",
-        "_xpos",
-        "_qfrc_bias",
-        "_qfrc_passive",
-        "_actuator_force",
-    )
-)
-
-
-def clip(value: float, lo: float, hi: float) -> float:
-    """``np.clip`` of one float (the same value; a numpy call costs about 1 µs)."""
-    return lo if value < lo else hi if value > hi else value
 
 
 class Physics:
     """A compiled model for one configuration and impairment, with its data.
 
-    Two kinds of accessors: arrays shaped [side, joint] (``joint_angles``, ``support_torques``,
-    ...) for analysis and tests, and flat side-major sequences of floats ([left hip, knee,
-    ankle, right hip, knee, ankle]) for the environment's step (``leg_state``,
-    ``contact_flags``, ``support_torque_values``, ``set_controls``). A control step handles a
-    few dozen numbers, where one numpy call (about 1 µs) costs more than its arithmetic; so
-    the step reads each MuJoCo array once with ``tolist`` and works on floats. Everything
-    the accessors address is resolved to flat indices in ``__init__``.
+    Accessors give arrays shaped [side, joint] (``joint_angles``, ``support_torques``, ...);
+    they are the definitions of what the environment's compiled step computes
+    (:mod:`exo_rl.envs.kernels`) and serve analysis and tests. Everything they address is
+    resolved to indices in ``__init__``.
     """
 
     def __init__(self, cfg: EnvConfig, gait: GaitReference, impairment: ImpairmentSample):
@@ -82,53 +55,15 @@ class Physics:
         total_mass = float(np.sum(model.body_mass))
         support = cfg.support.body_weight_support if index.mode != "suspended" else 1.0
         self.supported_weight_n = total_mass * float(-model.opt.gravity[2]) * (1.0 - support)
-        lo, hi = model.jnt_range[self._leg_joints()].T
+        qpos_to_joint = {int(a): j for j, a in enumerate(model.jnt_qposadr)}
+        # Joint id of each leg joint, flat side-major [left hip, knee, ankle, right ...].
+        self.leg_joints = np.array([qpos_to_joint[int(a)] for a in index.qpos.ravel()])
+        lo, hi = model.jnt_range[self.leg_joints].T
         self.joint_range = (lo.reshape(2, 3), hi.reshape(2, 3))
-        self._angles_of = operator.itemgetter(*index.qpos.ravel().tolist())
-        self._rates_of = operator.itemgetter(*index.dof.ravel().tolist())
-        self._sole_sites = index.site[:, LEG_SITES.index("sole")].tolist()
-        self._hip_sites = index.site[:, LEG_SITES.index("hip")].tolist()
-        self._sole_bodies = model.site_bodyid[self._sole_sites].tolist()
+        self.sole_sites = index.site[:, LEG_SITES.index("sole")]  # [left, right]
+        self.hip_sites = index.site[:, LEG_SITES.index("hip")]
         self._contact_side = _contact_sides(index.floor_geom, index.foot_geom)
-        # ctrl of the exo motors, the servos and the reflex motors, in set_controls' order.
-        self._ctrl_index = np.concatenate(
-            [
-                index.exo_actuator.ravel(),
-                index.human_actuator.ravel(),
-                index.reflex_actuator.ravel(),
-            ]
-        )
-        reflex_range = model.actuator_ctrlrange[index.reflex_actuator.ravel()]
-        self._reflex_lo, self._reflex_hi = reflex_range.T.tolist()
         self._exo_gear = model.actuator_gear[index.exo_actuator, 0]
-        self._qfrc = np.zeros(model.nv)  # J_soleᵀ F of the feet on the floor
-        self._force, self._no_torque = np.zeros(3), np.zeros(3)
-        self._bind_data()
-
-    def _bind_data(self) -> None:
-        """Binds the data arrays the step reads and writes (views into ``self.data``).
-
-        MuJoCo's bindings return the same array objects on every access; binding them once
-        saves the attribute lookups (the warning struct's costs about 1 µs).
-        """
-        data = self.data
-        self._warnings = data.warning.number
-        self._qpos, self._qvel, self._ctrl = data.qpos, data.qvel, data.ctrl
-        self._site_xpos, self._xpos = data.site_xpos, data.xpos
-        self._qfrc_bias, self._qfrc_passive = data.qfrc_bias, data.qfrc_passive
-        self._actuator_force = data.actuator_force
-
-    def __getstate__(self) -> dict[str, object]:
-        # Views into MjData would be copied as detached arrays: rebind them instead.
-        return {k: v for k, v in self.__dict__.items() if k not in _DATA_VIEWS}
-
-    def __setstate__(self, state: dict[str, object]) -> None:
-        self.__dict__.update(state)
-        self._bind_data()
-
-    def _leg_joints(self) -> NDArray[np.intp]:
-        qpos_to_joint = {int(a): j for j, a in enumerate(self.model.jnt_qposadr)}
-        return np.array([qpos_to_joint[int(a)] for a in self.index.qpos.ravel()], dtype=np.intp)
 
     def reset(self, t: float) -> None:
         """Puts the state on the reference at time ``t`` (s since right heel strike)."""
@@ -140,45 +75,29 @@ class Physics:
 
     def joint_angles(self) -> FloatArray:
         """Leg joint angles (clinical), rad, shape (2, 3) [side, (hip, knee, ankle)]."""
-        return np.asarray(self._qpos[self.index.qpos])
+        return np.asarray(self.data.qpos[self.index.qpos])
 
     def joint_velocities(self) -> FloatArray:
         """Leg joint velocities, rad/s, shape (2, 3)."""
-        return np.asarray(self._qvel[self.index.dof])
-
-    def leg_state(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """Leg joint angles (rad) and velocities (rad/s), flat side-major, 6 each."""
-        return self._angles_of(self._qpos.tolist()), self._rates_of(self._qvel.tolist())
+        return np.asarray(self.data.qvel[self.index.dof])
 
     def pelvis_height(self) -> float:
         """Height of the pelvis origin above the floor, m."""
-        return float(self._xpos[self.index.pelvis_body, _Z])
+        return float(self.data.xpos[self.index.pelvis_body, _Z])
 
     def pelvis_velocity(self) -> FloatArray:
         """Pelvis velocity (anterior, superior), m/s (0 along a held direction)."""
-        return np.array(self.pelvis_velocity_values())
-
-    def pelvis_velocity_values(self) -> tuple[float, float]:
-        """:meth:`pelvis_velocity` as floats."""
         tx, tz = self.index.pelvis_tx_dof, self.index.pelvis_tz_dof
-        return (
-            0.0 if tx is None else float(self._qvel[tx]),
-            0.0 if tz is None else float(self._qvel[tz]),
-        )
+        qvel = self.data.qvel
+        return np.array([0.0 if tx is None else qvel[tx], 0.0 if tz is None else qvel[tz]])
 
     def foot_contacts(self) -> FloatArray:
         """1.0 where a foot touches the floor (left, right), else 0.0."""
-        return np.array(self.contact_flags())
-
-    def contact_flags(self) -> list[float]:
-        """:meth:`foot_contacts` as a list [left, right]."""
-        touching = [0.0] * len(SIDES)
-        if self.data.ncon:
-            sides = self._contact_side
-            for g1, g2 in self.data.contact.geom.tolist():
-                side = sides.get((g1, g2))
-                if side is not None:
-                    touching[side] = 1.0
+        touching = np.zeros(len(SIDES))
+        for g1, g2 in self.data.contact.geom.tolist():
+            side = self._contact_side.get((g1, g2))
+            if side is not None:
+                touching[side] = 1.0
         return touching
 
     def support_torques(self, contacts: FloatArray) -> FloatArray:
@@ -195,56 +114,27 @@ class Physics:
         Args:
             contacts: 1.0 where a foot is on the floor (left, right), shape (2,).
         """
-        return np.reshape(self.support_torque_values(np.ravel(contacts).tolist()), (2, 3))
-
-    def support_torque_values(self, contacts: Sequence[float]) -> list[float]:
-        """:meth:`support_torques` as a flat side-major list of 6, from :meth:`contact_flags`."""
-        bias = self._rates_of(self._qfrc_bias.tolist())
-        tau = list(map(operator.sub, bias, self._rates_of(self._qfrc_passive.tolist())))
-        stance = [side for side in range(len(SIDES)) if contacts[side]]
-        if not stance or self.index.mode == "suspended":
-            return tau
-        share = self.supported_weight_n / float(len(stance))
-        xpos, force, qfrc = self._site_xpos, self._force, self._qfrc
-        qfrc[:] = 0.0
+        d, dof = self.data, self.index.dof
+        tau = d.qfrc_bias[dof] - d.qfrc_passive[dof]
+        stance = np.flatnonzero(np.ravel(contacts))
+        if stance.size == 0 or self.index.mode == "suspended":
+            return np.asarray(tau)
+        share = self.supported_weight_n / stance.size
+        qfrc = np.zeros(self.model.nv)  # Σ J_soleᵀ F over the feet on the floor
         for side in stance:
-            sole = self._sole_sites[side]
-            hip, foot = xpos[self._hip_sites[side]].tolist(), xpos[sole].tolist()
-            strut_x, strut_z = hip[_X] - foot[_X], hip[_Z] - foot[_Z]
-            force[_X] = share * (strut_x / max(strut_z, _MIN_STRUT_HEIGHT_M))
-            force[_Z] = share
-            mujoco.mj_applyFT(
-                self.model,
-                self.data,
-                force,
-                self._no_torque,
-                xpos[sole],
-                self._sole_bodies[side],
-                qfrc,
-            )
-        # qfrc sums J_soleᵀ F over the feet; no leg joint moves both feet, so on each leg
-        # joint the sum is one foot's term exactly.
-        return list(map(operator.sub, tau, self._rates_of(qfrc.tolist())))
+            sole = d.site_xpos[self.sole_sites[side]]
+            strut = d.site_xpos[self.hip_sites[side]] - sole
+            force = share * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
+            body = int(self.model.site_bodyid[self.sole_sites[side]])
+            mujoco.mj_applyFT(self.model, d, force, np.zeros(3), sole, body, qfrc)
+        # No leg joint moves both feet: on each leg joint the sum is one foot's term.
+        return np.asarray(tau - qfrc[dof])
 
     def exo_torques(self) -> FloatArray:
         """Torques the exoskeleton motors deliver, N·m, shape (2, 2) [side, (hip, knee)]."""
         # A motor's actuator_force is gain · ctrl in actuator space; its joint torque is
         # gear · actuator_force (the exo motors' gear is their hardware peak, N·m).
-        return np.asarray(self._actuator_force[self.index.exo_actuator] * self._exo_gear)
-
-    def set_controls(
-        self, exo: Sequence[float], servo: Sequence[float], reflex: Sequence[float]
-    ) -> None:
-        """Writes the ctrl of the exo motors, the wearer's servos and the reflex motors.
-
-        Args:
-            exo: normalised exo commands, flat side-major [left hip, knee, right hip, knee].
-            servo: servo targets, rad, flat side-major (6).
-            reflex: reflex torques, N·m, flat side-major (6), clipped into their ctrlrange.
-        """
-        lo, hi = self._reflex_lo, self._reflex_hi
-        clipped = [clip(reflex[k], lo[k], hi[k]) for k in range(len(lo))]
-        self._ctrl[self._ctrl_index] = [*exo, *servo, *clipped]
+        return np.asarray(self.data.actuator_force[self.index.exo_actuator] * self._exo_gear)
 
     def step(self, n_steps: int) -> str:
         """Advances ``n_steps`` physics steps; returns the name of an instability, or "".
@@ -252,15 +142,13 @@ class Physics:
         MuJoCo's automatic reset is disabled in the model, so a diverged state stays visible:
         a new instability warning or a non-finite state is reported, never hidden.
         """
-        before = self._warnings.tolist()
+        counts = self.data.warning.number
+        before = counts.copy()
         mujoco.mj_step(self.model, self.data, nstep=n_steps)
-        after = self._warnings.tolist()
-        if after != before:
-            for warning, name in _WARNING_NAMES:
-                if after[warning] > before[warning]:
-                    return name
-        finite = math.isfinite
-        if not (all(map(finite, self._qpos.tolist())) and all(map(finite, self._qvel.tolist()))):
+        for warning in INSTABILITY_WARNINGS:
+            if counts[warning] > before[warning]:
+                return str(warning.name)
+        if not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
             return "non-finite state"
         return ""
 

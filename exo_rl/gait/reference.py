@@ -24,7 +24,6 @@ Presets (:func:`load_gait`):
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from importlib import resources
 from typing import Any, Literal
@@ -197,88 +196,6 @@ class GaitReference:
         if side == "left":
             return 0.5 * self.period_s
         raise ValueError(f"side must be 'right' or 'left', got {side!r}")
-
-
-class GaitTable:
-    """A reference tabulated over one cycle for fast lookup at run time (linear interpolation).
-
-    Evaluating the Fourier series costs tens of µs per call; an environment needs the reference
-    at several times per step (mid-step for the wearer, now and the look-ahead for the
-    observation). :meth:`at` gives arrays; :meth:`sample` gives chosen entries of the flat row
-    ``[q (2×3), q̇ (2×3)]`` as floats, the same values without a numpy call per lookup. With
-    ``n`` samples per cycle the interpolation error of the angle is at most max|q̈| (T/n)² / 8
-    (about 1e-6 rad for n = 2048 at a 1.2 s stride). A gait whose hip and knee periods differ
-    (the published ``paper`` curves) is not periodic in one cycle and is evaluated directly
-    instead.
-    """
-
-    def __init__(self, gait: GaitReference, n: int = 2048) -> None:
-        """Tabulates both legs' hip and knee angles and velocities of ``gait``."""
-        if n < 16:
-            raise ValueError(f"a gait table needs at least 16 samples per cycle, got {n}")
-        self.period_s = gait.period_s
-        self._direct = None if gait.shares_period else gait
-        phase = np.arange(n + 1) / n
-        q, qd = np.zeros((n + 1, 2, 3)), np.zeros((n + 1, 2, 3))
-        t = phase * self.period_s
-        for i, side in enumerate(("left", "right")):
-            state = gait.state(t, side)  # type: ignore[arg-type]
-            q[:, i, :2], qd[:, i, :2] = state.q, state.qd
-            q[:, i, 2], qd[:, i, 2] = gait.ankle_state(t, side)  # type: ignore[arg-type]
-        # Shape (n + 1, 2 sides [left, right], 3 joints [hip, knee, ankle]).
-        self._q, self._qd, self._n = q, qd, n
-        # Flat rows [q, q̇] and their increments to the next sample, as lists of floats.
-        rows = np.concatenate([q.reshape(n + 1, -1), qd.reshape(n + 1, -1)], axis=1)
-        self._rows: list[list[float]] = rows[:-1].tolist()
-        self._increments: list[list[float]] = np.diff(rows, axis=0).tolist()
-
-    def phase(self, t: float) -> float:
-        """Gait phase in [0, 1) of the right leg at time ``t`` (s), as ``GaitReference.phase``."""
-        return (t / self.period_s) % 1.0
-
-    def at(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """(q, q̇) of [left, right] × [hip, knee, ankle] at time ``t`` (s), shapes (2, 3)."""
-        if self._direct is not None:
-            return self._direct_at(t)
-        x = (t / self.period_s) % 1.0 * self._n
-        i = min(int(x), self._n - 1)
-        f = x - i
-        q = self._q[i] + f * (self._q[i + 1] - self._q[i])
-        qd = self._qd[i] + f * (self._qd[i + 1] - self._qd[i])
-        return q, qd
-
-    def sample(self, times: Sequence[float], columns: Sequence[int]) -> list[float]:
-        """Entries ``columns`` of the flat row [q.ravel(), q̇.ravel()] of :meth:`at`, per time.
-
-        Column ``3 s + j`` is the angle of joint j (hip, knee, ankle) of side s (left, right),
-        ``6 + 3 s + j`` its velocity. Returns the rows at each of ``times`` (s) one after the
-        other, ``len(times) * len(columns)`` floats equal to those of :meth:`at`.
-        """
-        out: list[float] = []
-        for t in times:
-            if self._direct is not None:
-                q, qd = self._direct_at(t)
-                row = q.ravel().tolist() + qd.ravel().tolist()
-                out += [row[c] for c in columns]
-                continue
-            x = (t / self.period_s) % 1.0 * self._n
-            i = int(x)
-            if i == self._n:  # the phase rounded up to 1.0: the end of the last interval
-                i -= 1
-            f = x - i
-            row, increment = self._rows[i], self._increments[i]
-            out += [row[c] + f * increment[c] for c in columns]
-        return out
-
-    def _direct_at(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """(q, q̇) at ``t`` from the series themselves (the non-periodic ``paper`` gait)."""
-        assert self._direct is not None
-        q, qd = np.zeros((2, 3)), np.zeros((2, 3))
-        for i, side in enumerate(("left", "right")):
-            state = self._direct.state(t, side)  # type: ignore[arg-type]
-            q[i, :2], qd[i, :2] = state.q, state.qd
-            q[i, 2], qd[i, 2] = self._direct.ankle_state(t, side)  # type: ignore[arg-type]
-        return q, qd
 
 
 def _radians(series_deg: FourierSeries, sign: float) -> FourierSeries:
