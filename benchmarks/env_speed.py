@@ -4,9 +4,10 @@ Prints, measured side by side in one run:
 - env steps per second and simulated seconds per wall-clock second, one env with random
   actions, and vectors of N envs with each vector class that applies (Gymnasium's sync and
   async vector envs, SB3's DummyVecEnv and SubprocVecEnv);
-- the raw ``mj_step`` rate of the same compiled model over the same steps, divided by the
-  frame skip (the cost floor of one env step): the states the env visits on the same random
-  actions are recorded and replayed through ``mj_step`` alone;
+- the raw ``mj_step`` rate of the same compiled model, divided by the frame skip (the cost
+  floor of one env step), two ways: on the states the env visits (recorded on the same random
+  actions and replayed through ``mj_step`` alone) and free-running from the state the env run
+  ended in (see :func:`single_env`);
 - the ratios the issue sets as goals: env step cost / raw physics cost (goal <= 1.3) and
   simulated seconds per wall second against Walker2d-v5 (goal >= 1).
 
@@ -97,12 +98,17 @@ def _physics_rate(env: gym.Env[Any, Any], states: list[np.ndarray], frame_skip: 
     return len(states) / total
 
 
-def single_env(env_id: str, seconds: float, kwargs: dict[str, Any]) -> tuple[float, float, float]:
-    """(env steps/s, control dt in s, mj_step-only rate of the same steps) of one env.
+def single_env(
+    env_id: str, seconds: float, kwargs: dict[str, Any]
+) -> tuple[float, float, float, float]:
+    """(env steps/s, control dt in s, two mj_step-only rates) of one env.
 
-    The physics-only rate replays the states the env itself visits (recorded on the same
-    actions): the cost of the physics of those very steps, contacts and all, rather than
-    of a model left idle in whatever pose the env run ended in.
+    The physics-only rates, in env steps per second (mj_step calls / frame skip):
+    - replayed: the states the env itself visits on the same actions, recorded and replayed
+      through mj_step alone: the physics of those very steps, contacts and all (but run
+      with warm caches, which no env between its Python steps has);
+    - free-running: mj_step called in a loop on the model as the env run left it (the
+      plain reading of "the raw mj_step rate"; the state drifts under a constant ctrl).
     """
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
@@ -119,10 +125,12 @@ def single_env(env_id: str, seconds: float, kwargs: dict[str, Any]) -> tuple[flo
     steps = _rate(step, seconds)
     base = env.unwrapped
     frame_skip = round(base.dt / base.model.opt.timestep)  # type: ignore[attr-defined]
+    model, data = base.model, base.data  # type: ignore[attr-defined]
+    free = _rate(lambda: mujoco.mj_step(model, data), seconds) / frame_skip
     states = _physics_states(env, actions)
-    raw = max(_physics_rate(env, states, frame_skip) for _ in range(3))
+    replayed = max(_physics_rate(env, states, frame_skip) for _ in range(3))
     env.close()
-    return steps, base.dt, raw
+    return steps, base.dt, replayed, free
 
 
 def vector_envs(env_id: str, n: int, seconds: float, kwargs: dict[str, Any]) -> dict[str, float]:
@@ -169,17 +177,23 @@ def vector_envs(env_id: str, n: int, seconds: float, kwargs: dict[str, Any]) -> 
 
 def measure(
     label: str, env_id: str, kwargs: dict[str, Any], seconds: float, n_envs: int
-) -> tuple[float, float, float]:
-    """Measures one env configuration, prints its figures; returns (steps/s, sim-s/s, raw)."""
-    steps, dt, raw = single_env(env_id, seconds, kwargs)
+) -> tuple[float, float, float, float]:
+    """Measures one env configuration, prints its figures.
+
+    Returns:
+        (env steps/s, simulated s per wall s, replayed and free-running physics rates).
+    """
+    steps, dt, replayed, free = single_env(env_id, seconds, kwargs)
     vec = vector_envs(env_id, n_envs, seconds, kwargs) if n_envs > 0 else {}
     print(f"\n{label}: control dt {dt * 1000:.1f} ms")
     print(f"  one env: {steps:10.0f} steps/s  {steps * dt:8.1f} sim-s/s")
-    print(f"  raw mj_step / frame skip: {raw:10.0f} steps/s (physics only)")
-    print(f"  env step cost / raw physics cost: {raw / steps:5.2f}")
+    print(f"  raw mj_step / frame skip, replayed states: {replayed:10.0f} steps/s")
+    print(f"  raw mj_step / frame skip, free-running:    {free:10.0f} steps/s")
+    print(f"  env step cost / raw physics cost: {replayed / steps:5.2f} (replayed)")
+    print(f"  env step cost / raw physics cost: {free / steps:5.2f} (free-running)")
     for name, rate in vec.items():
         print(f"  {n_envs} envs, {name:18s}: {rate:9.0f} steps/s {rate * dt:8.1f} sim-s/s")
-    return steps, steps * dt, raw
+    return steps, steps * dt, replayed, free
 
 
 def main() -> None:
@@ -195,20 +209,20 @@ def main() -> None:
         help="policy step(s) of the assist env, s (sim.control_dt_s; default: the config's)",
     )
     args = parser.parse_args()
-    exo_runs = {}
+    runs = {}
     for control_dt in args.control_dt or [None]:
         kwargs = (
             {} if control_dt is None else {"config": EnvConfig(sim={"control_dt_s": control_dt})}
         )
         label = EXO_ID if control_dt is None else f"{EXO_ID} (sim.control_dt_s={control_dt})"
-        exo_runs[label] = measure(label, EXO_ID, kwargs, args.seconds, args.n_envs)
-    _, walker_sim_rate, _ = measure(WALKER_ID, WALKER_ID, {}, args.seconds, args.n_envs)
-    print("\nGoals:")
-    for label, (steps, sim_rate, raw) in exo_runs.items():
-        print(f"  {label}")
-        print(f"    env step / raw physics: {raw / steps:.2f} (goal <= {RAW_GOAL})")
+        runs[label] = measure(label, EXO_ID, kwargs, args.seconds, args.n_envs)
+    runs[WALKER_ID] = measure(WALKER_ID, WALKER_ID, {}, args.seconds, args.n_envs)
+    walker_sim_rate = runs[WALKER_ID][1]
+    print(f"\nGoals (env step / raw physics <= {RAW_GOAL}; sim-s/s over Walker2d-v5's >= 1):")
+    for label, (steps, sim_rate, replayed, free) in runs.items():
         print(
-            f"    sim-s/s over Walker2d-v5's, one env: {sim_rate / walker_sim_rate:.2f} (goal >= 1)"
+            f"  {label}: step / physics {replayed / steps:.2f} replayed, {free / steps:.2f} "
+            f"free-running; sim-s/s over Walker2d-v5's {sim_rate / walker_sim_rate:.2f}"
         )
 
 

@@ -212,7 +212,9 @@ class SimConfig(Section):
     """Simulation timing and solver (see ``exo_rl/assets/README.md`` for the choices)."""
 
     timestep_s: float = Field(0.002, gt=0.0, description="physics step, s")
-    control_dt_s: float = Field(0.01, gt=0.0, description="policy step, s")
+    control_dt_s: float = Field(
+        0.02, gt=0.0, description="policy step, s (50 Hz; exo_rl/assets/README.md says why)"
+    )
     episode_duration_s: float = Field(10.0, gt=0.0, description="time limit, s")
     integrator: Literal["implicitfast", "Euler", "RK4", "implicit"] = "implicitfast"
     floor_friction: float = Field(1.0, gt=0.0, description="sliding friction of the floor/belt")

@@ -215,11 +215,36 @@ def test_steps_equal_the_definitions(case):
         assert reflex_steps > 0  # spasticity or the range limit acted
 
 
-def test_kernel_failures_name_the_joint_and_the_warning():
-    env = ExoAssistEnv(EnvConfig(support={"mode": "suspended"}))
+def _first_failure(cfg, n_steps=300):
+    env = ExoAssistEnv(cfg)
     env.reset(seed=0)
-    knee = env.physics.index.qpos[1, 1]  # right knee
-    env.data.qpos[knee] = math.radians(170.0)  # far beyond its stop
-    mujoco.mj_forward(env.model, env.data)
-    _, _, terminated, _, info = env.step(np.zeros(4, np.float32))
-    assert terminated and info["failure"] == "joint_stop: right knee"
+    for _ in range(n_steps):
+        _, _, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+        if terminated or truncated:
+            return env, terminated, truncated, info
+    return env, False, False, info
+
+
+def test_a_joint_beyond_its_stop_ends_the_episode_and_is_named():
+    # With a 0.01° tolerance the impaired knee, which locks straight in stance, soon presses
+    # past its 0° stop (the stop is soft: it gives by a fraction of a degree under load).
+    env, terminated, truncated, info = _first_failure(
+        EnvConfig(termination={"joint_stop_tolerance_deg": 0.01})
+    )
+    assert terminated and not truncated
+    side, joint = info["failure"].removeprefix("joint_stop: ").split()
+    k = 3 * SIDES.index(side) + JOINTS.index(joint)
+    q = env.physics.joint_angles().ravel()[k]
+    lo, hi = (bound.ravel()[k] for bound in env.physics.joint_range)
+    assert q < lo - math.radians(0.01) or q > hi + math.radians(0.01)
+    assert info["physics_error"] == ""
+
+
+def test_a_collapse_ends_the_episode_only_where_the_pelvis_can_fall():
+    strict = {"collapse_height_fraction": 0.97}  # above the walking pelvis's lowest point
+    env, terminated, _, info = _first_failure(EnvConfig(termination=strict))
+    assert terminated and info["failure"] == "collapse"
+    assert env.physics.pelvis_height() < 0.97 * env.physics.index.standing_hip_height_m
+    suspended = EnvConfig(termination=strict, support={"mode": "suspended"})
+    _, terminated, _, _ = _first_failure(suspended, n_steps=100)
+    assert not terminated

@@ -72,6 +72,8 @@ _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
     f"raw_{name}" for name in TERM_NAMES
 )
 _ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
+_PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end with "instability"
+_DATA_VIEWS = ("_views", "_model_and_data")  # rebound after unpickling, not pickled
 # Where each observation part starts, by its field in kernels.CONSTANTS.
 _OBS_FIELDS = {
     "joint_angle_rad": "obs_angle",
@@ -126,6 +128,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._state = kernels.new_state()
         self._terms = np.zeros(kernels.TERMS_SIZE)
         self._obs_size = self.layout.size
+        self._obs_low, self._obs_high = self.layout.low, self.layout.high
         self._start_episode()
         self._renderer: Any = None
 
@@ -146,7 +149,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
 
     def __getstate__(self) -> dict[str, Any]:
         # Views into MjData would be copied as detached arrays: rebind them instead.
-        return {k: v for k, v in self.__dict__.items() if k != "_views"}
+        return {k: v for k, v in self.__dict__.items() if k not in _DATA_VIEWS}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -159,6 +162,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         the attribute lookups.
         """
         d = self.physics.data
+        self._model_and_data = (self.physics.model, d)
         self._views = (
             d.qpos,
             d.qvel,
@@ -284,7 +288,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         qpos, qvel, bias, passive, site_xpos, xanchor, xaxis, xpos, force, warnings, ctrl = (
             self._views
         )
-        data = self.physics.data
+        model, data = self._model_and_data
         if not kernels.control(
             self._constants,
             self._gait_rows,
@@ -302,7 +306,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             ctrl,
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
-        mujoco.mj_step(self.physics.model, data, nstep=self._frame_skip)
+        mujoco.mj_step(model, data, nstep=self._frame_skip)
         self._t += self._dt
         self._steps += 1
         obs = np.empty(self._obs_size, np.float32)
@@ -311,8 +315,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self._constants,
             self._gait_rows,
             self._lookahead,
-            self.layout.low,
-            self.layout.high,
+            self._obs_low,
+            self._obs_high,
             self._state,
             self._t,
             qpos,
@@ -324,13 +328,13 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             obs,
             terms,
         )
-        if status == kernels.WARNING or status == kernels.NON_FINITE:
+        if status != kernels.OK and status in _PHYSICS_ERRORS:
             return self._failed_step(self._physics_error(status))
         self._last_obs = obs
         values = terms.tolist()
         weighted_and_raw = values[kernels.WEIGHTED : kernels.TORQUE]
         info: dict[str, Any] = dict(zip(_TERM_KEYS, weighted_and_raw, strict=True))
-        failure = self._failure(status)
+        failure = "" if status == kernels.OK else self._failure(status)
         info.update(
             exo_torque_nm=terms[kernels.TORQUE :].copy(),
             physics_error="",
