@@ -122,17 +122,6 @@ def sample_impairment(cfg: ImpairmentConfig, rng: np.random.Generator) -> Impair
     )
 
 
-def is_fixed(cfg: ImpairmentConfig) -> bool:
-    """True when every episode draws the same impairment (no ranges, no random side)."""
-    joints = (cfg.hip, cfg.knee, cfg.ankle)
-    fixed = all(
-        j.strength[0] == j.strength[1]
-        and j.spasticity_nm_s_per_rad[0] == j.spasticity_nm_s_per_rad[1]
-        for j in joints
-    )
-    return fixed and cfg.side != "random"
-
-
 def resistance_torques(impairment: JointImpairment, q: float, qd: float) -> float:
     """Spasticity and contracture torque of one joint, N·m (clinical sign, flexion positive).
 

@@ -73,6 +73,7 @@ class ModelIndex:
         foot_geom: contact sphere ids, shape (2, 2) [side, (heel, toe)].
         foot_body: foot body ids, shape (2,).
         floor_geom: the floor (in treadmill mode, the belt) geom id.
+        foot_floor_sensor: sensordata address of each foot's floor-contact count, shape (2,).
         pelvis_body: pelvis body id.
         pelvis_tx_qpos: qpos address of the fore-aft slide (overground), else None.
         pelvis_tx_dof: its dof address, else None.
@@ -94,6 +95,7 @@ class ModelIndex:
     foot_geom: IntArray
     foot_body: IntArray
     floor_geom: int
+    foot_floor_sensor: IntArray
     pelvis_body: int
     pelvis_tx_qpos: int | None
     pelvis_tx_dof: int | None
@@ -120,6 +122,9 @@ class ModelIndex:
         tx_qpos, tx_dof = _optional_joint(model, names.PELVIS_TX)
         tz_qpos, tz_dof = _optional_joint(model, names.PELVIS_TZ)
         floor = _id(model, obj.mjOBJ_GEOM, names.FLOOR)
+        floor_sensors = [
+            _id(model, obj.mjOBJ_SENSOR, names.foot_floor_sensor_name(side)) for side in SIDES
+        ]
         pelvis = _id(model, obj.mjOBJ_BODY, names.PELVIS)
         lead = -model.actuator_biasprm[human, 2] / model.actuator_gainprm[human, 0]
         lead.flags.writeable = False
@@ -136,6 +141,7 @@ class ModelIndex:
             foot_geom=foot_geom,
             foot_body=_grid(model, obj.mjOBJ_BODY, names.body_name, ("foot",))[:, 0],
             floor_geom=floor,
+            foot_floor_sensor=_readonly(model.sensor_adr[floor_sensors]),
             pelvis_body=pelvis,
             pelvis_tx_qpos=tx_qpos,
             pelvis_tx_dof=tx_dof,

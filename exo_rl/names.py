@@ -118,6 +118,11 @@ def foot_contact_geom_name(side: Side, point: FootPoint) -> str:
     return f"{side}_{point}_contact"
 
 
+def foot_floor_sensor_name(side: Side) -> str:
+    """Contact sensor of a foot on the floor (scene.xml), e.g. ``right_foot_floor_contact``."""
+    return f"{body_name(side, 'foot')}_floor_contact"
+
+
 def segment_geom_name(side: Side, segment: Segment) -> str:
     """Visual geom of the wearer's segment, e.g. ``right_thigh_visual``."""
     return f"{body_name(side, segment)}_visual"

@@ -12,14 +12,15 @@ if ! "$py" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
   echo "exo_rl needs Python 3.11; '$py' is $("$py" --version 2>&1). Set PYTHON=/path/to/python3.11." >&2
   exit 1
 fi
-# Offscreen rendering (MUJOCO_GL=egl) needs Mesa's EGL from Debian's packages.
-gl_packages="libegl1 libegl-mesa0 libgl1-mesa-dri"
+# Offscreen rendering (MUJOCO_GL=egl) needs Mesa's EGL from Debian's packages; the test of
+# render_mode="human" opens its window on a virtual screen (xvfb).
+gl_packages="libegl1 libegl-mesa0 libgl1-mesa-dri xvfb"
 if command -v dpkg >/dev/null 2>&1 && ! dpkg -s $gl_packages >/dev/null 2>&1; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "[setup] installing $gl_packages (offscreen rendering)"
+    echo "[setup] installing $gl_packages (rendering)"
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $gl_packages >/dev/null
   else
-    echo "[setup] note: install $gl_packages for offscreen rendering (needs root)" >&2
+    echo "[setup] note: install $gl_packages for rendering and its tests (needs root)" >&2
   fi
 fi
 if [ ! -x .venv/bin/python ]; then

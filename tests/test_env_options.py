@@ -1,4 +1,7 @@
 import os
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -78,3 +81,55 @@ def test_rgb_array_render_and_a_short_video(tmp_path):
     assert n == 10 and (tmp_path / "episode.gif").stat().st_size > 10_000
     with pytest.raises(ValueError, match=r"\.mp4 or \.gif"):
         record_episode(tmp_path / "episode.avi", seconds=0.1)
+
+
+HUMAN_RENDER_SCRIPT = """
+import numpy as np, glfw
+from OpenGL import GL
+import gymnasium as gym, exo_rl
+from exo_rl.config import EnvConfig
+env = gym.make("exo_rl/ExoAssist-v0", config=EnvConfig(support={"mode": "suspended"}),
+               render_mode="human")
+env.reset(seed=0)
+for _ in range(3):
+    assert env.step(np.zeros(4, np.float32))[4]["physics_error"] == ""
+viewer = env.unwrapped._renderer._get_viewer("human")
+glfw.make_context_current(viewer.window)
+width, height = glfw.get_framebuffer_size(viewer.window)
+# Mesa keeps the last frame in the back buffer after the swap (Xvfb's front buffer reads 0).
+GL.glReadBuffer(GL.GL_BACK)
+pixels = np.frombuffer(GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE),
+                       np.uint8)
+print(width, height, float(pixels.std()))
+env.close()
+"""
+
+
+@pytest.mark.skipif(shutil.which("Xvfb") is None, reason="needs Xvfb (Debian package xvfb)")
+def test_human_render_draws_the_scene_in_a_window():
+    # A virtual screen: Xvfb picks a free display and writes its number to the pipe.
+    read_fd, write_fd = os.pipe()
+    xvfb = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+        pass_fds=(write_fd,),
+        stderr=subprocess.DEVNULL,
+    )
+    os.close(write_fd)
+    try:
+        with os.fdopen(read_fd) as pipe:
+            display = pipe.readline().strip()
+        env = {**os.environ, "DISPLAY": f":{display}", "MUJOCO_GL": "glfw"}
+        run = subprocess.run(
+            [sys.executable, "-c", HUMAN_RENDER_SCRIPT],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=30)
+    assert run.returncode == 0, run.stderr[-2000:]
+    width, height, spread = run.stdout.split()
+    assert (int(width), int(height)) == (640, 480)
+    assert float(spread) > 5.0  # the window shows the scene, not a blank colour

@@ -8,7 +8,6 @@ from exo_rl.impairment import (
     ROM_STIFFNESS_NM_PER_RAD,
     JointImpairment,
     healthy,
-    is_fixed,
     resistance_torques,
     sample_impairment,
 )
@@ -20,14 +19,12 @@ def test_fixed_config_samples_its_values_on_the_configured_side():
     assert sample.side == "right"
     assert sample.strength("right", "knee") == cfg.knee.strength[0]
     assert sample.strength("left", "knee") == 1.0  # the other leg is healthy
-    assert is_fixed(cfg)
 
 
 def test_ranges_and_random_side_are_drawn_from_the_generator():
     cfg = ImpairmentConfig(
         side="random", knee=JointImpairmentConfig(strength=(0.2, 0.6)), hip=JointImpairmentConfig()
     )
-    assert not is_fixed(cfg)
     draws = [sample_impairment(cfg, np.random.default_rng(s)) for s in range(200)]
     strengths = np.array([d.knee.strength for d in draws])
     assert 0.2 <= strengths.min() < 0.25 and 0.55 < strengths.max() <= 0.6

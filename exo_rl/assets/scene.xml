@@ -27,4 +27,11 @@
     <geom name="floor" type="plane" size="0 0 0.05" material="floor_material" contype="0"
         conaffinity="1" condim="3"/>
   </worldbody>
+
+  <sensor>
+    <!-- How many contacts a foot's geoms have with the floor (the observation's foot contact:
+         > 0 is on the floor), computed in mj_forward with the contact list. -->
+    <contact name="left_foot_floor_contact" body1="left_foot" geom2="floor" data="found" num="1"/>
+    <contact name="right_foot_floor_contact" body1="right_foot" geom2="floor" data="found" num="1"/>
+  </sensor>
 </mujoco>

@@ -71,6 +71,8 @@ ACTION_BOUND = 1.0  # actions are normalised to [-1, 1]
 _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
     f"raw_{name}" for name in TERM_NAMES
 )
+# Every key of a step's info, in the order step() fills them.
+_INFO_KEYS = (*_TERM_KEYS, "exo_torque_nm", "physics_error", "failure", "time_s", "impaired_side")
 _ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end with "instability"
 _DATA_VIEWS = ("_views", "_model_and_data")  # rebound after unpickling, not pickled
@@ -175,6 +177,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             d.actuator_force,
             d.warning.number,
             d.ctrl,
+            d.sensordata,
         )
 
     def _start_episode(self) -> None:
@@ -199,7 +202,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c = self._constants[0]
         c["qpos"], c["dof"], c["joint"] = index.qpos.ravel(), index.dof.ravel(), p.leg_joints
         c["sole_site"], c["hip_site"] = p.sole_sites, p.hip_sites
-        c["foot_geom"], c["floor_geom"] = index.foot_geom, index.floor_geom
+        c["foot_floor_sensor"] = index.foot_floor_sensor
         c["pelvis_body"] = index.pelvis_body
         c["pelvis_tx_dof"] = -1 if index.pelvis_tx_dof is None else index.pelvis_tx_dof
         c["pelvis_tz_dof"] = -1 if index.pelvis_tz_dof is None else index.pelvis_tz_dof
@@ -238,6 +241,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         for part, field in _OBS_FIELDS.items():
             c[field] = self.layout.slices[part].start
         self._state[0] = np.zeros((), kernels.STATE)
+        self._side = p.impairment.side
         self._bind_data()
         self._t = 0.0
         self._steps = 0
@@ -261,7 +265,6 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         layout = self.layout
         kernels.first_observation(
             self._constants,
-            self._state,
             self._gait_rows,
             self._lookahead,
             layout.low,
@@ -270,7 +273,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             qpos,
             qvel,
             xpos,
-            self.physics.data.contact.geom,
+            self._views[-1],
             obs,
         )
         self._last_obs = obs
@@ -285,9 +288,20 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             a = a.astype(np.float64)
         if a.shape != self._action_shape:
             raise ValueError(f"action must have shape {self._action_shape}, got {a.shape}")
-        qpos, qvel, bias, passive, site_xpos, xanchor, xaxis, xpos, force, warnings, ctrl = (
-            self._views
-        )
+        (
+            qpos,
+            qvel,
+            bias,
+            passive,
+            site_xpos,
+            xanchor,
+            xaxis,
+            xpos,
+            force,
+            warnings,
+            ctrl,
+            sensordata,
+        ) = self._views
         model, data = self._model_and_data
         if not kernels.control(
             self._constants,
@@ -302,6 +316,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             site_xpos,
             xanchor,
             xaxis,
+            sensordata,
             warnings,
             ctrl,
         ):
@@ -322,7 +337,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             qpos,
             qvel,
             xpos,
-            data.contact.geom,
+            sensordata,
             force,
             warnings,
             obs,
@@ -332,16 +347,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             return self._failed_step(self._physics_error(status))
         self._last_obs = obs
         values = terms.tolist()
-        weighted_and_raw = values[kernels.WEIGHTED : kernels.TORQUE]
-        info: dict[str, Any] = dict(zip(_TERM_KEYS, weighted_and_raw, strict=True))
         failure = "" if status == kernels.OK else self._failure(status)
-        info.update(
-            exo_torque_nm=terms[kernels.TORQUE :].copy(),
-            physics_error="",
-            failure=failure,
-            time_s=self._t,
-            impaired_side=self.physics.impairment.side,
-        )
+        info_values: list[Any] = values[kernels.WEIGHTED : kernels.TORQUE]
+        info_values += (terms[kernels.TORQUE :].copy(), "", failure, self._t, self._side)
+        info: dict[str, Any] = dict(zip(_INFO_KEYS, info_values, strict=True))
         if self.render_mode == "human":
             self.render()
         truncated = not failure and self._steps >= self._max_steps

@@ -66,8 +66,7 @@ CONSTANTS = np.dtype(
         ("joint", _i8, (N_LEG,)),
         ("sole_site", _i8, (2,)),
         ("hip_site", _i8, (2,)),
-        ("foot_geom", _i8, (2, 2)),
-        ("floor_geom", _i8),
+        ("foot_floor_sensor", _i8, (2,)),  # sensordata address of each foot's contact count
         ("pelvis_body", _i8),
         ("pelvis_tx_dof", _i8),  # -1 where the pelvis has no such slide
         ("pelvis_tz_dof", _i8),
@@ -125,7 +124,6 @@ STATE = np.dtype(
         ("action", _f8, (N_MOTOR,)),  # this step's clipped action (first n_actions entries)
         ("previous_action", _f8, (N_MOTOR,)),
         ("warnings_before", _i8, (MAX_WARNINGS,)),
-        ("contacts", _f8, (2,)),  # foot contacts (left, right) of the current MjData
         ("detail", _i8),  # of a failed step: the warning's position, or the joint
     ],
     align=True,
@@ -187,15 +185,10 @@ def _reference(gait: FloatArray, k: int, t: float) -> tuple[float, float]:
 
 
 @_compiled
-def _foot_contacts(p: Record, contact_geom: IntArray, out: FloatArray) -> None:
-    """out[side] = 1.0 where a contact pairs the floor with one of that foot's geoms."""
-    out[0], out[1] = 0.0, 0.0
-    for i in range(contact_geom.shape[0]):
-        g1, g2 = contact_geom[i, 0], contact_geom[i, 1]
-        other = g2 if g1 == p.floor_geom else (g1 if g2 == p.floor_geom else -1)
-        for side in range(2):
-            if other == p.foot_geom[side, 0] or other == p.foot_geom[side, 1]:
-                out[side] = 1.0
+def _foot_contacts(p: Record, sensordata: FloatArray, out: FloatArray) -> None:
+    """out[side] = 1.0 where the foot's floor-contact sensor counts a contact, else 0.0."""
+    for side in range(2):
+        out[side] = 1.0 if sensordata[p.foot_floor_sensor[side]] > 0.0 else 0.0
 
 
 @_compiled
@@ -263,14 +256,13 @@ def control(
     site_xpos: FloatArray,
     xanchor: FloatArray,
     xaxis: FloatArray,
+    sensordata: FloatArray,
     warning_number: IntArray,
     ctrl: FloatArray,
 ) -> bool:
     """Writes the ctrl of one control step starting at time ``t`` (s); False on a NaN action.
 
-    Reads the MjData arrays of the step's start state; the foot contacts of that state are
-    the ones :func:`observe` (or :func:`first_observation`) recorded in ``state``, read off
-    the same MjData (only ``mj_step`` and ``mj_forward`` change the contact list).
+    Reads the MjData arrays of the step's start state.
 
     The exo commands step towards the clipped action (rate-limited by ``max_delta``); the
     wearer's servo targets are u = q_ref + lead · q̇_ref + τ_support / kp_healthy at the
@@ -294,7 +286,9 @@ def control(
         s.exo_cmd[m] = s.exo_cmd[m] + delta
         ctrl[p.exo_actuator[m]] = s.exo_cmd[m]
     support = np.zeros(N_LEG)
-    _support(p, qfrc_bias, qfrc_passive, site_xpos, xanchor, xaxis, s.contacts, support)
+    contacts = np.zeros(2)
+    _foot_contacts(p, sensordata, contacts)
+    _support(p, qfrc_bias, qfrc_passive, site_xpos, xanchor, xaxis, contacts, support)
     t_mid = t + 0.5 * p.dt_s
     for k in range(N_LEG):
         q_ref, qd_ref = _reference(gait, k, t_mid)
@@ -347,7 +341,6 @@ def _write_observation(
 @_compiled
 def first_observation(
     constants: Records,
-    state: Records,
     gait: FloatArray,
     lookahead: FloatArray,
     low: Float32Array,
@@ -356,18 +349,14 @@ def first_observation(
     qpos: FloatArray,
     qvel: FloatArray,
     xpos: FloatArray,
-    contact_geom: IntArray,
+    sensordata: FloatArray,
     obs: Float32Array,
 ) -> None:
-    """Writes the observation of a reset state (previous action 0) into ``obs``.
-
-    Also records the foot contacts in ``state`` for the first :func:`control`.
-    """
+    """Writes the observation of a reset state (previous action 0) into ``obs``."""
     p: Record = constants[0]
-    s: Record = state[0]
-    _foot_contacts(p, contact_geom, s.contacts)
-    action = np.zeros(N_MOTOR)
-    _write_observation(p, gait, lookahead, low, high, action, t, qpos, qvel, xpos, s.contacts, obs)
+    contacts, action = np.zeros(2), np.zeros(N_MOTOR)
+    _foot_contacts(p, sensordata, contacts)
+    _write_observation(p, gait, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, obs)
 
 
 @_compiled
@@ -382,7 +371,7 @@ def observe(  # noqa: C901  (one loop per part, as in the definitions)
     qpos: FloatArray,
     qvel: FloatArray,
     xpos: FloatArray,
-    contact_geom: IntArray,
+    sensordata: FloatArray,
     actuator_force: FloatArray,
     warning_number: IntArray,
     obs: Float32Array,
@@ -407,10 +396,9 @@ def observe(  # noqa: C901  (one loop per part, as in the definitions)
     for i in range(qvel.shape[0]):
         if not math.isfinite(qvel[i]):
             return NON_FINITE
-    _foot_contacts(p, contact_geom, s.contacts)
-    _write_observation(
-        p, gait, lookahead, low, high, s.action, t, qpos, qvel, xpos, s.contacts, obs
-    )
+    contacts = np.zeros(2)
+    _foot_contacts(p, sensordata, contacts)
+    _write_observation(p, gait, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs)
     # Reward terms, each summed in index order (rewards.TERMS).
     weighted_sq = 0.0
     for m in range(N_MOTOR):
