@@ -2,12 +2,13 @@
 
 Prints, measured side by side in one run:
 - env steps per second and simulated seconds per wall-clock second, one env with random
-  actions, and vectors of N envs with each vector class that applies (Gymnasium's sync and
-  async vector envs, SB3's DummyVecEnv and SubprocVecEnv);
+  actions (a fixed run of ``--steps`` steps, best of ``--repeats``), and vectors of N envs
+  with each vector class that applies (Gymnasium's sync and async vector envs, SB3's
+  DummyVecEnv and SubprocVecEnv);
 - the raw ``mj_step`` rate of the same compiled model, divided by the frame skip (the cost
-  floor of one env step), two ways: on the states the env visits (recorded on the same random
-  actions and replayed through ``mj_step`` alone) and free-running from the state the env run
-  ended in (see :func:`single_env`);
+  floor of one env step), two ways: on the very states of the one-env run (recorded and
+  replayed through ``mj_step`` alone) and free-running from the state that run ended in (see
+  :func:`single_env`);
 - the ratios the issue sets as goals: env step cost / raw physics cost (goal <= 1.3) and
   simulated seconds per wall second against Walker2d-v5 (goal >= 1).
 
@@ -15,7 +16,8 @@ Prints, measured side by side in one run:
 s; default: the config's), e.g. ``--control-dt 0.01 0.02`` for 100 Hz and 50 Hz side by side.
 ``--n-envs 0`` skips the vector envs.
 
-Usage: ``python benchmarks/env_speed.py [--seconds 3] [--n-envs 8] [--control-dt 0.01 0.02]``.
+Usage: ``python benchmarks/env_speed.py [--seconds 3] [--n-envs 8] [--steps 2000] [--repeats 5]
+[--control-dt 0.01 0.02]``.
 """
 
 from __future__ import annotations
@@ -48,28 +50,33 @@ def _rate(step: Callable[[], None], seconds: float) -> float:
     return n / elapsed
 
 
-def _physics_states(env: gym.Env[Any, Any], actions: np.ndarray) -> list[np.ndarray]:
-    """The MuJoCo state at the start of the physics of each env step, ctrl included.
+def _run(
+    env: gym.Env[Any, Any], actions: np.ndarray, record: bool
+) -> tuple[float, list[np.ndarray]]:
+    """Steps the env through ``actions`` from ``reset(seed=0)``; (seconds in step(), states).
 
-    Runs the env on ``actions`` and records, for each step, the state it started from and
-    the ctrl it wrote (read after the step: the env writes ctrl, then steps the physics).
+    Only the ``step()`` calls are timed (resets are not a step's cost). With ``record``, each
+    step's starting MuJoCo state is saved with the ctrl the step wrote (read after the step:
+    the env writes ctrl, then steps the physics), for :func:`_physics_rate` to replay.
     """
     base = env.unwrapped
-    model, data = base.model, base.data  # type: ignore[attr-defined]
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    states = []
-    env.reset(seed=1)
+    states: list[np.ndarray] = []
+    env.reset(seed=0)
+    elapsed = 0.0
     for action in actions:
-        start = np.empty(mujoco.mj_stateSize(model, spec))
-        mujoco.mj_getState(model, data, start, spec)
+        model, data = base.model, base.data  # type: ignore[attr-defined]
+        if record:
+            states.append(np.empty(mujoco.mj_stateSize(model, spec)))
+            mujoco.mj_getState(model, data, states[-1], spec)
+        start = time.perf_counter()
         _, _, terminated, truncated, _ = env.step(action)
-        # The ctrl of this step is still in data (a reset below rewrites the state, not it).
-        start[_ctrl_slice(model)] = data.ctrl
-        states.append(start)
+        elapsed += time.perf_counter() - start
+        if record:
+            states[-1][_ctrl_slice(model)] = data.ctrl
         if terminated or truncated:
             env.reset()
-            model, data = base.model, base.data  # type: ignore[attr-defined]
-    return states
+    return elapsed, states
 
 
 def _ctrl_slice(model: mujoco.MjModel) -> slice:
@@ -99,36 +106,31 @@ def _physics_rate(env: gym.Env[Any, Any], states: list[np.ndarray], frame_skip: 
 
 
 def single_env(
-    env_id: str, seconds: float, kwargs: dict[str, Any]
+    env_id: str, seconds: float, n_steps: int, repeats: int, kwargs: dict[str, Any]
 ) -> tuple[float, float, float, float]:
     """(env steps/s, control dt in s, two mj_step-only rates) of one env.
 
-    The physics-only rates, in env steps per second (mj_step calls / frame skip):
-    - replayed: the states the env itself visits on the same actions, recorded and replayed
-      through mj_step alone: the physics of those very steps, contacts and all (but run
-      with warm caches, which no env between its Python steps has);
-    - free-running: mj_step called in a loop on the model as the env run left it (the
-      plain reading of "the raw mj_step rate"; the state drifts under a constant ctrl).
+    The env runs ``n_steps`` random actions from ``reset(seed=0)``, ``repeats`` times (the
+    same trajectory each time: the env is deterministic); the best time counts. The
+    physics-only rates, in env steps per second (mj_step calls / frame skip):
+    - replayed: the very states of that run, recorded and replayed through mj_step alone,
+      best of ``repeats``: the physics of the same steps, contacts and all (with the caches
+      warm, as no env has them between its Python steps);
+    - free-running: mj_step called in a loop for ``seconds`` on the model as the run left it
+      (the plain reading of "the raw mj_step rate"; its cost depends on where the state
+      drifts under a constant ctrl, so it varies from run to run).
     """
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, size=(4096, *env.action_space.shape)).astype(np.float32)
-    counter = {"k": 0}
-
-    def step() -> None:
-        k = counter["k"] = (counter["k"] + 1) % len(actions)
-        _, _, terminated, truncated, _ = env.step(actions[k])
-        if terminated or truncated:
-            env.reset()
-
-    steps = _rate(step, seconds)
+    actions = rng.uniform(-1, 1, size=(n_steps, *env.action_space.shape)).astype(np.float32)
+    _, states = _run(env, actions, record=True)  # also the warm-up
+    steps = n_steps / min(_run(env, actions, record=False)[0] for _ in range(repeats))
     base = env.unwrapped
     frame_skip = round(base.dt / base.model.opt.timestep)  # type: ignore[attr-defined]
+    replayed = max(_physics_rate(env, states, frame_skip) for _ in range(repeats))
     model, data = base.model, base.data  # type: ignore[attr-defined]
     free = _rate(lambda: mujoco.mj_step(model, data), seconds) / frame_skip
-    states = _physics_states(env, actions)
-    replayed = max(_physics_rate(env, states, frame_skip) for _ in range(3))
     env.close()
     return steps, base.dt, replayed, free
 
@@ -176,14 +178,20 @@ def vector_envs(env_id: str, n: int, seconds: float, kwargs: dict[str, Any]) -> 
 
 
 def measure(
-    label: str, env_id: str, kwargs: dict[str, Any], seconds: float, n_envs: int
+    label: str,
+    env_id: str,
+    kwargs: dict[str, Any],
+    seconds: float,
+    n_envs: int,
+    n_steps: int,
+    repeats: int,
 ) -> tuple[float, float, float, float]:
     """Measures one env configuration, prints its figures.
 
     Returns:
         (env steps/s, simulated s per wall s, replayed and free-running physics rates).
     """
-    steps, dt, replayed, free = single_env(env_id, seconds, kwargs)
+    steps, dt, replayed, free = single_env(env_id, seconds, n_steps, repeats, kwargs)
     vec = vector_envs(env_id, n_envs, seconds, kwargs) if n_envs > 0 else {}
     print(f"\n{label}: control dt {dt * 1000:.1f} ms")
     print(f"  one env: {steps:10.0f} steps/s  {steps * dt:8.1f} sim-s/s")
@@ -201,6 +209,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="wall time per measurement")
     parser.add_argument("--n-envs", type=int, default=8, help="envs per vector (0: none)")
+    parser.add_argument("--steps", type=int, default=2000, help="steps of the one-env run")
+    parser.add_argument("--repeats", type=int, default=5, help="one-env runs; the best counts")
     parser.add_argument(
         "--control-dt",
         type=float,
@@ -215,8 +225,12 @@ def main() -> None:
             {} if control_dt is None else {"config": EnvConfig(sim={"control_dt_s": control_dt})}
         )
         label = EXO_ID if control_dt is None else f"{EXO_ID} (sim.control_dt_s={control_dt})"
-        runs[label] = measure(label, EXO_ID, kwargs, args.seconds, args.n_envs)
-    runs[WALKER_ID] = measure(WALKER_ID, WALKER_ID, {}, args.seconds, args.n_envs)
+        runs[label] = measure(
+            label, EXO_ID, kwargs, args.seconds, args.n_envs, args.steps, args.repeats
+        )
+    runs[WALKER_ID] = measure(
+        WALKER_ID, WALKER_ID, {}, args.seconds, args.n_envs, args.steps, args.repeats
+    )
     walker_sim_rate = runs[WALKER_ID][1]
     print(f"\nGoals (env step / raw physics <= {RAW_GOAL}; sim-s/s over Walker2d-v5's >= 1):")
     for label, (steps, sim_rate, replayed, free) in runs.items():
