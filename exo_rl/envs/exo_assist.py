@@ -75,7 +75,8 @@ _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
 _INFO_KEYS = (*_TERM_KEYS, "exo_torque_nm", "physics_error", "failure", "time_s", "impaired_side")
 _ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end with "instability"
-_DATA_VIEWS = ("_views", "_model_and_data")  # rebound after unpickling, not pickled
+# Views into MjData, rebound after unpickling (pickled, they would be detached copies).
+_DATA_VIEWS = ("_model_and_data", "_control_data", "_observe_data", "_reset_data")
 # Where each observation part starts, by its field in kernels.CONSTANTS.
 _OBS_FIELDS = {
     "joint_angle_rad": "obs_angle",
@@ -150,7 +151,6 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         return self.physics.data
 
     def __getstate__(self) -> dict[str, Any]:
-        # Views into MjData would be copied as detached arrays: rebind them instead.
         return {k: v for k, v in self.__dict__.items() if k not in _DATA_VIEWS}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -158,27 +158,20 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._bind_data()
 
     def _bind_data(self) -> None:
-        """Binds the MjData arrays the kernels read and write.
+        """Binds the MjData arrays each kernel takes, in the order of its parameters.
 
         MuJoCo's bindings return the same views on every access; binding them once saves
         the attribute lookups.
         """
         d = self.physics.data
         self._model_and_data = (self.physics.model, d)
-        self._views = (
-            d.qpos,
-            d.qvel,
-            d.qfrc_bias,
-            d.qfrc_passive,
-            d.site_xpos,
-            d.xanchor,
-            d.xaxis,
-            d.xpos,
-            d.actuator_force,
-            d.warning.number,
-            d.ctrl,
-            d.sensordata,
+        warnings = d.warning.number
+        self._control_data = (
+            *(d.qpos, d.qvel, d.qfrc_bias, d.qfrc_passive, d.site_xpos, d.xanchor, d.xaxis),
+            *(d.sensordata, warnings, d.ctrl),
         )
+        self._observe_data = (d.qpos, d.qvel, d.xpos, d.sensordata, d.actuator_force, warnings)
+        self._reset_data = (d.qpos, d.qvel, d.xpos, d.sensordata)
 
     def _start_episode(self) -> None:
         """Per-episode constants of the kernels from the current physics and impairment."""
@@ -260,20 +253,15 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         phase = float(self.np_random.uniform()) if phase is None else float(phase)
         self._t = phase * self.gait.period_s
         self.physics.reset(self._t)
-        qpos, qvel, *_, xpos = self._views[:8]
-        obs = np.empty(self.layout.size, np.float32)
-        layout = self.layout
+        obs = np.empty(self._obs_size, np.float32)
         kernels.first_observation(
             self._constants,
             self._gait_rows,
             self._lookahead,
-            layout.low,
-            layout.high,
+            self._obs_low,
+            self._obs_high,
             self._t,
-            qpos,
-            qvel,
-            xpos,
-            self._views[-1],
+            *self._reset_data,
             obs,
         )
         self._last_obs = obs
@@ -288,58 +276,17 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             a = a.astype(np.float64)
         if a.shape != self._action_shape:
             raise ValueError(f"action must have shape {self._action_shape}, got {a.shape}")
-        (
-            qpos,
-            qvel,
-            bias,
-            passive,
-            site_xpos,
-            xanchor,
-            xaxis,
-            xpos,
-            force,
-            warnings,
-            ctrl,
-            sensordata,
-        ) = self._views
-        model, data = self._model_and_data
-        if not kernels.control(
-            self._constants,
-            self._gait_rows,
-            self._state,
-            a,
-            self._t,
-            qpos,
-            qvel,
-            bias,
-            passive,
-            site_xpos,
-            xanchor,
-            xaxis,
-            sensordata,
-            warnings,
-            ctrl,
-        ):
+        c, gait = self._constants, self._gait_rows
+        if not kernels.control(c, gait, self._state, a, self._t, *self._control_data):
             raise ValueError(f"action must be finite, got {a.tolist()}")
-        mujoco.mj_step(model, data, nstep=self._frame_skip)
+        mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
         self._t += self._dt
         self._steps += 1
         obs = np.empty(self._obs_size, np.float32)
         terms = self._terms
         status = kernels.observe(
-            self._constants,
-            self._gait_rows,
-            self._lookahead,
-            self._obs_low,
-            self._obs_high,
-            self._state,
-            self._t,
-            qpos,
-            qvel,
-            xpos,
-            sensordata,
-            force,
-            warnings,
+            *(c, gait, self._lookahead, self._obs_low, self._obs_high, self._state, self._t),
+            *self._observe_data,
             obs,
             terms,
         )
