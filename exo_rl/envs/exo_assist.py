@@ -141,6 +141,16 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         return self._dt
 
     @property
+    def action_motors(self) -> tuple[int, ...]:
+        """The motor each action entry drives this episode.
+
+        Positions among the motors [left hip, left knee, right hip, right knee]; with
+        ``exo.actuated == "impaired"`` they follow the episode's impaired side.
+        """
+        n = int(self._constants[0]["n_actions"])
+        return tuple(int(m) for m in self._constants[0]["motor_of_action"][:n])
+
+    @property
     def model(self) -> mujoco.MjModel:
         """The compiled MuJoCo model of the current episode."""
         return self.physics.model
