@@ -1,15 +1,50 @@
-"""Training CLI (``python train.py --config configs/X.yaml``): arrives with the training issue.
+"""Train an assist policy with PPO from a YAML config.
 
-The PPO pipeline (issue 4) is not built yet (the environment is: ``exo_rl/ExoAssist-v0``);
-until it is, this command says so and exits with status 2 rather than pretending to train.
+    python train.py --config configs/base.yaml [--set ppo.learning_rate=1e-4 ...]
+                    [--out runs/NAME] [--resume]
+
+Writes the run folder described in :mod:`exo_rl.training` (default ``runs/<name>``, the
+config's ``name``). ``--resume`` continues the run in ``--out`` from its newest checkpoint
+with the remaining steps. A bad config or run folder prints what is wrong and exits with
+status 2.
 """
 
+from __future__ import annotations
+
+import argparse
 import sys
+import time
+from pathlib import Path
+
+from exo_rl.config_loader import ConfigError, load_run_config
+from exo_rl.training import TrainingError, train
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parses the command line, trains, prints where the outputs are; returns the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", required=True, help="YAML run config")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key"
+    )
+    parser.add_argument("--out", default=None, help="run folder (default runs/<name>)")
+    parser.add_argument("--resume", action="store_true", help="continue the run in --out")
+    args = parser.parse_args(argv)
+    try:
+        run = load_run_config(args.config, args.set)
+        out = Path(args.out) if args.out else Path("runs") / run.name
+        start = time.perf_counter()
+        result = train(run, out, resume=args.resume, argv=sys.argv if argv is None else argv)
+    except (ConfigError, TrainingError) as error:
+        print(f"train.py: {error}", file=sys.stderr)
+        return 2
+    minutes = (time.perf_counter() - start) / 60.0
+    print(f"trained {result.steps} steps in {minutes:.1f} min -> {result.run_dir}")
+    print(f"  final model: {result.final_model}")
+    if result.best_model is not None:
+        print(f"  best model:  {result.best_model}")
+    return 0
+
 
 if __name__ == "__main__":
-    print(
-        "train.py: training is not available yet: the PPO pipeline is open issue 4 "
-        "(the environment is exo_rl/ExoAssist-v0). Run `bash run.sh` for the paper analysis.",
-        file=sys.stderr,
-    )
-    sys.exit(2)
+    sys.exit(main())

@@ -1,0 +1,139 @@
+# exo_rl run configuration: every key with its default value (the schema in YAML form).
+#
+# Schema: exo_rl/run_config.py (RunConfig) and exo_rl/config.py (env). Load and check a file,
+# and print it resolved, with:  python -m exo_rl.config_loader configs/base.yaml [--set k=v]
+# Units are in the key names (_m, _kg, _s, _nm, _deg, ...); degrees only here, radians in code.
+# A variant starts with `extends: base.yaml` and sets only what differs; mappings merge key by
+# key, any other value (lists too) replaces the one below. Ranges [lo, hi] are sampled
+# uniformly per episode; [x, x] fixes the value.
+# Write numbers as you like: 1e6 and 3e-4 are fine (the loader reads them as numbers).
+# A test checks that this file holds every key and loads to the defaults in code.
+
+name: default                       # run name (in the run folder name): letters, digits, _ - .
+
+env:
+  wearer:
+    height_m: 1.7                   # stature, m
+    mass_kg: 70.0                   # body mass, kg
+    sex: male                       # male | female (the table's values for that sex)
+    table: de_leva_1996             # de_leva_1996 | winter_2009 | opensim_gait2354
+  exo:
+    actuated: both                  # both: motors on both legs | impaired: on that leg only
+    hip_peak_torque_nm: 80.0        # hip motor hardware peak (the action scale), N·m
+    knee_peak_torque_nm: 60.0       # knee motor hardware peak, N·m
+    hip_design_limit_nm: 60.0       # hip torque the device is sized for (penalised above), N·m
+    knee_design_limit_nm: 40.0      # knee design limit, N·m
+    torque_rate_limit_nm_per_s: null  # motor slew-rate limit, N·m/s; null: none
+    thigh_link_kg: 1.5              # thigh link with cuff and straps, kg
+    shank_link_kg: 1.5              # shank link with cuff and adjuster, kg
+    foot_kg: 0.5                    # foot plate and ankle strut, kg
+    hip_motor_kg: 1.2               # hip actuator (on the waist frame), kg
+    knee_motor_kg: 1.0              # knee actuator (a point mass at the knee), kg
+  ankle:                            # passive exoskeleton ankle: spring-damper about neutral
+    stiffness_nm_per_rad: 20.0      # spring about 0°, N·m/rad
+    damping_nm_s_per_rad: 1.0       # viscous damping, N·m·s/rad
+    range_deg: [-20.0, 45.0]        # mechanical stops, deg
+  impairment:                       # the impaired leg (default: moderate stroke hemiparesis)
+    side: left                      # left | right | random (drawn per episode)
+    hip:
+      strength: [0.6, 0.6]          # fraction of healthy strength (torque and its peak), 0-1
+      spasticity_nm_s_per_rad: [0.0, 0.0]  # resistance per rad/s above the threshold, N·m·s/rad
+      spasticity_threshold_deg_s: 60.0  # stretch velocity above which spasticity resists, deg/s
+      spasticity_direction: both    # motion resisted: flexion | extension | both
+      rom_deg: null                 # reduced range of motion [lo, hi], deg; null: normal
+    knee:
+      strength: [0.3, 0.3]
+      spasticity_nm_s_per_rad: [0.5, 0.5]
+      spasticity_threshold_deg_s: 60.0
+      spasticity_direction: both
+      rom_deg: null
+    ankle:
+      strength: [0.3, 0.3]
+      spasticity_nm_s_per_rad: [0.0, 0.0]
+      spasticity_threshold_deg_s: 60.0
+      spasticity_direction: both
+      rom_deg: null
+  neural:                           # the wearer's own joint control (healthy values)
+    hip_peak_nm_per_kg: 1.8         # healthy hip peak torque per kg body mass, N·m/kg
+    knee_peak_nm_per_kg: 2.0        # healthy knee peak, N·m/kg
+    ankle_peak_nm_per_kg: 2.0       # healthy ankle peak, N·m/kg
+    natural_frequency_hz: 4.0       # bandwidth of the wearer's joint tracking, Hz
+    hip_stiffness_nm_per_rad_per_kg: 3.0    # least hip servo stiffness (stance), N·m/rad per kg
+    knee_stiffness_nm_per_rad_per_kg: 3.0   # least knee servo stiffness, N·m/rad per kg
+    ankle_stiffness_nm_per_rad_per_kg: 5.0  # least ankle servo stiffness, N·m/rad per kg
+    damping_ratio: 1.0              # of the wearer's joint tracking, dimensionless
+  support:
+    mode: treadmill                 # suspended (pelvis fixed) | treadmill | overground
+    body_weight_support: 0.3        # fraction of body weight carried by the harness, 0-1
+    walking_speed_m_s: null         # belt / walking speed, m/s; null: the gait's own
+  gait:
+    preset: opensim_refit           # reference gait: opensim_refit | paper
+    stride_time_s: null             # stride period, s; null: the preset's
+  sim:
+    timestep_s: 0.002               # physics step, s
+    control_dt_s: 0.02              # policy step, s (50 Hz); a whole multiple of timestep_s
+    episode_duration_s: 10.0        # time limit, s; a whole multiple of control_dt_s
+    integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
+    floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
+  reward:
+    weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0)
+      tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking
+      design_limit_l2: -1.0         # torque beyond the design limits
+      effort_l2: -0.05              # (torque / peak)²
+      action_rate_l2: -0.05         # change of the command between policy steps
+    tracking_sigma_deg: 10.0        # tracking error at which tracking_exp falls to 1/e, deg
+    impaired_leg_weight: 3.0        # weight of the impaired leg's error (healthy leg: 1)
+  observation:
+    lookahead_s: [0.05, 0.1, 0.2]   # times ahead at which the reference is also shown, s
+    velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s
+  termination:
+    joint_stop_tolerance_deg: 10.0  # this far beyond a mechanical stop ends the episode, deg
+    collapse_height_fraction: 0.6   # pelvis below this fraction of standing hip height: collapse
+
+ppo:                                # stable-baselines3 PPO (same names as its arguments)
+  learning_rate: 3e-4               # Adam step size
+  n_steps: 1024                     # steps per environment per rollout
+  batch_size: 256                   # minibatch, steps; must divide n_steps * train.n_envs
+  n_epochs: 10                      # passes over each rollout
+  gamma: 0.99                       # discount per policy step (0.02 s)
+  gae_lambda: 0.95                  # GAE bias/variance trade-off
+  clip_range: 0.2                   # PPO probability-ratio clip
+  ent_coef: 0.0                     # entropy bonus weight
+  vf_coef: 0.5                      # value loss weight
+  max_grad_norm: 0.5                # gradient clipping, global L2 norm
+  target_kl: null                   # stop an update's epochs above this KL; null: never
+  net_arch: [128, 128]              # hidden layer widths (policy and value networks)
+  activation: tanh                  # tanh | relu
+  log_std_init: -1.0                # initial log std of the Gaussian policy (std 0.37 of [-1, 1])
+  use_sde: false                    # state-dependent exploration (gSDE)
+
+train:                              # step counts are environment steps over all envs
+  total_timesteps: 1_000_000        # training budget, steps
+  n_envs: 8                         # parallel environments (env i is seeded seed + i)
+  vec_env: dummy                    # dummy: in this process | subproc: one process per env
+  seed: 0                           # seed of PPO and of the training environments
+  normalize_observation: true       # running mean / std of observations (VecNormalize)
+  normalize_reward: true            # rewards scaled by the return's running std
+  checkpoint_every_steps: 100_000   # save the model every this many steps
+  eval_every_steps: 100_000         # evaluate during training every this many steps
+  eval_episodes: 4                  # episodes per evaluation during training
+  residual: false                   # true: the action adds to the Lagrange feedforward
+  progress_bar: true                # progress bar while training
+
+baselines:                          # analytic controllers (and the residual policy's base)
+  lagrange:                         # feedforward: inverse dynamics of the reference gait
+    equations: corrected            # corrected | paper (eqs. 19-20 as printed)
+    share: 1.0                      # fraction of the Lagrange torque the exoskeleton gives, 0-1
+    phases: all                     # all: whole gait cycle | swing: swing phase only
+  pd:                               # PD feedback on the reference (lagrange_pd baseline)
+    hip_kp_nm_per_rad: 100.0        # hip stiffness, N·m/rad
+    knee_kp_nm_per_rad: 60.0        # knee stiffness, N·m/rad
+    hip_kd_nm_s_per_rad: 5.0        # hip damping, N·m·s/rad
+    knee_kd_nm_s_per_rad: 3.0       # knee damping, N·m·s/rad
+
+evaluation:                         # after training, on held-out seeds
+  episodes: 8                       # episodes per controller
+  seed: 1000                        # first evaluation seed (episode k: seed + k); must not
+                                    # overlap the training seeds train.seed .. + n_envs - 1
+  baselines: [zero, lagrange, lagrange_pd]  # analytic controllers evaluated beside the policy
+  episode_duration_s: null          # episode length, s; null: env.sim.episode_duration_s
