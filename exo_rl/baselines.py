@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,20 +40,6 @@ Equations = Literal["corrected", "paper"]
 Phases = Literal["all", "swing"]
 TABLE_SAMPLES = 2000  # samples of the feedforward over one gait cycle (linear interpolation)
 HALF_CYCLE = 0.5  # the left leg runs half a cycle after the right
-
-
-class Predictor(Protocol):
-    """Anything evaluated like a stable-baselines3 policy."""
-
-    def predict(
-        self,
-        observation: NDArray[Any],
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = False,
-    ) -> tuple[NDArray[np.float32], Any]:
-        """The action for an observation (or a batch), and the recurrent state (None)."""
-        ...
 
 
 @dataclass(frozen=True)

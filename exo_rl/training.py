@@ -47,7 +47,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
-from exo_rl.baselines import LagrangeFeedforward, MotorMap, Predictor, motors_of
+from exo_rl.baselines import LagrangeFeedforward, MotorMap, motors_of
 from exo_rl.config_loader import dump_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.rewards import TERM_NAMES
@@ -375,7 +375,7 @@ def train(
 
 
 class TrainedPolicy:
-    """A saved PPO model with its normalisation statistics, as a :class:`Predictor`.
+    """A saved PPO model with its normalisation statistics, as a :class:`exo_rl.policy.Predictor`.
 
     Observations are normalised with the saved statistics (frozen); with a residual run the
     Lagrange feedforward is added to the model's action, as in training.
@@ -447,19 +447,18 @@ def load_policy(run_dir: Path, which: str = "best") -> tuple[TrainedPolicy, RunC
         model_path, stats_path = found[0]
     model = PPO.load(model_path, device="cpu")
     env = ExoAssistEnv(run.env)
-    stats = VecNormalize.load(str(stats_path), DummyVecEnv([lambda: env]))
-    stats.training, stats.norm_reward = False, False
     if model.observation_space.shape != env.observation_space.shape:
         raise TrainingError(
             f"{model_path}: the model observes shape {model.observation_space.shape}, the "
             f"run's env gives {env.observation_space.shape}"
         )
+    stats = VecNormalize.load(str(stats_path), DummyVecEnv([lambda: env]))
+    stats.training, stats.norm_reward = False, False
     residual = feedforward_for(run, env) if run.train.residual else None
     return TrainedPolicy(model, stats, residual), run
 
 
 __all__ = [
-    "Predictor",
     "ResidualAction",
     "TrainResult",
     "TrainedPolicy",
