@@ -1,15 +1,86 @@
-"""Evaluation CLI (``python evaluate.py RUN_DIR ...``): arrives with the training issue.
+"""Evaluate trained runs and the analytic baselines on the same episodes; write the report.
 
-The PPO pipeline (issue 4) is not built yet (the environment is: ``exo_rl/ExoAssist-v0``);
-until it is, this command says so and exits with status 2 rather than pretending to evaluate.
+    python evaluate.py [--config configs/X.yaml] [--set env.wearer.mass_kg=90 ...]
+                       [--run runs/NAME[:best|final|latest] ...]
+                       [--baselines zero lagrange lagrange_pd | --no-baselines]
+                       [--episodes N] [--seed S] [--out reports/NAME]
+
+The evaluation env, the baselines' options and the episodes come from ``--config`` (default:
+the first run's own config, else ``configs/base.yaml``) and ``--set``; they may describe another
+wearer or impairment than the runs were trained on. Writes ``metrics.json``, ``episodes.csv``,
+``report.md``, ``report.html`` and ``figures/`` (:mod:`exo_rl.evaluation.report`). A bad
+config, a missing run or a model that does not fit the env prints the reason and exits 2.
 """
 
+from __future__ import annotations
+
+import argparse
+import shlex
 import sys
+import time
+from pathlib import Path
+
+from exo_rl.config_loader import ConfigError, dump_run_config, load_run_config
+from exo_rl.evaluation.report import ReportContext, write_report
+from exo_rl.evaluation.runner import evaluation_seeds, parse_run, resolve_policies, run_policies
+from exo_rl.training import CONFIG_FILE, TrainingError
+
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "base.yaml"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parses the command line, evaluates, writes the report; returns the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default=None, help="YAML run config of the evaluation")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--run", action="append", default=[], help="trained run folder[:which]")
+    parser.add_argument("--baselines", nargs="*", default=None, help="baselines to evaluate")
+    parser.add_argument("--no-baselines", action="store_true", help="evaluate the runs only")
+    parser.add_argument("--episodes", type=int, default=None, help="episodes per policy")
+    parser.add_argument("--seed", type=int, default=None, help="first evaluation seed")
+    parser.add_argument("--out", default=None, help="report folder (default reports/<name>)")
+    args = parser.parse_args(argv)
+    overrides = list(args.set)
+    if args.episodes is not None:
+        overrides.append(f"evaluation.episodes={args.episodes}")
+    if args.seed is not None:
+        overrides.append(f"evaluation.seed={args.seed}")
+    try:
+        if args.config is not None:
+            config = Path(args.config)
+        elif args.run:
+            folder = parse_run(args.run[0])[0]
+            if not folder.is_dir():
+                raise TrainingError(f"{folder}: no such run folder")
+            config = folder / CONFIG_FILE
+        else:
+            config = DEFAULT_CONFIG
+        evaluation = load_run_config(config, overrides)
+        baselines = (
+            []
+            if args.no_baselines
+            else list(evaluation.evaluation.baselines if args.baselines is None else args.baselines)
+        )
+        policies = resolve_policies(evaluation, args.run, baselines)
+        start = time.perf_counter()
+        records = run_policies(evaluation, policies.policies)
+        out = Path(args.out) if args.out else Path("reports") / evaluation.name
+        command = shlex.join(["python", "evaluate.py", *(sys.argv[1:] if argv is None else argv)])
+        context = ReportContext(
+            title=f"exo_rl evaluation: config '{evaluation.name}'",
+            command=command,
+            config_yaml=dump_run_config(evaluation),
+            seeds=evaluation_seeds(evaluation),
+            notes=policies.notes,
+        )
+        files = write_report(records, out, context)
+    except (ConfigError, TrainingError, ValueError) as error:
+        print(f"evaluate.py: {error}", file=sys.stderr)
+        return 2
+    seconds = time.perf_counter() - start
+    print(f"evaluated {len(records)} policies in {seconds:.0f} s -> {files['markdown']}")
+    return 0
+
 
 if __name__ == "__main__":
-    print(
-        "evaluate.py: evaluation is not available yet: the PPO pipeline is open issue 4 "
-        "(the environment is exo_rl/ExoAssist-v0). Run `bash run.sh` for the paper analysis.",
-        file=sys.stderr,
-    )
-    sys.exit(2)
+    sys.exit(main())

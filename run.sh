@@ -1,6 +1,20 @@
 #!/usr/bin/env bash
-# Quick start, main job: set up .venv, then run the paper analysis (writes reports/paper/).
+# Quick start, main job: set up .venv, run the paper analysis (reports/paper/), train PPO on the
+# default config (runs/default/), evaluate it against the analytic baselines on held-out seeds
+# and write the report (reports/default/report.md and report.html).
+# Idempotent: a finished run is evaluated again, an interrupted one resumes from its checkpoint.
 set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/setup.sh
-exec .venv/bin/python -m exo_rl.paper --out reports/paper "$@"
+py=.venv/bin/python
+"$py" -m exo_rl.paper --out reports/paper
+run=runs/default
+if [ -f "$run/final_model.zip" ]; then
+  echo "[run.sh] $run is trained already: evaluating it (delete the folder to train again)"
+elif [ -f "$run/checkpoints/latest.json" ]; then
+  echo "[run.sh] resuming the interrupted run in $run"
+  "$py" train.py --config configs/base.yaml --out "$run" --resume
+else
+  "$py" train.py --config configs/base.yaml --out "$run"
+fi
+"$py" evaluate.py --run "$run" --out reports/default

@@ -34,6 +34,8 @@ from exo_rl.gait.reference import GaitReference
 from exo_rl.model_parts import reference_gait
 from exo_rl.names import SIDES
 from exo_rl.observations import ObservationLayout
+from exo_rl.policy import Predictor
+from exo_rl.run_config import BASELINE_NAMES, BaselinesConfig
 
 FloatArray = NDArray[np.float64]
 Equations = Literal["corrected", "paper"]
@@ -244,3 +246,37 @@ class FeedforwardPD(LagrangeFeedforward):
         )
         feedback = self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
         return self.torque_nm(phase) + feedback
+
+
+def build_baseline(
+    name: str, env_cfg: EnvConfig, layout: ObservationLayout, baselines: BaselinesConfig
+) -> Predictor:
+    """The baseline ``name`` ("zero", "lagrange", "lagrange_pd") for an env of ``env_cfg``.
+
+    Args:
+        name: one of :data:`exo_rl.run_config.BASELINE_NAMES`.
+        env_cfg: the env the baseline acts in.
+        layout: that env's observation layout.
+        baselines: the options (``RunConfig.baselines``).
+
+    Raises:
+        ValueError: an unknown name, or motors whose leg changes per episode (:func:`motors_of`).
+    """
+    motors = MotorMap.for_config(env_cfg, motors_of(env_cfg))
+    lag, pd = baselines.lagrange, baselines.pd
+    if name == "zero":
+        return ZeroAssist(layout, motors)
+    if name == "lagrange":
+        return LagrangeFeedforward(env_cfg, layout, motors, lag.equations, lag.share, lag.phases)
+    if name == "lagrange_pd":
+        return FeedforwardPD(
+            env_cfg,
+            layout,
+            motors,
+            (pd.hip_kp_nm_per_rad, pd.knee_kp_nm_per_rad),
+            (pd.hip_kd_nm_s_per_rad, pd.knee_kd_nm_s_per_rad),
+            lag.equations,
+            lag.share,
+            lag.phases,
+        )
+    raise ValueError(f"unknown baseline {name!r}; known: {', '.join(BASELINE_NAMES)}")

@@ -11,6 +11,7 @@
       best_model.zip       the best model of the periodic evaluations, and
       best_vecnormalize.pkl  its normalisation statistics
       final_model.zip, final_vecnormalize.pkl   at the end
+      training.json        steps and the wall time spent learning, over all sessions
       logs/                progress.csv, TensorBoard events, evaluations.npz
       monitor/             per-env episode logs (SB3 Monitor)
 
@@ -30,6 +31,7 @@ import os
 import platform
 import shlex
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import metadata
@@ -48,12 +50,14 @@ from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
 from exo_rl.baselines import LagrangeFeedforward, MotorMap, motors_of
+from exo_rl.config import EnvConfig
 from exo_rl.config_loader import dump_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.rewards import TERM_NAMES
 from exo_rl.run_config import RunConfig
 
 CONFIG_FILE = "config.yaml"
+TRAINING_FILE = "training.json"  # steps and wall time of the learning, over all sessions
 CHECKPOINTS = "checkpoints"
 LATEST = "latest.json"
 VERSIONED_PACKAGES = (
@@ -67,10 +71,10 @@ class TrainingError(RuntimeError):
 
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
-    """The Lagrange feedforward of ``run.baselines.lagrange`` for an env of ``run.env``."""
+    """The Lagrange feedforward of ``run.baselines.lagrange`` for ``env`` (its own config)."""
     lag = run.baselines.lagrange
-    motors = MotorMap.for_config(run.env, motors_of(run.env))
-    return LagrangeFeedforward(run.env, env.layout, motors, lag.equations, lag.share, lag.phases)
+    motors = MotorMap.for_config(env.cfg, motors_of(env.cfg))
+    return LagrangeFeedforward(env.cfg, env.layout, motors, lag.equations, lag.share, lag.phases)
 
 
 class ResidualAction(gym.ActionWrapper[Any, Any, Any]):
@@ -252,6 +256,20 @@ class TrainResult:
     best_model: Path | None
 
 
+def _record_training_time(run_dir: Path, steps: int, seconds: float) -> None:
+    """Adds a session's wall time to ``training.json`` (steps, wall time over all sessions)."""
+    path = run_dir / TRAINING_FILE
+    before = json.loads(path.read_text()) if path.exists() else {"wall_time_s": 0.0}
+    entry = {"steps": steps, "wall_time_s": float(before["wall_time_s"]) + seconds}
+    _write_text(path, json.dumps(entry))
+
+
+def training_summary(run_dir: Path) -> dict[str, Any] | None:
+    """``training.json`` of a finished run (steps, wall time in s over all sessions), or None."""
+    path = Path(run_dir) / TRAINING_FILE
+    return dict(json.loads(path.read_text())) if path.exists() else None
+
+
 def _latest_checkpoint(run_dir: Path) -> tuple[Path, Path, int] | None:
     latest = run_dir / CHECKPOINTS / LATEST
     if not latest.exists():
@@ -358,6 +376,7 @@ def train(
     )
     checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps)
     remaining = t.total_timesteps - model.num_timesteps
+    started = time.perf_counter()
     if remaining > 0:
         model.learn(
             total_timesteps=remaining,
@@ -368,6 +387,7 @@ def train(
     checkpoints.save()
     final = run_dir / "final_model.zip"
     _save_pair(model, venv, final, run_dir / "final_vecnormalize.pkl")
+    _record_training_time(run_dir, model.num_timesteps, time.perf_counter() - started)
     train_venv.close()
     eval_venv.close()
     best = run_dir / "best_model.zip"
@@ -413,16 +433,21 @@ class TrainedPolicy:
         return action, state
 
 
-def load_policy(run_dir: Path, which: str = "best") -> tuple[TrainedPolicy, RunConfig]:
+def load_policy(
+    run_dir: Path, which: str = "best", env_cfg: EnvConfig | None = None
+) -> tuple[TrainedPolicy, RunConfig]:
     """The trained policy of a run folder and the run's config.
 
     Args:
         run_dir: a folder written by :func:`train`.
         which: ``"best"`` (falls back to final when there is no best model), ``"final"``, or
             ``"latest"`` (the newest checkpoint).
+        env_cfg: the env the policy will act in (default: the run's own); its observation and
+            action spaces must be the model's, and a residual policy's feedforward is
+            computed for it (for its wearer).
 
     Raises:
-        TrainingError: a folder without a run or without that model.
+        TrainingError: a folder without a run or without that model, or spaces that differ.
     """
     from exo_rl.config_loader import load_run_config
 
@@ -446,12 +471,17 @@ def load_policy(run_dir: Path, which: str = "best") -> tuple[TrainedPolicy, RunC
             raise TrainingError(f"{run_dir}: no {which} model (with its normalisation) found")
         model_path, stats_path = found[0]
     model = PPO.load(model_path, device="cpu")
-    env = ExoAssistEnv(run.env)
-    if model.observation_space.shape != env.observation_space.shape:
-        raise TrainingError(
-            f"{model_path}: the model observes shape {model.observation_space.shape}, the "
-            f"run's env gives {env.observation_space.shape}"
-        )
+    target = run.env if env_cfg is None else env_cfg
+    env = ExoAssistEnv(target)
+    for what, ours, theirs in (
+        ("observes", model.observation_space.shape, env.observation_space.shape),
+        ("acts with", model.action_space.shape, env.action_space.shape),
+    ):
+        if ours != theirs:
+            raise TrainingError(
+                f"{model_path}: the model {what} shape {ours}, the env it is evaluated on "
+                f"has {theirs}"
+            )
     stats = VecNormalize.load(str(stats_path), DummyVecEnv([lambda: env]))
     stats.training, stats.norm_reward = False, False
     residual = feedforward_for(run, env) if run.train.residual else None
