@@ -117,7 +117,7 @@ train:                              # step counts are environment steps over all
   checkpoint_every_steps: 100_000   # save the model every this many steps
   eval_every_steps: 100_000         # evaluate during training every this many steps
   eval_episodes: 4                  # episodes per evaluation during training
-  residual: false                   # true: the action adds to the Lagrange feedforward
+  residual: true                    # true: the action adds to the Lagrange feedforward
   progress_bar: true                # progress bar while training
 
 baselines:                          # analytic controllers (and the residual policy's base)

@@ -124,7 +124,7 @@ class TrainConfig(Section):
     )
     eval_episodes: Count = Field(4, ge=1, description="episodes per evaluation during training")
     residual: bool = Field(
-        False,
+        True,
         description="True: the policy's action adds to the Lagrange feedforward baseline "
         "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
     )
