@@ -110,12 +110,16 @@ def _batched(obs: NDArray[Any], size: int) -> tuple[FloatArray, bool]:
     return np.atleast_2d(arr), arr.ndim == 1
 
 
-class ZeroAssist:
-    """No exoskeleton torque."""
+class Controller:
+    """Base of the controllers: SB3's ``predict`` over :meth:`actions` of a batch."""
 
     def __init__(self, layout: ObservationLayout, motors: MotorMap) -> None:
-        """Args: the env's observation layout and motor map (for the shapes)."""
+        """Args: the env's observation layout and motor map."""
         self.layout, self.motors = layout, motors
+
+    def actions(self, obs: FloatArray) -> NDArray[np.float32]:
+        """Actions for a batch of observations (n, size) -> (n, number of actions)."""
+        raise NotImplementedError
 
     def predict(
         self,
@@ -124,13 +128,21 @@ class ZeroAssist:
         episode_start: Any = None,
         deterministic: bool = False,
     ) -> tuple[NDArray[np.float32], Any]:
-        """Zeros of the action's shape (batched like the observation)."""
+        """The action for one observation or a batch (leading axis); no recurrent state."""
         obs, single = _batched(observation, self.layout.size)
-        action = np.zeros((obs.shape[0], len(self.motors.motors)), np.float32)
+        action = self.actions(obs)
         return (action[0] if single else action), None
 
 
-class LagrangeFeedforward:
+class ZeroAssist(Controller):
+    """No exoskeleton torque."""
+
+    def actions(self, obs: FloatArray) -> NDArray[np.float32]:
+        """Zeros of the action's shape."""
+        return np.zeros((obs.shape[0], len(self.motors.motors)), np.float32)
+
+
+class LagrangeFeedforward(Controller):
     """The Lagrange feedforward of the reference gait (see the module docstring).
 
     The torque of the right leg over one cycle is tabulated once from
@@ -164,7 +176,7 @@ class LagrangeFeedforward:
             raise ValueError(f"share must lie in [0, 1], got {share}")
         if phases not in ("all", "swing"):
             raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
-        self.layout, self.motors = layout, motors
+        super().__init__(layout, motors)
         self.gait: GaitReference = reference_gait(env_cfg)
         leg = anthropometry.combined_leg(
             env_cfg.wearer.wearer(), env_cfg.exo.links(), com_offsets=equations == "corrected"
@@ -191,20 +203,13 @@ class LagrangeFeedforward:
         ]
         return np.stack(columns, axis=-1)
 
-    def _torque_from_obs(self, obs: FloatArray) -> FloatArray:
+    def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
+        """Motor torques for a batch of observations before clipping, N·m, (n, 4)."""
         return self.torque_nm(_phase(self.layout, obs))
 
-    def predict(
-        self,
-        observation: NDArray[Any],
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = False,
-    ) -> tuple[NDArray[np.float32], Any]:
-        """The feedforward action at the observed gait phase (batched like the observation)."""
-        obs, single = _batched(observation, self.layout.size)
-        action = self.motors.action(self._torque_from_obs(obs))
-        return (action[0] if single else action), None
+    def actions(self, obs: FloatArray) -> NDArray[np.float32]:
+        """The commanded torques clipped to the design limits, over the hardware peak."""
+        return self.motors.action(self.commanded_torque_nm(obs))
 
 
 class FeedforwardPD(LagrangeFeedforward):
@@ -236,7 +241,8 @@ class FeedforwardPD(LagrangeFeedforward):
         qd = [self.gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
         self._qd_ref = np.concatenate(qd, axis=1)  # (n, 4) in motor order
 
-    def _torque_from_obs(self, obs: FloatArray) -> FloatArray:
+    def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
+        """Feedforward plus feedback, N·m, (n, 4), before clipping."""
         phase = _phase(self.layout, obs)
         q = self.layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
         qd = self.layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]

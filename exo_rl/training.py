@@ -280,23 +280,13 @@ def _latest_checkpoint(run_dir: Path) -> tuple[Path, Path, int] | None:
 
 
 def _ppo(run: RunConfig, venv: VecNormalize) -> PPO:
+    """A fresh PPO model: ``run.ppo``'s keys are PPO's own arguments of the same names."""
     p = run.ppo
     activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation]
     return PPO(
         "MlpPolicy",
         venv,
-        learning_rate=p.learning_rate,
-        n_steps=p.n_steps,
-        batch_size=p.batch_size,
-        n_epochs=p.n_epochs,
-        gamma=p.gamma,
-        gae_lambda=p.gae_lambda,
-        clip_range=p.clip_range,
-        ent_coef=p.ent_coef,
-        vf_coef=p.vf_coef,
-        max_grad_norm=p.max_grad_norm,
-        target_kl=p.target_kl,
-        use_sde=p.use_sde,
+        **p.model_dump(exclude={"net_arch", "activation", "log_std_init"}),
         policy_kwargs={
             "net_arch": list(p.net_arch),
             "activation_fn": activation,

@@ -1,7 +1,10 @@
-"""Shared fixtures: where the OpenSim Gait2354 trial lives (tests using it skip without it)."""
+"""Shared fixtures: where the OpenSim Gait2354 trial lives (tests using it skip without it),
+and running the repository's command-line scripts."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -16,3 +19,17 @@ def opensim_dir() -> Path:
     if folder is None:
         pytest.skip(f"OpenSim trial folder not found (../shared/data/... or ${DATA_ENV_VAR})")
     return folder
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_script(script: str, *args: str) -> subprocess.CompletedProcess[str]:
+    """Runs ``python <repo>/<script> args`` from the repository root; captures its output."""
+    return subprocess.run(
+        [sys.executable, str(ROOT / script), *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )

@@ -1,11 +1,10 @@
 """evaluate.py end to end: baselines and a trained run on the same seeds; bad input exits 2."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import run_script
 
 from exo_rl.config_loader import load_run_config
 from exo_rl.training import train
@@ -15,13 +14,7 @@ SMOKE = ROOT / "configs" / "smoke.yaml"
 
 
 def _evaluate(*args):
-    return subprocess.run(
-        [sys.executable, str(ROOT / "evaluate.py"), *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    return run_script("evaluate.py", *args)
 
 
 @pytest.fixture(scope="module")
