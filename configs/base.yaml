@@ -78,7 +78,8 @@ env:
   reward:
     weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0)
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking
-      design_limit_l2: -1.0         # torque beyond the design limits
+      design_limit_l1: -10.0        # torque beyond the design limits, linear (no free margin)
+      design_limit_l2: -1.0         # torque beyond the design limits, quadratic
       effort_l2: -0.05              # (torque / peak)²
       action_rate_l2: -0.05         # change of the command between policy steps
     tracking_sigma_deg: 10.0        # tracking error at which tracking_exp falls to 1/e, deg

@@ -249,6 +249,7 @@ class RewardConfig(Section):
     weights: dict[str, float] = Field(
         default_factory=lambda: {
             "tracking_exp": 1.0,
+            "design_limit_l1": -10.0,
             "design_limit_l2": -1.0,
             "effort_l2": -0.05,
             "action_rate_l2": -0.05,

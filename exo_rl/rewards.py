@@ -56,6 +56,16 @@ def tracking_exp(x: RewardInputs) -> float:
     return math.exp(-mean_sq / x.tracking_sigma_rad**2)
 
 
+def design_limit_l1(x: RewardInputs) -> float:
+    """Σ max(0, |τ| - limit) / limit: zero within the design limits, linear beyond. >= 0.
+
+    Unlike :func:`design_limit_l2` its slope does not vanish at the limit, so that a policy
+    gains nothing by riding just above it.
+    """
+    excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
+    return float(np.sum(excess))
+
+
 def design_limit_l2(x: RewardInputs) -> float:
     """Σ (max(0, |τ| - limit) / limit)²: zero within the design limits, growing beyond. >= 0."""
     excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
@@ -76,6 +86,7 @@ def action_rate_l2(x: RewardInputs) -> float:
 
 TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "tracking_exp": tracking_exp,
+    "design_limit_l1": design_limit_l1,
     "design_limit_l2": design_limit_l2,
     "effort_l2": effort_l2,
     "action_rate_l2": action_rate_l2,

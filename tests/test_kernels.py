@@ -207,7 +207,7 @@ def test_steps_equal_the_definitions(case):
         for name in TERM_NAMES:
             assert info[f"reward_{name}"] == pytest.approx(weighted[name], rel=RTOL, abs=ATOL)
         np.testing.assert_allclose(info["exo_torque_nm"], p.exo_torques().ravel(), rtol=RTOL)
-        over_limit_steps += info["raw_design_limit_l2"] > 0.0
+        over_limit_steps += info["raw_design_limit_l1"] > 0.0
         previous = clipped
     assert stance_steps > 0 or env.physics.index.mode == "suspended"
     assert over_limit_steps > 0  # the design-limit term was exercised

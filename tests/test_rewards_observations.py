@@ -43,6 +43,12 @@ def test_design_limit_penalty_starts_at_the_limit_and_grows():
     beyond = _inputs(exo_torque_nm=np.array([72.0, -40.0, 0.0, 0.0]))
     assert rewards.design_limit_l2(at_limit) == 0.0
     assert rewards.design_limit_l2(beyond) == pytest.approx((12.0 / 60.0) ** 2)
+    assert rewards.design_limit_l1(at_limit) == 0.0
+    assert rewards.design_limit_l1(beyond) == pytest.approx(12.0 / 60.0)
+    # Linear: just above the limit it already costs in proportion (no free margin).
+    just = _inputs(exo_torque_nm=np.array([60.6, -40.0, 0.0, 0.0]))
+    assert rewards.design_limit_l1(just) == pytest.approx(0.01)
+    assert rewards.design_limit_l2(just) == pytest.approx(1e-4)
 
 
 def test_combine_sums_exactly_and_ignores_unweighted_terms():

@@ -28,7 +28,7 @@ def _train_cli(*args):
     return run_script("train.py", *args)
 
 
-def test_smoke_config_trains_end_to_end_and_the_policy_loads(tmp_path):
+def test_smoke_config_trains_and_evaluates_end_to_end_in_subprocesses(tmp_path):
     out = tmp_path / "run"
     done = _train_cli("--config", str(SMOKE), "--out", str(out))
     assert done.returncode == 0, done.stderr[-3000:]
@@ -48,6 +48,11 @@ def test_smoke_config_trains_end_to_end_and_the_policy_loads(tmp_path):
     obs, _ = env.reset(seed=5)
     action, _ = policy.predict(obs, deterministic=True)
     assert action.shape == env.action_space.shape and np.all(np.abs(action) <= 1.0)
+    # ... and evaluate.py reports it beside the baselines.
+    report = tmp_path / "report"
+    done = run_script("evaluate.py", "--run", str(out), "--episodes", "1", "--out", str(report))
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "| PPO run |" in (report / "report.md").read_text()
 
 
 def test_a_bad_config_or_folder_exits_2_with_the_reason(tmp_path):

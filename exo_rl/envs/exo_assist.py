@@ -17,8 +17,8 @@ Observation Space:
     (named slices, see :func:`exo_rl.observations.make_layout`).
 
 Rewards:
-    Σ weight · term over :mod:`exo_rl.rewards` (tracking_exp, design_limit_l2, effort_l2,
-    action_rate_l2); ``info["reward_<term>"]`` are the weighted terms (they add up to the
+    Σ weight · term over :mod:`exo_rl.rewards` (tracking_exp, design_limit_l1, design_limit_l2,
+    effort_l2, action_rate_l2); ``info["reward_<term>"]`` are the weighted terms (they add up to the
     reward exactly) and ``info["raw_<term>"]`` the raw ones.
 
 Starting State:

@@ -41,6 +41,7 @@ from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
 from exo_rl.gait.reference import GaitReference
 from exo_rl.gait.series import FourierSeries
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES
+from exo_rl.rewards import TERM_NAMES
 
 N_LEG = len(SIDES) * len(JOINTS)  # leg joints, flat side-major [left hip, knee, ankle, right ...]
 N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, right hip, knee]
@@ -51,7 +52,11 @@ MOTOR_JOINT = tuple(
 MAX_WARNINGS = 8  # room for the instability warnings watched (physics.INSTABILITY_WARNINGS)
 # Layout of the terms output of observe(): the reward, the weighted terms, the raw terms (both
 # in rewards.TERM_NAMES order), the torque of each exo motor (N·m).
-N_TERMS = 4
+# The terms observe() computes, in its order: rewards.TERMS' (checked below).
+KERNEL_TERMS = ("tracking_exp", "design_limit_l1", "design_limit_l2", "effort_l2", "action_rate_l2")
+if KERNEL_TERMS != TERM_NAMES:
+    raise ImportError(f"kernels compute {KERNEL_TERMS}, exo_rl.rewards defines {TERM_NAMES}")
+N_TERMS = len(KERNEL_TERMS)
 TOTAL, WEIGHTED, RAW, TORQUE = 0, 1, 1 + N_TERMS, 1 + 2 * N_TERMS
 TERMS_SIZE = TORQUE + N_MOTOR
 # Status of a step (observe's return value; the detail is in STATE's "detail").
@@ -406,20 +411,22 @@ def observe(  # noqa: C901  (one loop per part, as in the definitions)
         weighted_sq += p.joint_weight[m] * (err * err)
     for m in range(N_MOTOR):
         terms[TORQUE + m] = actuator_force[p.exo_actuator[m]] * p.exo_gear[m]
-    limit_sq, effort_sq, rate_sq = 0.0, 0.0, 0.0
+    limit_abs, limit_sq, effort_sq, rate_sq = 0.0, 0.0, 0.0, 0.0
     for i in range(p.n_actions):
         torque = terms[TORQUE + p.motor_of_action[i]]
         excess = abs(torque) - p.design_limit[i]
         excess = (excess if excess > 0.0 else 0.0) / p.design_limit[i]
+        limit_abs += excess
         limit_sq += excess * excess
         ratio = torque / p.peak_torque[i]
         effort_sq += ratio * ratio
         delta = s.action[i] - s.previous_action[i]
         rate_sq += delta * delta
     terms[RAW] = math.exp(-(weighted_sq / p.joint_weight_sum) / p.sigma_sq)
-    terms[RAW + 1] = limit_sq
-    terms[RAW + 2] = effort_sq / p.n_actions
-    terms[RAW + 3] = rate_sq / p.n_actions
+    terms[RAW + 1] = limit_abs
+    terms[RAW + 2] = limit_sq
+    terms[RAW + 3] = effort_sq / p.n_actions
+    terms[RAW + 4] = rate_sq / p.n_actions
     total = 0.0
     for j in range(N_TERMS):
         terms[WEIGHTED + j] = p.term_weight[j] * terms[RAW + j]
