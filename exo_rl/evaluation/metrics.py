@@ -74,7 +74,7 @@ import math
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -87,6 +87,7 @@ BoolArray = NDArray[np.bool_]
 Metrics = dict[str, Any]
 
 SETTLE_S = 1.0  # default start-up time left out of every metric, s
+Clock = Literal["contact", "reference"]  # what delimits gait cycles (gait_events)
 DEBOUNCE_S = 0.08  # contact runs and gaps up to about this long make no gait event, s
 CYCLE_DURATION_TOLERANCE = 0.3  # cycles off period_s by more than this fraction are dropped
 N_POINTS = 101  # samples of a resampled cycle: 0, 1, ..., 100 %
@@ -233,12 +234,20 @@ def _clock_events(
     return strikes, toe_offs[toe_offs <= t_end + _EPS_S], np.asarray(phase < record.toe_off_phase)
 
 
-def gait_events(record: EpisodeRecord, settle_s: float = SETTLE_S) -> dict[Side, LegEvents]:
+def gait_events(
+    record: EpisodeRecord, settle_s: float = SETTLE_S, cycles: Clock = "contact"
+) -> dict[Side, LegEvents]:
     """Heel strikes, toe-offs, complete cycles and stance of each leg (module docstring).
 
     Args:
         record: the episode.
         settle_s: start-up time after the reset without events, s.
+        cycles: ``"contact"``: cycles run between the leg's detected heel strikes (gait
+            analysis' convention; the reference clock when suspended); ``"reference"``: between
+            the heel strikes of the leg's reference (phase 0 of its own reference clock), so
+            that every policy's cycles are the same stretches of time and line up with the
+            reference, as the tracking error measures it. Toe-offs and stance come from the
+            foot contact either way (the reference clock when suspended).
 
     Returns:
         The events of each leg, keyed by side.
@@ -252,6 +261,8 @@ def gait_events(record: EpisodeRecord, settle_s: float = SETTLE_S) -> dict[Side,
         else:
             stance = _debounced(record.contact[:, i], half_width)
             strikes, toe_offs = _edges(stance, record.time_s, record.dt_s)
+        if cycles == "reference":
+            strikes = _clock_events(record, side, t_from)[0]
         strikes = strikes[strikes >= t_from - _EPS_S]
         toe_offs = toe_offs[toe_offs >= t_from - _EPS_S]
         starts, ends, cycle_toe_offs = [], [], []
@@ -314,7 +325,10 @@ def _profiles(record: EpisodeRecord, events: LegEvents, n_points: int) -> LegCyc
 
 
 def cycle_profiles(
-    record: EpisodeRecord, settle_s: float = SETTLE_S, n_points: int = N_POINTS
+    record: EpisodeRecord,
+    settle_s: float = SETTLE_S,
+    n_points: int = N_POINTS,
+    cycles: Clock = "contact",
 ) -> dict[Side, LegCycles]:
     """Each leg's hip and knee angle, reference and exo torque over 0-100 % of its own cycles.
 
@@ -322,6 +336,7 @@ def cycle_profiles(
         record: the episode.
         settle_s: start-up time without cycles, s.
         n_points: samples per cycle (101: every 1 %).
+        cycles: which heel strikes delimit the cycles (:func:`gait_events`).
 
     Returns:
         The resampled cycles of each leg, keyed by side (linear interpolation between steps).
@@ -332,7 +347,8 @@ def cycle_profiles(
     if n_points < 2:
         raise ValueError(f"n_points must be >= 2, got {n_points}")
     return {
-        side: _profiles(record, ev, n_points) for side, ev in gait_events(record, settle_s).items()
+        side: _profiles(record, ev, n_points)
+        for side, ev in gait_events(record, settle_s, cycles).items()
     }
 
 

@@ -1,7 +1,11 @@
 """Gait-cycle figures of recorded episodes (matplotlib's Agg canvas: no display, no pyplot).
 
-The cycles come from :func:`exo_rl.evaluation.metrics.cycle_profiles`, the same segmentation
-as the metrics.
+The cycles come from :func:`exo_rl.evaluation.metrics.cycle_profiles` with
+``cycles="reference"``: each leg's cycle runs between the heel strikes of its reference, so that
+every policy is drawn over the same stretches of time as the reference it tracks (the tracking
+error compares them in time). Cycles between each policy's own detected heel strikes would
+shift a policy that changes its contact timing against the one dashed reference. The toe-off
+line is the detected one (foot contact), on that clock.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ def _pooled(records: Sequence[EpisodeRecord], settle_s: float) -> dict[Side, lis
     """Every record's cycles, by leg."""
     out: dict[Side, list[LegCycles]] = {side: [] for side in SIDES}
     for record in records:
-        for side, cycles in cycle_profiles(record, settle_s).items():
+        for side, cycles in cycle_profiles(record, settle_s, cycles="reference").items():
             out[side].append(cycles)
     return out
 
@@ -175,4 +179,4 @@ def _decorate(
             if row == 0:
                 axes.set_title(_column_title(side, records))
             if row == len(ROWS) - 1:
-                axes.set_xlabel(f"{side} gait cycle (%, 0 = {side} heel strike)")
+                axes.set_xlabel(f"{side} gait cycle (%, 0 = {side} reference heel strike)")
