@@ -4,8 +4,8 @@ Every section is a pydantic model with ``extra="forbid"`` (unknown keys are erro
 ``frozen=True``; values are coerced to their declared types and checked at construction, so an
 environment never starts from a bad configuration. Units are in the key names (``_m``, ``_kg``,
 ``_s``, ``_nm``, ``_deg``); degrees appear only here, at the edge, and the ``*_rad``
-properties give radians to the code below. The YAML loader (training issue) builds these same
-objects.
+properties give radians to the code below. The YAML loader (:mod:`exo_rl.config_loader`)
+builds these same objects.
 """
 
 from __future__ import annotations
