@@ -32,7 +32,7 @@ from exo_rl.dynamics import gait_torques
 from exo_rl.envs.kernels import MOTOR_JOINT, N_MOTOR
 from exo_rl.gait.reference import GaitReference
 from exo_rl.model_parts import reference_gait
-from exo_rl.names import SIDES
+from exo_rl.names import SIDES, actuated_motors
 from exo_rl.observations import ObservationLayout
 from exo_rl.policy import Predictor
 from exo_rl.run_config import BASELINE_NAMES, BaselinesConfig
@@ -62,11 +62,7 @@ class MotorMap:
     def for_config(cls, env: EnvConfig, motors: tuple[int, ...]) -> MotorMap:
         """The map for an env config and the motors its actions drive."""
         exo = env.exo
-        return cls(
-            motors=motors,
-            peak_nm=np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * len(SIDES)),
-            limit_nm=np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * len(SIDES)),
-        )
+        return cls(motors, np.array(exo.motor_peaks_nm), np.array(exo.motor_limits_nm))
 
     def action(self, torque_nm: FloatArray) -> NDArray[np.float32]:
         """Actions for motor torques (..., 4), N·m: clipped to the design limits, over the peak."""
@@ -82,17 +78,13 @@ def motors_of(env_cfg: EnvConfig) -> tuple[int, ...]:
         ValueError: if they change per episode (motors on the impaired leg only, and a random
             impaired side), which a controller cannot tell from the observation.
     """
-    n = len(MOTOR_JOINT) // len(SIDES)
-    if env_cfg.exo.actuated == "both":
-        return tuple(range(N_MOTOR))
     side = env_cfg.impairment.side
-    if side == "random":
+    if env_cfg.exo.actuated == "impaired" and side == "random":
         raise ValueError(
             "exo.actuated = 'impaired' with impairment.side = 'random': the motors change leg "
             "from episode to episode and the observation does not say which; fix the side"
         )
-    s = SIDES.index(side)
-    return tuple(range(n * s, n * (s + 1)))
+    return actuated_motors(env_cfg.exo.actuated, "left" if side == "random" else side)
 
 
 def _phase(layout: ObservationLayout, obs: FloatArray) -> FloatArray:

@@ -83,6 +83,16 @@ class ExoConfig(Section):
                 )
         return self
 
+    @property
+    def motor_peaks_nm(self) -> tuple[float, float, float, float]:
+        """Hardware peak of each motor [left hip, left knee, right hip, right knee], N·m."""
+        return (self.hip_peak_torque_nm, self.knee_peak_torque_nm) * 2
+
+    @property
+    def motor_limits_nm(self) -> tuple[float, float, float, float]:
+        """Design limit of each motor [left hip, left knee, right hip, right knee], N·m."""
+        return (self.hip_design_limit_nm, self.knee_design_limit_nm) * 2
+
     def links(self) -> ExoLinks:
         """The link masses as :class:`exo_rl.anthropometry.ExoLinks` (other fields default)."""
         return ExoLinks(

@@ -28,6 +28,17 @@ SEGMENTS: tuple[Segment, Segment, Segment] = ("thigh", "shank", "foot")
 FOOT_POINTS: tuple[FootPoint, FootPoint] = ("heel", "toe")
 LEG_SITES: tuple[LegSite, ...] = ("hip", "knee", "ankle", "sole", "heel", "toe")
 
+
+def actuated_motors(actuated: Literal["both", "impaired"], impaired_side: Side) -> tuple[int, ...]:
+    """The exoskeleton motors the actions drive: all four, or the impaired leg's two.
+
+    Positions among the motors [left hip, left knee, right hip, right knee].
+    """
+    n = len(MOTORISED_JOINTS)
+    sides = range(len(SIDES)) if actuated == "both" else (SIDES.index(impaired_side),)
+    return tuple(n * s + j for s in sides for j in range(n))
+
+
 # Clinical motion of each joint, positive direction (MuJoCo qpos is the clinical angle).
 JOINT_MOTIONS: dict[JointName, str] = {
     "hip": "hip_flexion",

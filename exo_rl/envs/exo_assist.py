@@ -58,7 +58,7 @@ from exo_rl.envs import kernels
 from exo_rl.envs.physics import INSTABILITY_WARNINGS, Physics
 from exo_rl.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
 from exo_rl.model_parts import reference_gait
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES
+from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES, actuated_motors
 from exo_rl.observations import make_layout
 from exo_rl.rewards import TERM_NAMES
 from exo_rl.wearer import Wearer
@@ -188,13 +188,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         p, cfg = self.physics, self.cfg
         self.wearer = Wearer(self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp)
         impaired = SIDES.index(p.impairment.side)
-        sides = (0, 1) if cfg.exo.actuated == "both" else (impaired,)
-        n_motors = len(MOTORISED_JOINTS)
-        motor_of_action = [n_motors * s + j for s in sides for j in range(n_motors)]
+        motor_of_action = list(actuated_motors(cfg.exo.actuated, p.impairment.side))
         exo = cfg.exo
-        peak = np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * len(SIDES))
-        limit = np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * len(SIDES))
-        joint_weight = np.ones((len(SIDES), n_motors))
+        peak, limit = np.array(exo.motor_peaks_nm), np.array(exo.motor_limits_nm)
+        joint_weight = np.ones((len(SIDES), len(MOTORISED_JOINTS)))
         joint_weight[impaired] = cfg.reward.impaired_leg_weight
         imp = [p.impairment.joint(side, joint) for side in SIDES for joint in JOINTS]
         index, model = p.index, p.model

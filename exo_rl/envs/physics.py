@@ -136,22 +136,6 @@ class Physics:
         # gear · actuator_force (the exo motors' gear is their hardware peak, N·m).
         return np.asarray(self.data.actuator_force[self.index.exo_actuator] * self._exo_gear)
 
-    def step(self, n_steps: int) -> str:
-        """Advances ``n_steps`` physics steps; returns the name of an instability, or "".
-
-        MuJoCo's automatic reset is disabled in the model, so a diverged state stays visible:
-        a new instability warning or a non-finite state is reported, never hidden.
-        """
-        counts = self.data.warning.number
-        before = counts.copy()
-        mujoco.mj_step(self.model, self.data, nstep=n_steps)
-        for warning in INSTABILITY_WARNINGS:
-            if counts[warning] > before[warning]:
-                return str(warning.name)
-        if not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
-            return "non-finite state"
-        return ""
-
 
 def _contact_sides(floor: int, foot_geoms: NDArray[np.intp]) -> dict[tuple[int, int], int]:
     """Side (0 left, 1 right) of each contact pair (geom1, geom2) of a foot with the floor."""

@@ -205,8 +205,8 @@ def _episode_constants(env: ExoAssistEnv) -> dict[str, Any]:
     exo = env.cfg.exo
     return {
         "dt_s": float(env.dt),
-        "design_limit_nm": np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm]),
-        "peak_torque_nm": np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm]),
+        "design_limit_nm": np.array(exo.motor_limits_nm[:2]),  # (hip, knee)
+        "peak_torque_nm": np.array(exo.motor_peaks_nm[:2]),
         "period_s": float(env.gait.period_s),
         "toe_off_phase": float(env.gait.toe_off_phase),
         "mode": str(env.physics.index.mode),
