@@ -620,7 +620,7 @@ def composite(parts: Sequence[PlanarBody]) -> PlanarBody:
     return PlanarBody(mass, x, y, inertia)
 
 
-def _exo_parts(
+def exo_link_parts(
     exo: ExoLinks, thigh_m: float, shank_m: float, ankle_height_m: float
 ) -> tuple[list[PlanarBody], list[PlanarBody]]:
     """Exoskeleton bodies of link 1 (thigh) and link 2 (shank + foot) in the link frames."""
@@ -697,7 +697,7 @@ def leg_link_bodies(
     seg = segment_parameters(wearer)
     link1, link2 = _human_parts(seg)
     if exo is not None:
-        exo1, exo2 = _exo_parts(exo, seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m)
+        exo1, exo2 = exo_link_parts(exo, seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m)
         link1, link2 = link1 + exo1, link2 + exo2
     return composite(link1), composite(link2)
 
@@ -808,5 +808,5 @@ def exo_only_leg(
     if check_fit:
         check_fits_exoskeleton(wearer_or_lengths)
     thigh_m, shank_m = dims["thigh length"], dims["shank length"]
-    exo1, exo2 = _exo_parts(exo, thigh_m, shank_m, dims["ankle height"])
+    exo1, exo2 = exo_link_parts(exo, thigh_m, shank_m, dims["ankle height"])
     return _two_link(composite(exo1), composite(exo2), thigh_m, g, com_offsets)

@@ -34,6 +34,7 @@ from exo_rl.model_parts import (
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, JointName, Side
 
 __all__ = [
+    "INSTABILITY_WARNINGS",
     "ModelBuildError",
     "ModelIndex",
     "build_model",
@@ -73,6 +74,15 @@ CONTACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 LIMIT_SOLREF = (0.005, 1.0)
 LIMIT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 _SIDE_SIGN = {"left": 1.0, "right": -1.0}  # +y is the wearer's left
+
+# MuJoCo warnings that mean the simulation went unstable (or lost contacts it needed).
+INSTABILITY_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_CONTACTFULL,
+    mujoco.mjtWarning.mjWARN_CNSTRFULL,
+)
 
 
 class ModelBuildError(ValueError):

@@ -183,27 +183,31 @@ def mass_breakdown(cfg: EnvConfig) -> dict[str, float]:
     }
 
 
+def exo_leg_bodies(
+    seg: LegSegments, exo: anth.ExoLinks
+) -> tuple[PlanarBody, PlanarBody, PlanarBody]:
+    """The exoskeleton's parts of one leg alone, as the model's bodies place them.
+
+    Thigh link + knee motor (hip frame), shank link (knee frame), foot plate (ankle frame): with
+    the ankle at 0 the shank and the foot together are link 2 of
+    :func:`exo_rl.anthropometry.exo_only_leg` (the paper's unloaded run).
+    """
+    l1, l2, ankle_m = seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m
+    thigh_parts, shank_parts = anth.exo_link_parts(exo, l1, l2, ankle_m)
+    link, plate = shank_parts
+    return composite(thigh_parts), link, shifted(plate, -l2)
+
+
 def _shank_and_foot(seg: LegSegments, exo: anth.ExoLinks) -> tuple[PlanarBody, PlanarBody]:
     """Shank (knee frame) and foot (ankle frame) bodies, placed as anthropometry places them."""
-    shank, foot, l2 = seg.shank, seg.foot, seg.shank.length_m
+    shank, foot = seg.shank, seg.foot
     human_shank = PlanarBody(
         shank.mass_kg, shank.com_from_proximal_m, shank.com_offset_m, shank.inertia_com_kgm2
-    )
-    link = PlanarBody(
-        exo.shank_link_kg,
-        exo.shank_com_fraction * l2,
-        0.0,
-        exo.shank_link_kg * (exo.shank_rg_fraction * l2) ** 2,
     )
     human_foot = PlanarBody(
         foot.mass_kg, seg.foot_com_below_ankle_m, seg.foot_com_forward_m, foot.inertia_com_kgm2
     )
-    plate = PlanarBody(
-        exo.foot_kg,
-        exo.foot_com_below_ankle_fraction * seg.ankle_height_m,
-        exo.foot_com_forward_m,
-        exo.foot_kg * (exo.foot_rg_fraction * exo.foot_plate_length_m) ** 2,
-    )
+    _, link, plate = exo_leg_bodies(seg, exo)
     return composite([human_shank, link]), composite([human_foot, plate])
 
 

@@ -55,8 +55,9 @@ from numpy.typing import NDArray
 
 from exo_rl.config import EnvConfig
 from exo_rl.envs import kernels
-from exo_rl.envs.physics import INSTABILITY_WARNINGS, Physics
+from exo_rl.envs.physics import Physics
 from exo_rl.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
+from exo_rl.model import INSTABILITY_WARNINGS
 from exo_rl.model_parts import reference_gait
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES, actuated_motors
 from exo_rl.observations import make_layout

@@ -49,7 +49,7 @@ N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, righ
 MOTOR_JOINT = tuple(
     len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS
 )
-MAX_WARNINGS = 8  # room for the instability warnings watched (physics.INSTABILITY_WARNINGS)
+MAX_WARNINGS = 8  # room for the instability warnings watched (model.INSTABILITY_WARNINGS)
 # Layout of the terms output of observe(): the reward, the weighted terms, the raw terms (both
 # in rewards.TERM_NAMES order), the torque of each exo motor (N·m).
 # The terms observe() computes, in its order: rewards.TERMS' (checked below).

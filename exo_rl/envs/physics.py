@@ -19,14 +19,6 @@ from exo_rl.model import ModelIndex, build_model, reference_pose
 from exo_rl.names import LEG_SITES, SIDES
 
 FloatArray = NDArray[np.float64]
-# MuJoCo warnings that mean the simulation went unstable (or lost contacts it needed).
-INSTABILITY_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_CONTACTFULL,
-    mujoco.mjtWarning.mjWARN_CNSTRFULL,
-)
 # Floor of the hip's height above the sole in the strut direction, m: keeps the support
 # force finite if a collapsing leg folds flat.
 MIN_STRUT_HEIGHT_M = 0.2
