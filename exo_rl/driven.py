@@ -9,10 +9,9 @@ with the MuJoCo model of :mod:`exo_rl.model`:
   physics step with no torque limit and with the joint stops off (they are the device's safety,
   not part of a prescribed motion). The torque a joint needs is the drive's force. A motion
   constraint in Adams is the limit of infinite stiffness; at finite stiffness the joint lags the
-  reference (:attr:`DrivenRun.tracking_error_deg`) and the measured torque carries a small
-  ripple at the drive's own frequency. Measured on the unloaded run of the paper's wearer
-  (``tests/test_driven.py``): lag under 0.15°, torque within 0.5 N·m RMS and 1.5 N·m at worst
-  of the exact torque.
+  reference (:attr:`DrivenRun.tracking_error_deg`), and the torque error falls as 1/k_p.
+  Measured on the unloaded run of the paper's wearer (``tests/test_driven.py``): lag under
+  0.2°, torque within 0.02 N·m RMS and 0.06 N·m at worst of the exact torque.
 * **The exact torque.** Where the reference prescribes every coordinate (a suspended pelvis,
   locked ankles: the unloaded run), MuJoCo's inverse dynamics (``mj_inverse``) along the
   reference gives the torque with no drive in the loop (:func:`inverse_along_reference`); it
@@ -32,11 +31,12 @@ Times are on the gait's clock: seconds since the right heel strike of the refere
 **Known limit: loaded walking.** Driving both legs of the floating model (pelvis free, feet on
 the floor) is kinematically over-constrained in double support: the two legs' prescribed
 angles put the pelvis in two places, and a stiff drive against a stiff foot-floor contact turns
-the mismatch into forces that scale with both stiffnesses. Measured for the paper's wearer
-overground with the refit gait: stance hip torques from -525..468 N·m (drive 3·10⁴ N·m/rad) to
--738..778 N·m (10⁵), swing peaks 136 to 231 N·m against the free leg's 57 N·m, and with a
-passive ankle the model hops. Loaded runs therefore need a compliant method (the open part of
-issue 5); this module's loaded runs are for study, not for sizing.
+the mismatch into forces that grow with the drive's stiffness instead of converging. Measured
+for the paper's wearer overground along the refit gait, the ankle following the gait (damping
+200 N·m·s/rad, 2.5 s from left heel strike): right stance hip -361..411, -526..671 and
+-1832..2273 N·m and swing peaks 113, 261 and 1003 N·m at 3·10⁴, 10⁵ and 10⁶ N·m/rad, against
+the free leg's 57 N·m; with a passive ankle the model hops (pelvis up to 1.4-1.7 m). Loaded runs
+therefore need a compliant method; this module's loaded runs are for study, not for sizing.
 """
 
 from __future__ import annotations
@@ -66,12 +66,12 @@ Load = Literal["human+exo", "exo"]
 AnkleMode = Literal["gait", "passive", "locked"]
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
-# Default drive, chosen on the unloaded run (exo links of the paper's wearer, both gaits): with
-# 10⁵ N·m/rad and 50 N·m·s/rad at 0.25 ms the torque is within 0.5 N·m RMS of the exact one;
-# 20 N·m·s/rad rings (8 N·m at worst), 100 N·m·s/rad amplifies velocity noise (2.6 N·m), and a
-# 1 ms step quadruples the error. The drive's damping is integrated implicitly (implicitfast).
-DRIVE_STIFFNESS_NM_PER_RAD = 1e5
-DRIVE_DAMPING_NM_S_PER_RAD = 50.0
+# Default drive, chosen on the unloaded run (exo links of the paper's wearer, both gaits, 0.25
+# ms step): the torque error falls as 1/k_p, 0.55 N·m at worst at 10⁵ N·m/rad, 0.18 at 3·10⁵,
+# 0.06 at 10⁶ (damping 100-200 N·m·s/rad; 20 rings, 8 N·m). The damping is integrated
+# implicitly (implicitfast), so a stiff, well-damped drive is stable at this step.
+DRIVE_STIFFNESS_NM_PER_RAD = 1e6
+DRIVE_DAMPING_NM_S_PER_RAD = 200.0
 DRIVE_TIMESTEP_S = 2.5e-4
 
 
@@ -296,6 +296,23 @@ def _sensor_columns(model: mujoco.MjModel, sensor_names: list[str], width: int) 
     return cols
 
 
+def _applied_drive_torque(
+    model: mujoco.MjModel, index: ModelIndex, force: FloatArray, qvel: FloatArray
+) -> FloatArray:
+    """The hip and knee drive torque that acted over each step, (n, 2, 2).
+
+    The force sensor gives k_p e + k_v (q̇_ref - q̇_k) at the state before the step, but the
+    implicit integrator applies the damping at the velocity after it, q̇_(k+1): the torque that
+    moved the joint is the sensor's minus k_v (q̇_(k+1) - q̇_k). Without this correction the
+    unloaded run's knee is off by up to k_v q̈ dt (1.3 N·m at a 0.25 ms step).
+    """
+    n, n_joints = force.shape[0], len(MOTORISED_JOINTS)
+    actuators = index.human_actuator[:, :n_joints]
+    kv = -model.actuator_biasprm[actuators, 2]  # position actuator: bias = -kp q - kv q̇
+    dv = np.diff(qvel, axis=0)[:, index.dof[:, :n_joints]]
+    return np.asarray(force.reshape(n, 2, n_joints) - kv * dv, np.float64)
+
+
 def _unpack(
     case: DrivenCase,
     model: mujoco.MjModel,
@@ -336,7 +353,7 @@ def _unpack(
         qd=qvel[:-1][:, index.dof],
         qdd=qacc[:, index.dof],
         q_ref=q_ref[:-1],
-        torque_nm=sensors[:, drive_cols].reshape(n, 2, len(MOTORISED_JOINTS)),
+        torque_nm=_applied_drive_torque(model, index, sensors[:, drive_cols], qvel),
         in_contact=np.asarray(sensors[:, index.foot_floor_sensor] > 0.0),
         com_m=np.asarray(com, np.float64),
         pelvis_m=pelvis,

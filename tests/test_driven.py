@@ -73,13 +73,13 @@ def test_inverse_dynamics_along_the_reference_equals_lagrange(preset: str, load:
 
 def test_driven_unloaded_run_agrees_with_lagrange(unloaded: tuple[DrivenCase, DrivenRun]) -> None:
     """The stiff drive (the Adams method) reproduces the exact torque to the stated tolerance:
-    within 0.6 N·m RMS and 1.5 N·m at worst after the start-up transient (0.3 s)."""
+    within 0.05 N·m RMS and 0.15 N·m at worst after the start-up transient (0.3 s)."""
     case, run = unloaded
     lagrange = _lagrange(case, run.time_s, exo_only=True)
     steady = run.time_s > 0.3
     err = run.torque_nm[steady, RIGHT] - lagrange[steady]
-    assert np.sqrt(np.mean(err**2, axis=0)).max() < 0.6
-    assert np.abs(err).max() < 1.5
+    assert np.sqrt(np.mean(err**2, axis=0)).max() < 0.05
+    assert np.abs(err).max() < 0.15
     assert run.tracking_error_deg[RIGHT].max() < 0.2
 
 
@@ -92,13 +92,15 @@ def test_the_fixed_leg_stays_at_its_neutral_pose(unloaded: tuple[DrivenCase, Dri
 def test_samples_pair_each_state_with_its_own_drive_force(
     unloaded: tuple[DrivenCase, DrivenRun],
 ) -> None:
-    """The drive force recorded at sample k is the PD law at that sample's state."""
+    """The torque at sample k is the PD law at that sample's angle and the velocity after the
+    step (the implicit integrator's damping)."""
     case, run = unloaded
     gait = case.reference()
     qd_ref = gait.state(run.time_s, "right").qd
     s = case.drive
+    qd_next = run.qd[:, RIGHT, :2] + run.qdd[:, RIGHT, :2] * s.timestep_s
     expected = s.stiffness_nm_per_rad * (run.q_ref[:, RIGHT, :2] - run.q[:, RIGHT, :2])
-    expected += s.damping_nm_s_per_rad * (qd_ref - run.qd[:, RIGHT, :2])
+    expected += s.damping_nm_s_per_rad * (qd_ref - qd_next)
     np.testing.assert_allclose(run.torque_nm[:, RIGHT], expected, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(np.diff(run.time_s), s.timestep_s, rtol=1e-9)
 

@@ -48,18 +48,13 @@ from exo_rl.paper.analysis import (
     torque_rows,
     trial_id_rows,
 )
+from exo_rl.paper.markdown import md_table
+from exo_rl.paper.simulation import unloaded_section
 
 SENSITIVITY_ORDERS = (4, 5, 6, 7, 8)
 
 FIGURE_DPI = 120
 PERCENT = 100.0
-
-
-def md_table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    """A Markdown table."""
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
 
 
 def _deg(x: float) -> str:
@@ -462,6 +457,7 @@ def write_report(out_dir: Path, data_dir: Path | None) -> Report:
     figures.mkdir(parents=True, exist_ok=True)
     sections = [header(), kinematics_section(), gait_section(data_dir, figures)]
     sections += [torque_section(figures, data_dir), trial_id_section(data_dir)]
+    sections += [unloaded_section(figures)]
     markdown = "\n\n".join(sections) + "\n"
     path = out_dir / "report.md"
     path.write_text(markdown, encoding="utf-8")
