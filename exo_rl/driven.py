@@ -296,14 +296,20 @@ def _sensor_columns(model: mujoco.MjModel, sensor_names: list[str], width: int) 
     return cols
 
 
-def _applied_drive_torque(
+def applied_torque(
     model: mujoco.MjModel, index: ModelIndex, force: FloatArray, qvel: FloatArray
 ) -> FloatArray:
-    """The hip and knee drive torque that acted over each step, (n, 2, 2).
+    """The hip and knee torque that acted over each physics step, (n, 2, 2).
 
-    The force sensor gives k_p e + k_v (q̇_ref - q̇_k) at the state before the step, but the
-    implicit integrator applies the damping at the velocity after it, q̇_(k+1): the torque that
-    moved the joint is the sensor's minus k_v (q̇_(k+1) - q̇_k). Without this correction the
+    Args:
+        model: the model (its position servos ``human_*`` carry the damping k_v).
+        index: its index.
+        force: actuator torque at hip and knee at the state before each step, (n, 2, 2).
+        qvel: the velocities before the first step and after each step, (n + 1, nv).
+
+    A position servo gives k_p e + k_v (q̇_ref - q̇_k) at the state before the step, but the
+    implicit integrator applies its damping at the velocity after it, q̇_(k+1): the torque that
+    moved the joint is the force less k_v (q̇_(k+1) - q̇_k). Without this correction the
     unloaded run's knee is off by up to k_v q̈ dt (1.3 N·m at a 0.25 ms step).
     """
     n, n_joints = force.shape[0], len(MOTORISED_JOINTS)
@@ -353,7 +359,7 @@ def _unpack(
         qd=qvel[:-1][:, index.dof],
         qdd=qacc[:, index.dof],
         q_ref=q_ref[:-1],
-        torque_nm=_applied_drive_torque(model, index, sensors[:, drive_cols], qvel),
+        torque_nm=applied_torque(model, index, sensors[:, drive_cols], qvel),
         in_contact=np.asarray(sensors[:, index.foot_floor_sensor] > 0.0),
         com_m=np.asarray(com, np.float64),
         pelvis_m=pelvis,
