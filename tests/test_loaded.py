@@ -23,7 +23,7 @@ def _cfg(preset: str = "paper", bws: float = 0.0, **wearer: float) -> EnvConfig:
     return EnvConfig(
         wearer=w,
         support=SupportConfig(mode="overground", body_weight_support=bws),
-        gait=GaitConfig(preset=preset),  # type: ignore[arg-type]
+        gait=GaitConfig(preset=preset),
     )
 
 
