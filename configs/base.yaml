@@ -138,3 +138,12 @@ evaluation:                         # after training, on held-out seeds
                                     # overlap the training seeds train.seed .. + n_envs - 1
   baselines: [zero, lagrange, lagrange_pd]  # analytic controllers evaluated beside the policy
   episode_duration_s: null          # episode length, s; null: env.sim.episode_duration_s
+
+sizing:                             # motor-sizing grid: python -m exo_rl.sizing --config FILE
+  statures: 3                       # statures from the smallest to the largest that fits Table 1
+  bmi_kg_m2: [20.0, 25.0, 30.0]     # body-mass indices (mass = BMI x stature²), kg/m²
+  cadence_steps_per_min: [80.0, 100.0, 120.0]  # cadences, steps/min (the refit walks at 97)
+  body_weight_support: [0.0, 0.2, 0.4]  # fractions of body weight the harness lifts
+  strength: [0.0, 0.3, 0.6, 1.0]    # impaired hip and knee strength (fraction of healthy peak)
+  samples_per_cycle: 500            # samples per gait cycle
+  workers: 2                        # processes computing the grid

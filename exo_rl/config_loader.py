@@ -1,11 +1,11 @@
 """YAML run configurations: loading (with ``extends`` and overrides), checking, dumping.
 
 A configuration file is a YAML mapping of the sections of :class:`exo_rl.run_config.RunConfig`
-(``name``, ``env``, ``ppo``, ``train``, ``baselines``, ``evaluation``). It may start with
-``extends: other.yaml`` (a path relative to the file): the other file is loaded first and this
-one merged over it, mappings key by key and any other value replacing the one below. Overrides
-``dotted.key=value`` (``train.py --set ppo.learning_rate=1e-4``) are merged last, the same way;
-their values are YAML (``true``, ``[64, 64]``, ``1e-4``).
+(``name``, ``env``, ``ppo``, ``train``, ``baselines``, ``evaluation``, ``sizing``). It may
+start with ``extends: other.yaml`` (a path relative to the file): the other file is loaded first
+and this one merged over it, mappings key by key and any other value replacing the one below.
+Overrides ``dotted.key=value`` (``train.py --set ppo.learning_rate=1e-4``) are merged last, the
+same way; their values are YAML (``true``, ``[64, 64]``, ``1e-4``).
 
 Files are read as ``yaml.safe_load`` reads them (plain data, no tags), except that a key given
 twice in one mapping is an error rather than silently the last. Every problem is reported as one

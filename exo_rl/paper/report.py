@@ -28,6 +28,7 @@ from exo_rl.gait.reference import load_gait, load_refit_data
 from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN
 from exo_rl.gait.storage import read_storage
 from exo_rl.gait.table4 import TableRow, fit_rows
+from exo_rl.markdown import md_table
 from exo_rl.paper.analysis import (
     EXAMPLE_LENGTHS_M,
     FK_EXAMPLE_PAPER,
@@ -48,7 +49,6 @@ from exo_rl.paper.analysis import (
     torque_rows,
     trial_id_rows,
 )
-from exo_rl.paper.markdown import md_table
 from exo_rl.paper.simulation import unloaded_section
 
 SENSITIVITY_ORDERS = (4, 5, 6, 7, 8)

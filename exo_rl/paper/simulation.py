@@ -24,8 +24,8 @@ from exo_rl.driven import DrivenCase, DriveSettings, drive, inverse_along_refere
 from exo_rl.dynamics import inverse_dynamics, paper_inverse_dynamics
 from exo_rl.gait.reference import PRESETS
 from exo_rl.kinematics import clinical_from_dh, dh_from_clinical
+from exo_rl.markdown import md_table
 from exo_rl.names import SIDES
-from exo_rl.paper.markdown import md_table
 
 FloatArray = NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-"""Markdown helpers of the paper report."""
+"""Markdown helpers of the reports (paper analysis, motor sizing)."""
 
 from __future__ import annotations
 
