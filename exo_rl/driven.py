@@ -200,6 +200,7 @@ class DrivenRun:
         com_m: centres of mass of thigh, shank and foot, (anterior, vertical), m, (N, 2, 3, 2).
         pelvis_m: pelvis (anterior, vertical) position, m, (N, 2).
         period_s: the gait's stride time, s.
+        toe_off_phase: the gait's toe-off, fraction of the cycle.
         mass_kg: the model's mass, kg.
     """
 
@@ -213,6 +214,7 @@ class DrivenRun:
     com_m: FloatArray
     pelvis_m: FloatArray
     period_s: float
+    toe_off_phase: float
     mass_kg: float
 
     @property
@@ -364,6 +366,7 @@ def _unpack(
         com_m=np.asarray(com, np.float64),
         pelvis_m=pelvis,
         period_s=case.reference().period_s,
+        toe_off_phase=case.reference().toe_off_phase,
         mass_kg=float(np.sum(model.body_mass)),
     )
 

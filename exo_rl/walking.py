@@ -147,5 +147,6 @@ def _record(env: ExoAssistEnv, cfg: EnvConfig, start_s: float) -> DrivenRun:
         com_m=rows["com"],
         pelvis_m=rows["pelvis"],
         period_s=env.gait.period_s,
+        toe_off_phase=env.gait.toe_off_phase,
         mass_kg=float(np.sum(model.body_mass)),
     )

@@ -199,7 +199,7 @@ def window_mask(record: EpisodeRecord, settle_s: float = SETTLE_S) -> BoolArray:
     return np.asarray(record.elapsed_s >= settle_s - _EPS_S)
 
 
-def _debounced(contact: FloatArray, half_width: int) -> BoolArray:
+def debounced_contact(contact: FloatArray, half_width: int) -> BoolArray:
     """Contact cleaned by a running majority over 2 half_width + 1 samples (edges held)."""
     on = np.asarray(contact) > CONTACT_THRESHOLD
     if half_width < 1 or on.size == 0:
@@ -209,7 +209,7 @@ def _debounced(contact: FloatArray, half_width: int) -> BoolArray:
     return np.asarray(counts > half_width)
 
 
-def _edges(on: BoolArray, time_s: FloatArray, dt_s: float) -> tuple[FloatArray, FloatArray]:
+def contact_edges(on: BoolArray, time_s: FloatArray, dt_s: float) -> tuple[FloatArray, FloatArray]:
     """Times of the onsets (False -> True) and ends (True -> False), half a step early."""
     change = np.diff(on.astype(np.int8))
     onsets = np.flatnonzero(change > 0) + 1
@@ -259,8 +259,8 @@ def gait_events(
         if record.mode == "suspended":
             strikes, toe_offs, stance = _clock_events(record, side, t_from)
         else:
-            stance = _debounced(record.contact[:, i], half_width)
-            strikes, toe_offs = _edges(stance, record.time_s, record.dt_s)
+            stance = debounced_contact(record.contact[:, i], half_width)
+            strikes, toe_offs = contact_edges(stance, record.time_s, record.dt_s)
         if cycles == "reference":
             strikes = _clock_events(record, side, t_from)[0]
         strikes = strikes[strikes >= t_from - _EPS_S]

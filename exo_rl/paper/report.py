@@ -49,6 +49,7 @@ from exo_rl.paper.analysis import (
     torque_rows,
     trial_id_rows,
 )
+from exo_rl.paper.loaded_run import loaded_section
 from exo_rl.paper.simulation import unloaded_section
 
 SENSITIVITY_ORDERS = (4, 5, 6, 7, 8)
@@ -457,7 +458,7 @@ def write_report(out_dir: Path, data_dir: Path | None) -> Report:
     figures.mkdir(parents=True, exist_ok=True)
     sections = [header(), kinematics_section(), gait_section(data_dir, figures)]
     sections += [torque_section(figures, data_dir), trial_id_section(data_dir)]
-    sections += [unloaded_section(figures)]
+    sections += [unloaded_section(figures), loaded_section(figures, data_dir)]
     markdown = "\n\n".join(sections) + "\n"
     path = out_dir / "report.md"
     path.write_text(markdown, encoding="utf-8")
