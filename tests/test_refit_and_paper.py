@@ -113,7 +113,11 @@ def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
     report = (tmp_path / "report.md").read_text()
     for needle in ("0.9866", "Table 4", "shared ω", "swing hip", "refit order"):
         assert needle in report
-    for figure in ("gait_curves.png", "swing_leg_torques.png"):
+    assert "## 5. MuJoCo: the unloaded run" in report and "## 6. MuJoCo: the loaded run" in report
+    assert "| stance range, hip (N·m) | -208..295 |" in report
+    assert "OpenSim trial (measured GRF)" in report
+    figures = ("gait_curves.png", "swing_leg_torques.png", "unloaded_run.png")
+    for figure in (*figures, "loaded_run_opensim_refit.png", "loaded_run_paper.png"):
         assert (tmp_path / "figures" / figure).stat().st_size > 10_000
     assert report in proc.stdout
 
@@ -123,6 +127,8 @@ def test_report_without_the_trial_says_so(tmp_path):
     assert "trial folder was not found" in report.markdown
     assert "| hip_flexion_r | fourier8" not in report.markdown  # no fits without the trial
     assert "swing hip" in report.markdown
+    assert "## 6. MuJoCo: the loaded run" in report.markdown  # computed without the trial
+    assert "measured inverse dynamics (" not in report.markdown
     assert report.path.read_text() == report.markdown
 
 

@@ -464,8 +464,11 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             f"{KINEMATIC_STIFFNESS[0]:.0e} to {KINEMATIC_STIFFNESS[-1]:.0e} N·m/rad):",
             method,
             "**Where and why the numbers differ from the paper's.**",
-            "- *Swing.* The inverse dynamics' swing peaks are the free two-link leg's "
-            f"(section 3): {_pair(ids[ref].swing_peak_nm, 1)} N·m along the refit gait, inside "
+            "- *Swing.* With no ground reaction in swing and the waist held, the inverse "
+            "dynamics' swing peaks are the free leg's along the model's reference (the trial's "
+            "pelvis tilt folded into the hip, the centres of mass where they are; section 3's "
+            "paper model, hip flexion alone and COMs on the link axes, gives more): "
+            f"{_pair(ids[ref].swing_peak_nm, 1)} N·m along the refit gait, inside "
             f"{hip_lim:g} / {knee_lim:g} N·m with little headroom, and "
             f"{_pair(ids[pub].swing_peak_nm)} N·m along the published curves (misprint 9: "
             "they are not the trial's gait). The contact walk's swing peaks, "

@@ -142,25 +142,32 @@ def _headline(results: Sequence[CaseResult], env: EnvConfig, strength: float) ->
 def _over_limit_rows(
     results: Sequence[CaseResult], env: EnvConfig, strength: float
 ) -> list[list[object]]:
+    """Each wearer x cadence x joint over its limit in swing, its supports listed together.
+
+    Swing has no ground reaction, so the support rarely changes the swing peak.
+    """
     limits = _limits(env)
-    rows: list[list[object]] = []
+    grouped: dict[tuple[float, float, float, str, str], list[float]] = {}
     for r in results:
         for joint in MOTORISED_JOINTS:
             d = r.demands[strength][joint]["swing"]
             if d.peak_torque_nm > limits[joint]:
                 c = r.case
-                rows.append(
-                    [
-                        f"{c.height_m:.2f}",
-                        f"{c.mass_kg:.0f}",
-                        f"{c.cadence_steps_per_min:g}",
-                        f"{c.body_weight_support:.0%}",
-                        joint,
-                        f"{d.peak_torque_nm:.1f}",
-                        f"{limits[joint]:g}",
-                    ]
-                )
-    return rows
+                peak = f"{d.peak_torque_nm:.1f}"
+                key = (c.height_m, c.mass_kg, c.cadence_steps_per_min, joint, peak)
+                grouped.setdefault(key, []).append(c.body_weight_support)
+    return [
+        [
+            f"{h:.2f}",
+            f"{m:.0f}",
+            f"{cad:g}",
+            ", ".join(f"{b:.0%}" for b in supports),
+            joint,
+            peak,
+            f"{limits[joint]:g}",
+        ]
+        for (h, m, cad, joint, peak), supports in grouped.items()
+    ]
 
 
 def _case_rows(results: Sequence[CaseResult], strength: float) -> list[list[object]]:
@@ -232,7 +239,7 @@ def markdown(
     over = _over_limit_rows(results, env, s0)
     parts.append(
         md_table(
-            ["stature (m)", "mass (kg)", "cadence", "support", "joint", "swing peak", "limit"],
+            ["stature (m)", "mass (kg)", "cadence", "supports", "joint", "swing peak", "limit"],
             over,
         )
         if over
