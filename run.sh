@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Quick start, main job: set up .venv, run the paper analysis (reports/paper/), train PPO on the
 # default config (runs/default/), evaluate it against the analytic baselines on held-out seeds
-# and write the report (reports/default/report.md and report.html).
+# and write the report (reports/default/report.md and report.html), then size the motors over
+# the wearer grid with the trained policy's demand beside it (reports/sizing/).
 # Idempotent: a finished run is evaluated again, an interrupted one resumes from its checkpoint.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -18,3 +19,4 @@ else
   "$py" train.py --config configs/base.yaml --out "$run"
 fi
 "$py" evaluate.py --run "$run" --out reports/default
+"$py" -m exo_rl.sizing --config configs/base.yaml --run "$run" --out reports/sizing
