@@ -317,6 +317,18 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
     def col_id(p: str, j: int) -> str:
         return f"{ids[p].swing_peak_nm[j]:.1f}"
 
+    stance_rows: list[list[object]] = [
+        [
+            f"stance range, {name} (N·m)",
+            _range(np.array(paper_range)),
+            _range(ids[ref].stance_range_nm[j]),
+            _range(walks[ref].torques.stance_range_nm[j]),
+            _range(ids[pub].stance_range_nm[j]),
+            _range(walks[pub].torques.stance_range_nm[j]),
+            _range(trial.stance_range_nm[j]) if trial else na,
+        ]
+        for j, name, paper_range in ((HIP, "hip", hip_st), (KNEE, "knee", knee_st))
+    ]
     rows: list[list[object]] = [
         [
             "swing peak, hip / knee (N·m)",
@@ -327,24 +339,7 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             _pair(walks[pub].torques.swing_peak_nm),
             _pair(trial.swing_peak_nm) if trial else na,
         ],
-        [
-            "stance range, hip (N·m)",
-            _range(np.array(hip_st)),
-            _range(ids[ref].stance_range_nm[HIP]),
-            _range(walks[ref].torques.stance_range_nm[HIP]),
-            _range(ids[pub].stance_range_nm[HIP]),
-            _range(walks[pub].torques.stance_range_nm[HIP]),
-            _range(trial.stance_range_nm[HIP]) if trial else na,
-        ],
-        [
-            "stance range, knee (N·m)",
-            _range(np.array(knee_st)),
-            _range(ids[ref].stance_range_nm[KNEE]),
-            _range(walks[ref].torques.stance_range_nm[KNEE]),
-            _range(ids[pub].stance_range_nm[KNEE]),
-            _range(walks[pub].torques.stance_range_nm[KNEE]),
-            _range(trial.stance_range_nm[KNEE]) if trial else na,
-        ],
+        *stance_rows,
         [
             f"spike within {SPIKE_WINDOW_S * 1e3:.0f} ms of heel strike, hip / knee (N·m)",
             f"at {PAPER_CONTACT_SPIKE_S} s",
