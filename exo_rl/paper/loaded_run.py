@@ -110,6 +110,8 @@ class WalkSummary:
         com_excursion_mm: vertical range of thigh, shank and foot COM, mean of the legs, mm.
         phase_lag_cycles: left behind right, hip angle and hip torque, fraction of a cycle.
         tracking_rms_deg: RMS of q - q_ref of (hip, knee) over both legs, deg.
+        peak_speed_deg_s: max |q̇| of (hip, knee) over both legs, deg/s.
+        peak_acceleration_deg_s2: max |q̈| of (hip, knee) over both legs, deg/s².
         swing_contact_fraction: share of the reference's swing time a foot spends on the floor.
         run: the walk.
     """
@@ -124,6 +126,8 @@ class WalkSummary:
     com_excursion_mm: dict[str, float]
     phase_lag_cycles: tuple[float, float]
     tracking_rms_deg: tuple[float, float]
+    peak_speed_deg_s: tuple[float, float]
+    peak_acceleration_deg_s2: tuple[float, float]
     swing_contact_fraction: float
     run: DrivenRun
 
@@ -179,9 +183,17 @@ def summarize_walk(run: DrivenRun, gait: str, bandwidth_hz: float) -> WalkSummar
         com_excursion_mm=excursion,
         phase_lag_cycles=(float(lags[0]), float(lags[1])),
         tracking_rms_deg=(float(rms[0]), float(rms[1])),
+        peak_speed_deg_s=_peak_deg(run.qd[steady]),
+        peak_acceleration_deg_s2=_peak_deg(run.qdd[steady]),
         swing_contact_fraction=swing_contact,
         run=run,
     )
+
+
+def _peak_deg(x: FloatArray) -> tuple[float, float]:
+    """Largest |x| of hip and knee over samples and legs, in degrees, from (N, 2, 3) radians."""
+    top = np.rad2deg(np.abs(x[:, :, :2]).max(axis=(0, 1)))
+    return float(top[0]), float(top[1])
 
 
 def _reference_stance(run: DrivenRun) -> NDArray[np.bool_]:
@@ -289,6 +301,18 @@ def _plot_walk(summary: WalkSummary, cycle: LoadedCycle, path: Path) -> None:
     plt.close(fig)
 
 
+def _kilo(values: tuple[float, float]) -> str:
+    return f"{values[0] / 1e3:.1f} / {values[1] / 1e3:.1f}"
+
+
+def _reference_acceleration(preset: str) -> tuple[float, float]:
+    """Largest |q̈| of the model's reference (hip, knee) over a cycle, deg/s²."""
+    gait = reference_gait(loaded_config(preset))
+    qdd = gait.state_at_phase(np.linspace(0.0, 1.0, 1000, endpoint=False)).qdd
+    top = np.rad2deg(np.abs(qdd).max(axis=0))
+    return float(top[0]), float(top[1])
+
+
 def _pair(values: tuple[float, float], digits: int = 0) -> str:
     return f"{values[0]:.{digits}f} / {values[1]:.{digits}f}"
 
@@ -374,6 +398,24 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             _pair(walks[ref].phase_lag_cycles, 3),
             "0.5 (by construction)",
             _pair(walks[pub].phase_lag_cycles, 3),
+            na,
+        ],
+        [
+            "peak joint speed, hip / knee (°/s)",
+            "Fig. 17 (curves)",
+            _pair(_peak_deg(cycles[ref].qd)),
+            _pair(walks[ref].peak_speed_deg_s),
+            _pair(_peak_deg(cycles[pub].qd)),
+            _pair(walks[pub].peak_speed_deg_s),
+            na,
+        ],
+        [
+            "peak joint acceleration, hip / knee (10³ °/s²)",
+            "Fig. 18 (curves)",
+            _kilo(_reference_acceleration(ref)),
+            _kilo(walks[ref].peak_acceleration_deg_s2),
+            _kilo(_reference_acceleration(pub)),
+            _kilo(walks[pub].peak_acceleration_deg_s2),
             na,
         ],
         [
