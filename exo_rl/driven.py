@@ -11,7 +11,10 @@ with the MuJoCo model of :mod:`exo_rl.model`:
   constraint in Adams is the limit of infinite stiffness; at finite stiffness the joint lags the
   reference (:attr:`DrivenRun.tracking_error_deg`), and the torque error falls as 1/k_p.
   Measured on the unloaded run of the paper's wearer (``tests/test_driven.py``): lag under
-  0.2°, torque within 0.02 N·m RMS and 0.06 N·m at worst of the exact torque.
+  0.004°, torque within 0.02 N·m RMS and 0.06 N·m at worst of the exact torque from 0.3 s on.
+  The drive starts on the reference at rest in its error, so it needs a few milliseconds to
+  build the torque: a start-up spike (33 N·m at t = 0 on the published curves, like the
+  paper's own spike at the start) that falls under 1 N·m within 50 ms.
 * **The exact torque.** Where the reference prescribes every coordinate (a suspended pelvis,
   locked ankles: the unloaded run), MuJoCo's inverse dynamics (``mj_inverse``) along the
   reference gives the torque with no drive in the loop (:func:`inverse_along_reference`); it
@@ -279,6 +282,9 @@ def _prepare(case: DrivenCase) -> tuple[mujoco.MjModel, FloatArray, FloatArray, 
     if case.drive.fixed_side is not None:
         fixed = SIDES.index(case.drive.fixed_side)
         qpos[index.qpos[fixed]], qvel[index.dof[fixed]] = 0.0, 0.0
+    if case.drive.ankle == "locked":  # start where the drive holds it, not on the gait's ankle
+        ankles = names.JOINTS.index("ankle")
+        qpos[index.qpos[:, ankles]], qvel[index.dof[:, ankles]] = 0.0, 0.0
     mujoco.mj_resetData(model, data)
     data.qpos[:], data.qvel[:] = qpos, qvel
     mujoco.mj_forward(model, data)
@@ -304,21 +310,36 @@ def applied_torque(
     """The hip and knee torque that acted over each physics step, (n, 2, 2).
 
     Args:
-        model: the model (its position servos ``human_*`` carry the damping k_v).
+        model: the model (its position servos ``human_*`` carry the damping k_v); its
+            integrator must be implicit or implicitfast.
         index: its index.
         force: actuator torque at hip and knee at the state before each step, (n, 2, 2).
         qvel: the velocities before the first step and after each step, (n + 1, nv).
 
     A position servo gives k_p e + k_v (q̇_ref - q̇_k) at the state before the step, but the
-    implicit integrator applies its damping at the velocity after it, q̇_(k+1): the torque that
+    implicit integrators apply its damping at the velocity after it, q̇_(k+1): the torque that
     moved the joint is the force less k_v (q̇_(k+1) - q̇_k). Without this correction the
-    unloaded run's knee is off by up to k_v q̈ dt (1.3 N·m at a 0.25 ms step).
+    unloaded run's knee is off by up to k_v q̈ dt (1.3 N·m at a 0.25 ms step). A servo held at
+    its force limit has no damping derivative, and gets no correction.
+
+    Raises:
+        ValueError: for the Euler or RK4 integrator (the force is then what acted).
     """
+    implicit = (mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+    if model.opt.integrator not in implicit:
+        raise ValueError(
+            "applied_torque corrects the implicit integrators' damping; this model uses "
+            f"{mujoco.mjtIntegrator(model.opt.integrator).name}"
+        )
     n, n_joints = force.shape[0], len(MOTORISED_JOINTS)
     actuators = index.human_actuator[:, :n_joints]
     kv = -model.actuator_biasprm[actuators, 2]  # position actuator: bias = -kp q - kv q̇
+    limited = model.actuator_forcelimited[actuators].astype(bool)
+    high = model.actuator_forcerange[actuators, 1]
+    clamped = limited & (np.abs(force.reshape(n, 2, n_joints)) >= high * (1.0 - 1e-12))
     dv = np.diff(qvel, axis=0)[:, index.dof[:, :n_joints]]
-    return np.asarray(force.reshape(n, 2, n_joints) - kv * dv, np.float64)
+    correction = np.where(clamped, 0.0, kv * dv)
+    return np.asarray(force.reshape(n, 2, n_joints) - correction, np.float64)
 
 
 def _unpack(

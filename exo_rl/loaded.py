@@ -17,8 +17,14 @@ reaction applied to the foot, and the waist held upright (the paper's waist cons
 * it points from the centre of pressure to the hip joint centre, as the environment's support
   synergy does (:meth:`exo_rl.envs.physics.Physics.support_torques`): the ground reaction of
   walking points roughly at the body's centre of mass, over the hips;
-* its centre of pressure rolls from the heel to the toe over stance, linearly in time, at the
-  sole (the bottoms of the heel and toe contact spheres).
+* its centre of pressure rolls over stance, linearly in time, from the back of the heel to the
+  tip of the toes (:class:`exo_rl.model_parts.FootGeometry`'s ``heel_x_m`` and ``toe_x_m``) at
+  the sole's height.
+
+Because the force points at the hip, it has no moment about the hip: the stance hip torque is
+the leg's own (its weight and inertia), and body-weight support does not change it. In walking
+the ground reaction passes close to the hip, so this is the simplest model that does not give
+the hip a lever the body does not give it; the knee and ankle carry the weight's moment.
 
 It is quasi-static: the body's own vertical and fore-aft accelerations (the ground reaction's
 two humps, up to about 1.2 body weights) are not in it. The legs' own inertia is: the torques

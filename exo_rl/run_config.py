@@ -231,6 +231,14 @@ class SizingConfig(Section):
     samples_per_cycle: Count = Field(500, ge=50, le=20_000, description="samples per gait cycle")
     workers: Count = Field(2, ge=1, le=64, description="processes computing the grid")
 
+    @model_validator(mode="after")
+    def _distinct_values(self) -> SizingConfig:
+        for name in ("bmi_kg_m2", "cadence_steps_per_min", "body_weight_support", "strength"):
+            values = getattr(self, name)
+            if len(set(values)) != len(values):
+                raise ValueError(f"sizing.{name} lists a value more than once: {list(values)}")
+        return self
+
 
 class RunConfig(Section):
     """Everything one training and evaluation run needs (and the motor-sizing grid)."""

@@ -132,7 +132,7 @@ def _record(env: ExoAssistEnv, cfg: EnvConfig, start_s: float) -> DrivenRun:
         rows["contact"][k] = data.sensordata[index.foot_floor_sensor] > 0.0
         rows["com"][k] = data.xipos[com_bodies][..., [0, 2]]
         qvel[k + 1] = data.qvel
-        t = float(info["time_s"])
+        t = start_s + (k + 1) * cfg.sim.timestep_s  # the env's own clock wraps at a period
         if truncated and k < n - 1:
             raise WalkError(f"the walk was truncated after {k + 1} of {n} steps")
     dt = cfg.sim.timestep_s

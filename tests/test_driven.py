@@ -73,14 +73,16 @@ def test_inverse_dynamics_along_the_reference_equals_lagrange(preset: str, load:
 
 def test_driven_unloaded_run_agrees_with_lagrange(unloaded: tuple[DrivenCase, DrivenRun]) -> None:
     """The stiff drive (the Adams method) reproduces the exact torque to the stated tolerance:
-    within 0.05 N·m RMS and 0.15 N·m at worst after the start-up transient (0.3 s)."""
+    within 0.03 N·m RMS and 0.1 N·m at worst from 0.3 s on; its start-up spike (it starts with
+    no error, so it needs a few ms to build the torque) is under 1 N·m after 50 ms."""
     case, run = unloaded
     lagrange = _lagrange(case, run.time_s, exo_only=True)
-    steady = run.time_s > 0.3
-    err = run.torque_nm[steady, RIGHT] - lagrange[steady]
-    assert np.sqrt(np.mean(err**2, axis=0)).max() < 0.05
-    assert np.abs(err).max() < 0.15
-    assert run.tracking_error_deg[RIGHT].max() < 0.2
+    err = run.torque_nm[:, RIGHT] - lagrange
+    steady = run.time_s >= 0.3
+    assert np.sqrt(np.mean(err[steady] ** 2, axis=0)).max() < 0.03
+    assert np.abs(err[steady]).max() < 0.1
+    assert np.abs(err[run.time_s >= 0.05]).max() < 1.0
+    assert run.tracking_error_deg[RIGHT].max() < 0.01  # over the whole run, start included
 
 
 def test_the_fixed_leg_stays_at_its_neutral_pose(unloaded: tuple[DrivenCase, DrivenRun]) -> None:

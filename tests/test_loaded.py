@@ -66,8 +66,9 @@ def test_swing_torques_equal_the_two_link_lagrange_torques(
 def test_stance_torques_equal_lagrange_less_the_ground_reaction_moment(
     paper_cycle: tuple[EnvConfig, LoadedCycle],
 ) -> None:
-    """Computed independently in the D-H plane: the ground reaction at a centre of pressure
-    rolling from heel to toe, pointing at the hip, vertical part = share x supported weight."""
+    """The same ground-reaction model computed in numpy in the D-H plane (a centre of pressure
+    rolling from heel to toe, pointing at the hip, vertical part = share x supported weight):
+    checks MuJoCo's frames, mj_applyFT and the sign of the subtraction, not the model itself."""
     cfg, cycle = paper_cycle
     wearer = cfg.wearer.wearer()
     seg = anth.segment_parameters(wearer)

@@ -100,7 +100,8 @@ def test_more_support_needs_less_stance_torque_and_the_same_swing(
                           cadence_steps_per_min=r.case.cadence_steps_per_min,
                           body_weight_support=0.4)  # fmt: skip
         assert _peak(supported, "knee", "stance") < _peak(r, "knee", "stance")
-        assert _peak(supported, "hip", "stance") <= _peak(r, "hip", "stance") + 1e-9
+        # the ground reaction points at the hip: the hip's stance torque is the leg's own
+        assert _peak(supported, "hip", "stance") == pytest.approx(_peak(r, "hip", "stance"))
         for joint in MOTORISED_JOINTS:
             assert _peak(supported, joint, "swing") == pytest.approx(_peak(r, joint, "swing"))
 
@@ -168,6 +169,27 @@ def test_a_bad_grid_is_refused_with_its_key(tmp_path: Path) -> None:
     assert result.returncode == 2
     assert "sizing.statures: got 1; expected a number >= 2" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_wearer_table_that_fits_nobody_is_refused(tmp_path: Path) -> None:
+    result = _sizing("--out", str(tmp_path), "--set", "env.wearer.sex=female")
+    assert result.returncode == 2
+    assert "no stature fits the exoskeleton with table 'de_leva_1996' (female)" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_an_unwritable_output_is_refused(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    args = [f"--set={s}" for s in SMALL_SET]
+    result = _sizing("--out", str(blocker / "out"), "--no-progress", *args)
+    assert result.returncode == 2
+    assert str(blocker) in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_repeated_grid_value_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"sizing\.bmi_kg_m2 lists a value more than once"):
+        SizingConfig(bmi_kg_m2=(20.0, 20.0))
 
 
 def test_a_missing_run_is_refused(tmp_path: Path) -> None:

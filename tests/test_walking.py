@@ -40,8 +40,41 @@ def test_the_walk_follows_the_reference_with_the_legs_half_a_cycle_apart(overgro
     assert run.pelvis_m[-1, 0] - run.pelvis_m[0, 0] > 1.0  # it walks forward
 
 
+def test_each_sample_pairs_its_state_with_its_own_forward_quantities(overground) -> None:
+    """The COM positions of sample k are those of its own joint angles and pelvis position
+    (a one-step shift between state and recorded quantities would show here)."""
+    import mujoco
+
+    from exo_rl import names
+    from exo_rl.impairment import healthy
+    from exo_rl.model import build_model
+    from exo_rl.model_index import ModelIndex
+
+    cfg, run = overground
+    model = build_model(walking_config(cfg, 1.0), healthy())
+    index, data = ModelIndex.from_model(model), mujoco.MjData(model)
+    base_z = model.body_pos[index.pelvis_body, 2]
+    thigh = model.body(names.body_name("right", "thigh")).id
+    foot = model.body(names.body_name("left", "foot")).id
+    for k in range(0, run.time_s.size, 97):
+        data.qpos[index.qpos] = run.q[k]
+        data.qpos[index.pelvis_tx_qpos] = run.pelvis_m[k, 0]
+        data.qpos[index.pelvis_tz_qpos] = run.pelvis_m[k, 1] - base_z
+        mujoco.mj_kinematics(model, data)
+        np.testing.assert_allclose(run.com_m[k, 1, 0], data.xipos[thigh, [0, 2]], atol=1e-9)
+        np.testing.assert_allclose(run.com_m[k, 0, 2], data.xipos[foot, [0, 2]], atol=1e-9)
+
+
+def test_the_clock_runs_on_past_a_period() -> None:
+    cfg = EnvConfig()
+    period = reference_gait(cfg).period_s
+    run = record_walk(cfg, 1.5 * period, 0.1)
+    np.testing.assert_allclose(run.time_s - run.time_s[0], cfg.sim.timestep_s * np.arange(50))
+    assert run.time_s[0] == pytest.approx(1.5 * period)
+
+
 def test_the_walk_torque_carries_the_body(overground) -> None:
-    """The knees and hips work hardest in stance: the body weight passes through them."""
+    """The knees work hardest in stance: the body weight passes through them."""
     _, run = overground
     for side in range(2):
         on, off = run.in_contact[:, side], ~run.in_contact[:, side]

@@ -472,7 +472,8 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             "## 6. MuJoCo: the loaded run (section 3.2.2, Figs. 14-19)",
             f"The paper's wearer ({PAPER_WEARER_CONFIG.mass_kg} kg, "
             f"{PAPER_WEARER_CONFIG.height_m} m, `{PAPER_WEARER_CONFIG.table}` segments) on the "
-            "exoskeleton; the waist held upright and free to translate (overground), the feet "
+            "exoskeleton; the waist held upright and, in the contact walk, free to translate "
+            "(overground), the feet "
             f"on the floor, no harness; {PAPER_RUN_S} s from a left heel strike, as in the "
             f"paper. Figures leave out the first {SETTLE_S} s (the start-up transient; the "
             "paper names a spike there too). Stance and swing of the walks come from the foot "
@@ -486,7 +487,8 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             "- **Inverse dynamics + GRF** (`exo_rl.loaded`): MuJoCo's `mj_inverse` along the "
             "reference with a quasi-static ground reaction (the supported weight shared over "
             "double support, the centre of pressure rolling from heel to toe, the force "
-            "pointing at the hip); no contact transients. Motor sizing uses it.",
+            "pointing at the hip), the waist held still (the paper's waist constraint without "
+            "its translation); no contact transients. Motor sizing uses it.",
             "- **OpenSim trial**: the trial's own inverse dynamics (`"
             f"{ID_FILE}`, its measured ground reaction), right leg.",
             table,

@@ -37,8 +37,8 @@ PAPER_WEARER_CONFIG = WearerConfig(
 )
 UNLOADED_DRIVE = DriveSettings(load="exo", ankle="locked", fixed_side="left")
 UNLOADED_DURATION_S = 2.5  # the paper's simulated time (section 3.2)
-# The drive starts on the reference with the reference's velocity; its start-up ripple has
-# decayed after this (measured: < 0.1 N·m), and the comparison starts there.
+# The drive starts on the reference with no error, so it needs a few milliseconds to build the
+# torque (the start-up spike, reported apart); the comparison starts at this time.
 DRIVE_SETTLE_S = 0.3
 FIGURE_DPI = 120
 PERCENT = 100.0
@@ -56,6 +56,7 @@ class UnloadedRow:
         inverse_max_diff_nm: largest |mj_inverse - Lagrange| along the reference, N·m.
         drive_rms_nm: RMS of drive torque - Lagrange after the settling time, N·m.
         drive_max_nm: largest |drive torque - Lagrange| there, N·m.
+        startup_max_nm: largest |drive torque - Lagrange| before the settling time, N·m.
         tracking_deg: largest |q - q_ref| of the drive, deg.
         phase: gait phase of the last full cycle's samples (for the figure).
         drive_nm: drive torque there, (N, 2).
@@ -69,6 +70,7 @@ class UnloadedRow:
     inverse_max_diff_nm: tuple[float, float]
     drive_rms_nm: tuple[float, float]
     drive_max_nm: tuple[float, float]
+    startup_max_nm: tuple[float, float]
     tracking_deg: tuple[float, float]
     phase: FloatArray
     drive_nm: FloatArray
@@ -111,6 +113,9 @@ def unloaded_rows() -> list[UnloadedRow]:
                 inverse_max_diff_nm=_pair(np.abs(inverse - lagrange).max(axis=0)),
                 drive_rms_nm=_pair(np.sqrt(np.mean(err**2, axis=0))),
                 drive_max_nm=_pair(np.abs(err).max(axis=0)),
+                startup_max_nm=_pair(
+                    np.abs(run.torque_nm[~steady, RIGHT] - lagrange[~steady]).max(axis=0)
+                ),
                 tracking_deg=_pair(run.tracking_error_deg[RIGHT]),
                 phase=gait.phase(run.time_s[last]),
                 drive_nm=run.torque_nm[last, RIGHT],
@@ -170,6 +175,7 @@ def unloaded_section(figures: Path) -> str:
             "mj_inverse - Lagrange, max",
             "drive - Lagrange, RMS",
             "drive - Lagrange, max",
+            f"start-up spike (< {DRIVE_SETTLE_S} s)",
             "drive lag (°)",
         ],
         [
@@ -180,7 +186,8 @@ def unloaded_section(figures: Path) -> str:
                 f"{max(r.inverse_max_diff_nm):.1e}",
                 _nm(r.drive_rms_nm, 2),
                 _nm(r.drive_max_nm, 2),
-                _nm(r.tracking_deg, 3),
+                _nm(r.startup_max_nm),
+                _nm(r.tracking_deg, 4),
             ]
             for r in rows
         ],

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from exo_rl.anthropometry import ExoskeletonFitError
 from exo_rl.config_loader import ConfigError, load_run_config
 from exo_rl.run_config import RunConfig
 from exo_rl.sizing.compute import grid_cases, run_grid
@@ -68,14 +69,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (OSError, ValueError, TrainingError) as error:
             print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
             return EXIT_BAD_INPUT
-    n = len(grid_cases(run.env, run.sizing))
-    with tqdm(total=n, desc="sizing walks", unit="walk", disable=args.no_progress) as bar:
+    try:
+        n = len(grid_cases(run.env, run.sizing))
+        with tqdm(total=n, desc="sizing walks", unit="walk", disable=args.no_progress) as bar:
 
-        def advance(k: int) -> None:
-            bar.update(k)
+            def advance(k: int) -> None:
+                bar.update(k)
 
-        results = run_grid(run.env, run.sizing, on_done=advance)
-    report = write_sizing_report(results, run.env, run.sizing, Path(args.out), policies)
+            results = run_grid(run.env, run.sizing, on_done=advance)
+        report = write_sizing_report(results, run.env, run.sizing, Path(args.out), policies)
+    except (OSError, ValueError) as error:  # ExoskeletonFitError, ModelBuildError are ValueErrors
+        where = f"{args.config}: env.wearer: " if isinstance(error, ExoskeletonFitError) else ""
+        print(f"{PROG}: error: {where}{' '.join(str(error).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     print(report.markdown.split("## By strength")[0].rstrip())
     print(f"[exo_rl.sizing] wrote {report.csv_path}, {report.markdown_path} and figures/")
     return 0

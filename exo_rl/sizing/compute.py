@@ -184,8 +184,8 @@ def run_grid(
         on_done: called with 1 after each finished case (a progress bar).
 
     Raises:
-        ExoskeletonFitError: if a wearer does not fit Table 1 (cannot happen for the grid's
-            statures, which are chosen inside the fitting range).
+        ExoskeletonFitError: if no stature of ``base.wearer``'s table and sex fits Table 1
+            (de Leva's women: :func:`exo_rl.anthropometry.fitting_height_range`).
     """
     cases = grid_cases(base, sizing)
     jobs = [(base, sizing, case) for case in cases]

@@ -208,6 +208,10 @@ def _strength_rows(
     return rows
 
 
+def _who(strength: float) -> str:
+    return "the exoskeleton alone" if strength == 0.0 else "the weakest wearer of the grid"
+
+
 def markdown(
     results: Sequence[CaseResult], env: EnvConfig, sizing: SizingConfig, figures: Sequence[str]
 ) -> str:
@@ -224,8 +228,11 @@ def markdown(
         "links as configured. Torques from `exo_rl.loaded` (MuJoCo inverse dynamics along "
         "the reference, quasi-static ground reaction, waist held upright); the "
         f"{SIZED_SIDE} leg, swing and stance from the ground reaction's stance.",
-        f"## Headline: the exoskeleton alone (strength {s0:g})",
+        f"## Headline: {_who(s0)} (strength {s0:g})",
         "\n".join(_headline(results, env, s0)),
+        "The ground reaction points at the hip (`exo_rl.loaded`), so the stance hip torque is "
+        "the leg's own weight and inertia and does not fall with support; the knee carries "
+        "the weight's moment. Swing has no ground reaction, and the waist is held.",
         "## By strength of the impaired leg",
         "The wearer gives up to strength x its healthy peak (hip "
         f"{env.neural.hip_peak_nm_per_kg:g}, knee {env.neural.knee_peak_nm_per_kg:g} N·m/kg); "
