@@ -49,7 +49,7 @@ from exo_rl.paper.analysis import (
     torque_rows,
     trial_id_rows,
 )
-from exo_rl.paper.loaded_run import loaded_section
+from exo_rl.paper.loaded_report import loaded_section
 from exo_rl.paper.simulation import unloaded_section
 
 SENSITIVITY_ORDERS = (4, 5, 6, 7, 8)
