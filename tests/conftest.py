@@ -26,10 +26,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def run_script(script: str, *args: str) -> subprocess.CompletedProcess[str]:
     """Runs ``python <repo>/<script> args`` from the repository root; captures its output."""
+    return _run([str(ROOT / script), *args])
+
+
+def run_module(module: str, *args: str) -> subprocess.CompletedProcess[str]:
+    """Runs ``python -m <module> args`` from the repository root; captures its output."""
+    return _run(["-m", module, *args])
+
+
+def _run(argv: list[str]) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, str(ROOT / script), *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
+        [sys.executable, *argv], cwd=ROOT, capture_output=True, text=True, timeout=600
     )

@@ -6,11 +6,11 @@ from __future__ import annotations
 import csv
 import itertools
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_module
 
 from exo_rl.anthropometry import fitting_height_range
 from exo_rl.config import EnvConfig
@@ -136,13 +136,7 @@ def test_one_worker_and_two_give_the_same_grid(grid: list[CaseResult]) -> None:
 
 
 def _sizing(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "exo_rl.sizing", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    return run_module("exo_rl.sizing", *args)
 
 
 def test_the_command_writes_the_table_the_report_and_the_figures(tmp_path: Path) -> None:
