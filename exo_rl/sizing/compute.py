@@ -14,6 +14,7 @@ exoskeleton works, and the peak mechanical power |τ_exo · q̇|.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -24,7 +25,6 @@ from numpy.typing import NDArray
 
 from exo_rl.anthropometry import fitting_height_range
 from exo_rl.config import EnvConfig, GaitConfig
-from exo_rl.gait import load_gait
 from exo_rl.loaded import LoadedCycle, loaded_cycle
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
 from exo_rl.run_config import SizingConfig
@@ -187,27 +187,17 @@ def run_grid(
         ExoskeletonFitError: if no stature of ``base.wearer``'s table and sex fits Table 1
             (de Leva's women: :func:`exo_rl.anthropometry.fitting_height_range`).
     """
-    cases = grid_cases(base, sizing)
-    jobs = [(base, sizing, case) for case in cases]
-    results: Iterator[CaseResult]
-    if sizing.workers == 1:
-        results = map(_evaluate, jobs)
-        out = []
+    jobs = [(base, sizing, case) for case in grid_cases(base, sizing)]
+    out: list[CaseResult] = []
+    with contextlib.ExitStack() as stack:
+        if sizing.workers == 1:
+            results: Iterator[CaseResult] = map(_evaluate, jobs)
+        else:
+            pool = stack.enter_context(ProcessPoolExecutor(max_workers=sizing.workers))
+            chunk = max(1, math.ceil(len(jobs) / (4 * sizing.workers)))
+            results = pool.map(_evaluate, jobs, chunksize=chunk)
         for result in results:
             out.append(result)
             if on_done is not None:
                 on_done(1)
-        return out
-    chunk = max(1, math.ceil(len(jobs) / (4 * sizing.workers)))
-    out = []
-    with ProcessPoolExecutor(max_workers=sizing.workers) as pool:
-        for result in pool.map(_evaluate, jobs, chunksize=chunk):
-            out.append(result)
-            if on_done is not None:
-                on_done(1)
     return out
-
-
-def natural_cadence(base: EnvConfig) -> float:
-    """The cadence of ``base``'s gait preset at its own stride time, steps/min."""
-    return load_gait(base.gait.preset).cadence_steps_per_min
