@@ -640,14 +640,20 @@ def exo_link_parts(
             0.0,
             exo.shank_link_kg * (exo.shank_rg_fraction * shank_m) ** 2,
         ),
-        PlanarBody(
-            exo.foot_kg,
-            shank_m + exo.foot_com_below_ankle_fraction * ankle_height_m,
-            exo.foot_com_forward_m,
-            exo.foot_kg * (exo.foot_rg_fraction * exo.foot_plate_length_m) ** 2,
-        ),
     ]
+    plate = exo_foot_plate(exo, ankle_height_m)
+    link2.append(PlanarBody(plate.mass_kg, shank_m + plate.x_m, plate.y_m, plate.inertia_com_kgm2))
     return link1, link2
+
+
+def exo_foot_plate(exo: ExoLinks, ankle_height_m: float) -> PlanarBody:
+    """The exoskeleton's foot plate with its ankle-height strut, in the ankle frame."""
+    return PlanarBody(
+        exo.foot_kg,
+        exo.foot_com_below_ankle_fraction * ankle_height_m,
+        exo.foot_com_forward_m,
+        exo.foot_kg * (exo.foot_rg_fraction * exo.foot_plate_length_m) ** 2,
+    )
 
 
 def _human_parts(seg: LegSegments) -> tuple[list[PlanarBody], list[PlanarBody]]:

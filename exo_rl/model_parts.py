@@ -194,8 +194,7 @@ def exo_leg_bodies(
     """
     l1, l2, ankle_m = seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m
     thigh_parts, shank_parts = anth.exo_link_parts(exo, l1, l2, ankle_m)
-    link, plate = shank_parts
-    return composite(thigh_parts), link, shifted(plate, -l2)
+    return composite(thigh_parts), shank_parts[0], anth.exo_foot_plate(exo, ankle_m)
 
 
 def _shank_and_foot(seg: LegSegments, exo: anth.ExoLinks) -> tuple[PlanarBody, PlanarBody]:
