@@ -133,16 +133,18 @@ def loaded_cycle(
     sole_z = -seg.ankle_height_m
     times = np.arange(n_samples) / n_samples * gait.period_s
     q, qd, qdd = (np.zeros((n_samples, 2, 3)) for _ in range(3))
-    share = np.zeros((n_samples, 2))
+    own_phase = np.zeros((n_samples, 2))  # each leg's phase of its own cycle
     for i, side in enumerate(SIDES):
+        lag = 0.0 if side == "right" else 0.5  # cycles
         state = gait.state(times, side)
         q[:, i, :2], qd[:, i, :2], qdd[:, i, :2] = state.q, state.qd, state.qdd
         q[:, i, 2], qd[:, i, 2] = gait.ankle_state(times, side)
         if gait.ankle is not None:
-            lag = 0.0 if side == "right" else 0.5 * gait.period_s
-            qdd[:, i, 2] = gait.ankle.derivative(times - lag, 2)
-        own_phase = gait.phase(times) - (0.0 if side == "right" else 0.5)
-        share[:, i] = weight_share(own_phase, gait.toe_off_phase)
+            qdd[:, i, 2] = gait.ankle.derivative(times - lag * gait.period_s, 2)
+        own_phase[:, i] = np.mod(gait.phase(times) - lag, 1.0)
+    share = weight_share(own_phase, gait.toe_off_phase)
+    # centre of pressure along the foot (anterior, ankle frame), heel to toe over stance, m
+    cop_x = feet.heel_x_m + (feet.toe_x_m - feet.heel_x_m) * own_phase / gait.toe_off_phase
     torque = np.empty((n_samples, 2, 3))
     grf = np.zeros((n_samples, 2, 2))
     qfrc = np.zeros(model.nv)
@@ -154,13 +156,12 @@ def loaded_cycle(
         data.qacc[index.dof.ravel()] = qdd[k].ravel()
         mujoco.mj_inverse(model, data)
         qfrc[:] = 0.0
-        for i, side in enumerate(SIDES):
+        for i in range(len(SIDES)):
             if share[k, i] <= 0.0:
                 continue
-            own = float(np.mod(gait.phase(times[k]) - (0.0 if side == "right" else 0.5), 1.0))
-            x_local = feet.heel_x_m + (feet.toe_x_m - feet.heel_x_m) * own / gait.toe_off_phase
             body = int(feet_bodies[i])
-            cop = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.array([x_local, 0.0, sole_z])
+            local = np.array([cop_x[k, i], 0.0, sole_z])
+            cop = data.xpos[body] + data.xmat[body].reshape(3, 3) @ local
             strut = data.site_xpos[hips[i]] - cop
             force = share[k, i] * supported * np.array([strut[0] / strut[2], 0.0, 1.0])
             grf[k, i] = force[0], force[2]
