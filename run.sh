@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/setup.sh
 py=.venv/bin/python
-"$py" -m exo_rl.paper --out reports/paper
+"$py" -m exo_rl.studies.paper --out reports/paper
 run=runs/default
 if [ -f "$run/final_model.zip" ]; then
   echo "[run.sh] $run is trained already: evaluating it (delete the folder to train again)"
@@ -19,4 +19,4 @@ else
   "$py" train.py --config configs/base.yaml --out "$run"
 fi
 "$py" evaluate.py --run "$run" --out reports/default
-"$py" -m exo_rl.sizing --config configs/base.yaml --run "$run" --out reports/sizing
+"$py" -m exo_rl.studies.sizing --config configs/base.yaml --run "$run" --out reports/sizing

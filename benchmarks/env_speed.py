@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 
 import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
-from exo_rl.config import EnvConfig
+from exo_rl.config.env import EnvConfig
 
 EXO_ID = "exo_rl/ExoAssist-v0"
 WALKER_ID = "Walker2d-v5"

@@ -1,7 +1,7 @@
 # exo_rl run configuration: every key with its default value (the schema in YAML form).
 #
-# Schema: exo_rl/run_config.py (RunConfig) and exo_rl/config.py (env). Load and check a file,
-# and print it resolved, with:  python -m exo_rl.config_loader configs/base.yaml [--set k=v]
+# Schema: exo_rl/config/run.py (RunConfig) and exo_rl/config/env.py (env). Load and check a file,
+# and print it resolved, with:  python -m exo_rl.config.loader configs/base.yaml [--set k=v]
 # Units are in the key names (_m, _kg, _s, _nm, _deg, ...); degrees only here, radians in code.
 # A variant starts with `extends: base.yaml` and sets only what differs; mappings merge key by
 # key, any other value (lists too) replaces the one below. Ranges [lo, hi] are sampled
@@ -139,7 +139,7 @@ evaluation:                         # after training, on held-out seeds
   baselines: [zero, lagrange, lagrange_pd]  # analytic controllers evaluated beside the policy
   episode_duration_s: null          # episode length, s; null: env.sim.episode_duration_s
 
-sizing:                             # motor-sizing grid: python -m exo_rl.sizing --config FILE
+sizing:                             # motor-sizing grid: python -m exo_rl.studies.sizing --config FILE
   statures: 3                       # statures from the smallest to the largest that fits Table 1
   bmi_kg_m2: [20.0, 25.0, 30.0]     # body-mass indices (mass = BMI x stature²), kg/m²
   cadence_steps_per_min: [80.0, 100.0, 120.0]  # cadences, steps/min (the refit walks at 97)

@@ -1,7 +1,7 @@
 """exo_rl: training ground for assist policies of lower-limb rehabilitation exoskeletons.
 
 The numeric core (pure numpy, no simulator) lives in :mod:`exo_rl.gait`,
-:mod:`exo_rl.kinematics`, :mod:`exo_rl.dynamics` and :mod:`exo_rl.anthropometry`.
+:mod:`exo_rl.robot.kinematics`, :mod:`exo_rl.robot.dynamics` and :mod:`exo_rl.body.anthropometry`.
 """
 
 __version__ = "0.1.0"

@@ -154,12 +154,12 @@ def exo_motor_geom_name(side: Side, joint: JointName) -> str:
 
 
 def drive_sensor_name(side: Side, joint: JointName) -> str:
-    """Force sensor of a joint drive (added by :mod:`exo_rl.driven`), e.g. ``drive_right_knee``."""
+    """Force sensor of a joint drive (:mod:`exo_rl.studies.driven`), e.g. ``drive_right_knee``."""
     _check_side(side)
     _require(joint, JOINTS, "joint")
     return f"drive_{side}_{joint}"
 
 
 def com_sensor_name(side: Side, segment: Segment) -> str:
-    """Centre-of-mass position sensor of a segment (added by :mod:`exo_rl.driven`)."""
+    """Centre-of-mass position sensor of a segment (added by :mod:`exo_rl.studies.driven`)."""
     return f"{body_name(side, segment)}_com"

@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from exo_rl.config import EnvConfig
+from exo_rl.config.env import EnvConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
 
 BINS = 50  # gait-cycle bins of the episode plot

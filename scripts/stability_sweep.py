@@ -4,7 +4,7 @@ Over wearers spanning Table 1 (for each table: the smallest, middle and largest 
 each at BMI 18.5 / 25 / 32), the three support modes, body-weight support 0 / 0.3 / 0.6 (not in
 suspended mode, where it has no effect) and strengths 1 / 0.3 / 0 of the impaired (left) leg:
 build the environment, reset it to the reference pose at heel strike, run it with the wearer's
-own controller (:mod:`exo_rl.wearer`: servos tracking the reference plus the support
+own controller (:mod:`exo_rl.envs.wearer_control`: servos tracking the reference plus the support
 feedforward) and zero exoskeleton torque until the time limit or a failure, and record MuJoCo's
 warnings, the deepest foot penetration (after each control step), the pelvis height relative to
 standing, and the wall time.
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from exo_rl import anthropometry as anth
-from exo_rl.config import (
+from exo_rl.body import anthropometry as anth
+from exo_rl.config.env import (
     EnvConfig,
     ImpairmentConfig,
     JointImpairmentConfig,

@@ -14,10 +14,10 @@ Action Space:
 
 Observation Space:
     ``Box(low, high, float32)``; the layout is :attr:`ExoAssistEnv.observation_structure`
-    (named slices, see :func:`exo_rl.observations.make_layout`).
+    (named slices, see :func:`exo_rl.envs.observations.make_layout`).
 
 Rewards:
-    Σ weight · term over :mod:`exo_rl.rewards` (tracking_exp, design_limit_l1, design_limit_l2,
+    Σ weight · term over :mod:`exo_rl.envs.rewards` (tracking_exp, design_limit_l1, design_limit_l2,
     effort_l2, action_rate_l2); ``info["reward_<term>"]`` are the weighted terms (they add up to the
     reward exactly) and ``info["raw_<term>"]`` the raw ones.
 
@@ -34,7 +34,7 @@ Episode End:
     itself (its config sets it; no ``max_episode_steps`` needed at ``make``).
 
 Arguments:
-    ``config``: :class:`exo_rl.config.EnvConfig`; ``render_mode``: None, "human" or
+    ``config``: :class:`exo_rl.config.env.EnvConfig`; ``render_mode``: None, "human" or
     "rgb_array".
 
 Version History:
@@ -53,16 +53,16 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from exo_rl.config import EnvConfig
+from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
+from exo_rl.config.env import EnvConfig
 from exo_rl.envs import kernels
+from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
-from exo_rl.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
-from exo_rl.model import INSTABILITY_WARNINGS
-from exo_rl.model_parts import reference_gait
+from exo_rl.envs.rewards import TERM_NAMES
+from exo_rl.envs.wearer_control import Wearer
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES, actuated_motors
-from exo_rl.observations import make_layout
-from exo_rl.rewards import TERM_NAMES
-from exo_rl.wearer import Wearer
+from exo_rl.sim.builder import INSTABILITY_WARNINGS
+from exo_rl.sim.plan import reference_gait
 
 RENDER_WIDTH, RENDER_HEIGHT = 640, 480  # pixels of rendered frames
 FloatArray = NDArray[np.float64]

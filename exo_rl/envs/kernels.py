@@ -16,10 +16,11 @@ kernel part                    definition
 reference angles, velocities   :meth:`exo_rl.gait.reference.GaitReference.state`
 foot contacts                  :meth:`exo_rl.envs.physics.Physics.foot_contacts`
 support feedforward            :meth:`exo_rl.envs.physics.Physics.support_torques`
-servo targets, reflex torques  :meth:`exo_rl.wearer.Wearer.command`
-observation                    :meth:`exo_rl.observations.ObservationLayout.build`
-reward terms and reward        :func:`exo_rl.rewards.compute_terms`, :func:`~exo_rl.rewards.combine`
-=============================  =====================================================
+servo targets, reflex torques  :meth:`exo_rl.envs.wearer_control.Wearer.command`
+observation                    :meth:`exo_rl.envs.observations.ObservationLayout.build`
+reward terms and reward        :func:`exo_rl.envs.rewards.compute_terms`,
+:func:`~exo_rl.envs.rewards.combine` =============================
+=====================================================
 
 Data: what is fixed for an episode is one record of :data:`CONSTANTS` (numba unboxes a
 one-element structured array in one argument; a tuple of 40 arrays would cost about 7 µs per
@@ -38,10 +39,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
+from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.gait.reference import GaitReference
 from exo_rl.gait.series import FourierSeries
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES
-from exo_rl.rewards import TERM_NAMES
 
 N_LEG = len(SIDES) * len(JOINTS)  # leg joints, flat side-major [left hip, knee, ankle, right ...]
 N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, right hip, knee]
@@ -55,7 +56,7 @@ MAX_WARNINGS = 8  # room for the instability warnings watched (model.INSTABILITY
 # The terms observe() computes, in its order: rewards.TERMS' (checked below).
 KERNEL_TERMS = ("tracking_exp", "design_limit_l1", "design_limit_l2", "effort_l2", "action_rate_l2")
 if KERNEL_TERMS != TERM_NAMES:
-    raise ImportError(f"kernels compute {KERNEL_TERMS}, exo_rl.rewards defines {TERM_NAMES}")
+    raise ImportError(f"kernels compute {KERNEL_TERMS}, exo_rl.envs.rewards defines {TERM_NAMES}")
 N_TERMS = len(KERNEL_TERMS)
 TOTAL, WEIGHTED, RAW, TORQUE = 0, 1, 1 + N_TERMS, 1 + 2 * N_TERMS
 TERMS_SIZE = TORQUE + N_MOTOR
@@ -272,7 +273,7 @@ def control(
     The exo commands step towards the clipped action (rate-limited by ``max_delta``); the
     wearer's servo targets are u = q_ref + lead · q̇_ref + τ_support / kp_healthy at the
     step's middle, the reflex motors get the resistance torques in their ctrlrange
-    (:class:`exo_rl.wearer.Wearer`). Records the warning counters that :func:`observe`
+    (:class:`exo_rl.envs.wearer_control.Wearer`). Records the warning counters that :func:`observe`
     compares against.
     """
     p: Record = constants[0]

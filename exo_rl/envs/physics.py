@@ -1,7 +1,7 @@
 """The simulated wearer + exoskeleton: compiled model, data and named accessors.
 
 This is the physics side of the environment (dm_control's split): it owns the MuJoCo model
-built by :mod:`exo_rl.model`, reads its state by name through :class:`ModelIndex`, applies
+built by :mod:`exo_rl.sim.builder`, reads its state by name through :class:`ModelIndex`, applies
 steps, and reports MuJoCo's instabilities. The task (observation, reward,
 termination) lives in :mod:`exo_rl.envs.exo_assist`.
 """
@@ -12,11 +12,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config import EnvConfig
+from exo_rl.body.impairment import ImpairmentSample
+from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference
-from exo_rl.impairment import ImpairmentSample
-from exo_rl.model import ModelIndex, build_model, reference_pose
 from exo_rl.names import LEG_SITES, SIDES
+from exo_rl.sim.builder import ModelIndex, build_model, reference_pose
 
 FloatArray = NDArray[np.float64]
 # Floor of the hip's height above the sole in the strut direction, m: keeps the support
@@ -35,7 +35,7 @@ class Physics:
     """
 
     def __init__(self, cfg: EnvConfig, gait: GaitReference, impairment: ImpairmentSample):
-        """Builds the model (see :func:`exo_rl.model.build_model`)."""
+        """Builds the model (see :func:`exo_rl.sim.builder.build_model`)."""
         self.cfg = cfg
         self.gait = gait
         self.impairment = impairment

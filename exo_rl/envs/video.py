@@ -15,7 +15,7 @@ import imageio.v3 as iio
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config import EnvConfig
+from exo_rl.config.env import EnvConfig
 from exo_rl.envs.exo_assist import RENDER_FPS, ExoAssistEnv
 
 Policy = Callable[[NDArray[np.float32]], NDArray[np.float32]]

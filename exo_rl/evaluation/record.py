@@ -20,11 +20,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl import names
-from exo_rl.config import EnvConfig, SimConfig
+from exo_rl.config.env import EnvConfig, SimConfig
+from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
-from exo_rl.policy import Predictor
-from exo_rl.rewards import TERM_NAMES
 
 FloatArray = NDArray[np.float64]
 N_SIDES, N_JOINTS, N_SEGMENTS = len(SIDES), len(names.JOINTS), len(SEGMENTS)
@@ -51,7 +51,7 @@ class EpisodeRecord:
         com_height_m: height of each segment's centre of mass above the floor's plane, m,
             shape (N, 2, 3) [step, side, segment].
         reward: reward of each step, shape (N,).
-        terms: the weighted reward terms by name (:data:`exo_rl.rewards.TERM_NAMES`), each
+        terms: the weighted reward terms by name (:data:`exo_rl.envs.rewards.TERM_NAMES`), each
             shape (N,); they add up to ``reward``.
         seed: the reset seed.
         impaired_side: "left" or "right".

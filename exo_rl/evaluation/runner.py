@@ -1,9 +1,9 @@
 """Which policies an evaluation runs, and running them on the same episodes.
 
-A policy is a trained run (a folder written by :func:`exo_rl.training.train`, optionally
+A policy is a trained run (a folder written by :func:`exo_rl.training.trainer.train`, optionally
 ``DIR:best``, ``DIR:final`` or ``DIR:latest``) or an analytic baseline by name
-(:func:`exo_rl.baselines.build_baseline`). All of them act in one evaluation env, built from the
-evaluation's run config, which may describe another wearer, impairment or support than the
+(:func:`exo_rl.control.baselines.build_baseline`). All of them act in one evaluation env, built
+from the evaluation's run config, which may describe another wearer, impairment or support than the
 runs were trained on; every policy is recorded on the same seeds
 (``evaluation.seed``, ``evaluation.seed + 1``, ...).
 """
@@ -14,12 +14,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from exo_rl.baselines import build_baseline
+from exo_rl.config.run import RunConfig
+from exo_rl.control.baselines import build_baseline
+from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import EpisodeRecord, record_episodes
-from exo_rl.policy import Predictor
-from exo_rl.run_config import RunConfig
-from exo_rl.training import TrainingError, load_policy, training_summary
+from exo_rl.training.trainer import TrainingError, load_policy, training_summary
 
 MODEL_CHOICES = ("best", "final", "latest")
 

@@ -1,42 +1,14 @@
-"""Gait reference: Fourier series, the paper's and the refit gait, fitting and trial readers.
+"""The reference gait: Fourier series, the paper's and the refit gait, fitting, trial readers.
 
-Public API: :class:`FourierSeries`; :class:`GaitReference`, :func:`load_gait` (presets
-``"opensim_refit"``, the default, and ``"paper"``); :func:`fit`, :func:`fit_fourier_shared`,
-:class:`FitResult` (Table 4); :func:`read_storage`, :func:`read_csv`, :func:`read_table`
-(OpenSim ``.mot``/``.sto`` and CSV); :func:`detect_gait_events`.
+- :mod:`exo_rl.gait.series`: :class:`~exo_rl.gait.series.FourierSeries`.
+- :mod:`exo_rl.gait.reference`: :class:`~exo_rl.gait.reference.GaitReference` and
+  :func:`~exo_rl.gait.reference.load_gait` (presets ``"opensim_refit"``, the default, and
+  ``"paper"``).
+- :mod:`exo_rl.gait.fitting`: least-squares Fourier fits (the paper's Table 4).
+- :mod:`exo_rl.gait.storage`: OpenSim ``.mot``/``.sto`` and CSV readers.
+- :mod:`exo_rl.gait.events`: heel strikes and toe-offs from a vertical ground reaction.
+- :mod:`exo_rl.gait.refit`: the refit of the OpenSim trial; ``python -m exo_rl.gait`` runs it.
+
+Pure numpy: nothing here imports MuJoCo, the environment or another exo_rl package but
+:mod:`exo_rl.config`-free helpers of its own.
 """
-
-from exo_rl.gait.events import GaitEvents, detect_gait_events
-from exo_rl.gait.fitting import FitResult, fit, fit_fourier_shared
-from exo_rl.gait.reference import (
-    DEFAULT_PRESET,
-    PRESETS,
-    GaitReference,
-    GaitState,
-    load_gait,
-    paper_gait,
-    refit_gait,
-)
-from exo_rl.gait.series import FourierSeries
-from exo_rl.gait.storage import Storage, StorageFormatError, read_csv, read_storage, read_table
-
-__all__ = [
-    "DEFAULT_PRESET",
-    "PRESETS",
-    "FitResult",
-    "FourierSeries",
-    "GaitEvents",
-    "GaitReference",
-    "GaitState",
-    "Storage",
-    "StorageFormatError",
-    "detect_gait_events",
-    "fit",
-    "fit_fourier_shared",
-    "load_gait",
-    "paper_gait",
-    "read_csv",
-    "read_storage",
-    "read_table",
-    "refit_gait",
-]

@@ -4,7 +4,7 @@ Sign convention: clinical, flexion positive, radians, for hip and knee alike. Op
 ``hip_flexion`` has the same sign; OpenSim's ``knee_angle`` and the paper's knee curve (eq. 22,
 Fig. 6: about -70°..0°) are negative in flexion, so clinical knee flexion = -knee_angle
 (NOTES.md item 10). In the paper's D-H and dynamics coordinates, θ1 = hip flexion and
-θ2 = -knee flexion (:func:`exo_rl.kinematics.dh_from_clinical`).
+θ2 = -knee flexion (:func:`exo_rl.robot.kinematics.dh_from_clinical`).
 
 Clock: time t in s since a heel strike of the right leg, so gait phase 0 is right heel strike and
 phase = (t / T) mod 1 with T the stride time (one gait period). The left leg runs half a cycle
@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exo_rl.gait.series import FourierSeries
-from exo_rl.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
+from exo_rl.robot.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
 
 FloatArray = NDArray[np.float64]
 Side = Literal["right", "left"]

@@ -1,6 +1,6 @@
 """The Table 4 comparison: fits of gait columns beside the paper's values.
 
-Shared by ``python -m exo_rl.gait fit`` and the paper analysis (:mod:`exo_rl.paper`).
+Shared by ``python -m exo_rl.gait fit`` and the paper analysis (:mod:`exo_rl.studies.paper`).
 """
 
 from __future__ import annotations

@@ -1,0 +1,343 @@
+"""The typed configuration of exo_rl: one frozen, validated object per run.
+
+Every section is a pydantic model with ``extra="forbid"`` (unknown keys are errors) and
+``frozen=True``; values are coerced to their declared types and checked at construction, so an
+environment never starts from a bad configuration. Units are in the key names (``_m``, ``_kg``,
+``_s``, ``_nm``, ``_deg``); degrees appear only here, at the edge, and the ``*_rad``
+properties give radians to the code below. The YAML loader (:mod:`exo_rl.config.loader`)
+builds these same objects.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from exo_rl.body.anthropometry import DEFAULT_EXO, ExoLinks, Wearer
+from exo_rl.envs.rewards import TERM_NAMES
+
+Range = tuple[float, float]
+
+
+def _check_range(name: str, value: Range, low: float, high: float) -> None:
+    lo, hi = value
+    if not (math.isfinite(lo) and math.isfinite(hi)) or not low <= lo <= hi <= high:
+        raise ValueError(f"{name} must satisfy {low} <= low <= high <= {high}, got {value}")
+
+
+class Section(BaseModel):
+    """Base of every config section: strict keys, immutable, validated on assignment."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class WearerConfig(Section):
+    """The wearer's body (segments scaled by :mod:`exo_rl.body.anthropometry`)."""
+
+    height_m: float = Field(1.70, gt=0.0, description="stature, m")
+    mass_kg: float = Field(70.0, gt=0.0, description="body mass, kg")
+    sex: Literal["male", "female"] = "male"
+    table: Literal["de_leva_1996", "winter_2009", "opensim_gait2354"] = "de_leva_1996"
+
+    def wearer(self) -> Wearer:
+        """The anthropometry wearer (validates height and mass ranges)."""
+        return Wearer(self.height_m, self.mass_kg, self.sex, self.table)
+
+
+class ExoConfig(Section):
+    """The exoskeleton: motors and link masses.
+
+    The hardware peak is what a motor can deliver (the action scale); the design limit is the
+    torque the device is sized for (the paper's 60 / 40 N·m), which the reward penalises
+    exceeding, so that a policy must learn to respect it.
+    """
+
+    actuated: Literal["both", "impaired"] = Field(
+        "both", description="motors on both legs, or on the impaired leg only"
+    )
+    hip_peak_torque_nm: float = Field(80.0, gt=0.0, description="hip motor hardware peak, N·m")
+    knee_peak_torque_nm: float = Field(60.0, gt=0.0, description="knee motor hardware peak, N·m")
+    hip_design_limit_nm: float = Field(60.0, gt=0.0, description="paper's hip sizing, N·m")
+    knee_design_limit_nm: float = Field(40.0, gt=0.0, description="paper's knee sizing, N·m")
+    torque_rate_limit_nm_per_s: float | None = Field(
+        None, gt=0.0, description="optional slew-rate limit of each motor, N·m/s"
+    )
+    thigh_link_kg: float = Field(DEFAULT_EXO.thigh_link_kg, ge=0.0)
+    shank_link_kg: float = Field(DEFAULT_EXO.shank_link_kg, ge=0.0)
+    foot_kg: float = Field(DEFAULT_EXO.foot_kg, ge=0.0)
+    hip_motor_kg: float = Field(DEFAULT_EXO.hip_motor_kg, ge=0.0)
+    knee_motor_kg: float = Field(DEFAULT_EXO.knee_motor_kg, ge=0.0)
+
+    @model_validator(mode="after")
+    def _limits_within_peaks(self) -> ExoConfig:
+        for joint in ("hip", "knee"):
+            limit = getattr(self, f"{joint}_design_limit_nm")
+            peak = getattr(self, f"{joint}_peak_torque_nm")
+            if limit > peak:
+                raise ValueError(
+                    f"{joint}_design_limit_nm ({limit}) must not exceed "
+                    f"{joint}_peak_torque_nm ({peak}): the motor could never reach its limit"
+                )
+        return self
+
+    @property
+    def motor_peaks_nm(self) -> tuple[float, float, float, float]:
+        """Hardware peak of each motor [left hip, left knee, right hip, right knee], N·m."""
+        return (self.hip_peak_torque_nm, self.knee_peak_torque_nm) * 2
+
+    @property
+    def motor_limits_nm(self) -> tuple[float, float, float, float]:
+        """Design limit of each motor [left hip, left knee, right hip, right knee], N·m."""
+        return (self.hip_design_limit_nm, self.knee_design_limit_nm) * 2
+
+    def links(self) -> ExoLinks:
+        """The link masses as :class:`exo_rl.body.anthropometry.ExoLinks` (other fields default)."""
+        return ExoLinks(
+            thigh_link_kg=self.thigh_link_kg,
+            shank_link_kg=self.shank_link_kg,
+            foot_kg=self.foot_kg,
+            hip_motor_kg=self.hip_motor_kg,
+            knee_motor_kg=self.knee_motor_kg,
+        )
+
+
+class AnkleConfig(Section):
+    """The passive ankle of the exoskeleton (no motor): a spring-damper about neutral."""
+
+    stiffness_nm_per_rad: float = Field(20.0, ge=0.0, description="spring about 0°, N·m/rad")
+    damping_nm_s_per_rad: float = Field(1.0, ge=0.0, description="viscous damping, N·m·s/rad")
+    range_deg: Range = Field((-20.0, 45.0), description="dorsiflexion stops, deg (Table 3)")
+
+    @model_validator(mode="after")
+    def _valid_range(self) -> AnkleConfig:
+        _check_range("ankle.range_deg", self.range_deg, -90.0, 90.0)
+        return self
+
+    @property
+    def range_rad(self) -> Range:
+        """Dorsiflexion stops, rad."""
+        return (math.radians(self.range_deg[0]), math.radians(self.range_deg[1]))
+
+
+class JointImpairmentConfig(Section):
+    """Impairment of one joint of the impaired leg; ranges are sampled uniformly per episode.
+
+    A range (x, x) fixes the value.
+    """
+
+    strength: Range = Field(
+        (1.0, 1.0), description="fraction of healthy strength (scales torque and its peak), 0-1"
+    )
+    spasticity_nm_s_per_rad: Range = Field(
+        (0.0, 0.0), description="velocity-dependent resistance above the threshold, N·m·s/rad"
+    )
+    spasticity_threshold_deg_s: float = Field(
+        60.0, ge=0.0, description="stretch velocity above which spasticity resists, deg/s"
+    )
+    spasticity_direction: Literal["both", "flexion", "extension"] = Field(
+        "both",
+        description="the motion that stretches the spastic muscles and is resisted: 'flexion' "
+        "for spastic extensors (e.g. the quadriceps of a stiff-knee gait), 'extension' for "
+        "spastic flexors, 'both' for both groups",
+    )
+    rom_deg: Range | None = Field(None, description="reduced range of motion (clinical), deg")
+
+    @model_validator(mode="after")
+    def _valid(self) -> JointImpairmentConfig:
+        _check_range("strength", self.strength, 0.0, 1.0)
+        _check_range("spasticity_nm_s_per_rad", self.spasticity_nm_s_per_rad, 0.0, 1e3)
+        if self.rom_deg is not None:
+            _check_range("rom_deg", self.rom_deg, -180.0, 180.0)
+        return self
+
+
+class ImpairmentConfig(Section):
+    """The impaired leg (stroke-like hemiparesis by default: weak knee and ankle, spastic knee)."""
+
+    side: Literal["left", "right", "random"] = "left"
+    hip: JointImpairmentConfig = JointImpairmentConfig(strength=(0.6, 0.6))
+    knee: JointImpairmentConfig = JointImpairmentConfig(
+        strength=(0.3, 0.3), spasticity_nm_s_per_rad=(0.5, 0.5)
+    )
+    ankle: JointImpairmentConfig = JointImpairmentConfig(strength=(0.3, 0.3))
+
+
+class NeuralConfig(Section):
+    """The wearer's own control of its joints (healthy values; impairment scales them).
+
+    Peak torques are per kg of body mass. A servo's stiffness is k_p = max(I ωn², k · m): the
+    bandwidth ωn on the joint's distal inertia I (what swing needs), but at least the per-kg
+    stiffness k times the body mass m (what stance needs: joint quasi-stiffness in the stance
+    phase of walking is of the order of a few N·m/rad per kg, Shamaei et al. 2013, PLoS ONE
+    8(3):e59935; the defaults are assumptions of that order). Damping k_v = 2ζ √(k_p I).
+    """
+
+    hip_peak_nm_per_kg: float = Field(1.8, gt=0.0, description="healthy hip peak, N·m/kg")
+    knee_peak_nm_per_kg: float = Field(2.0, gt=0.0, description="healthy knee peak, N·m/kg")
+    ankle_peak_nm_per_kg: float = Field(2.0, gt=0.0, description="healthy ankle peak, N·m/kg")
+    natural_frequency_hz: float = Field(
+        4.0, gt=0.0, description="bandwidth of the wearer's joint tracking, Hz"
+    )
+    hip_stiffness_nm_per_rad_per_kg: float = Field(
+        3.0, ge=0.0, description="least hip servo stiffness (stance), N·m/rad per kg"
+    )
+    knee_stiffness_nm_per_rad_per_kg: float = Field(
+        3.0, ge=0.0, description="least knee servo stiffness (stance), N·m/rad per kg"
+    )
+    ankle_stiffness_nm_per_rad_per_kg: float = Field(
+        5.0, ge=0.0, description="least ankle servo stiffness (stance), N·m/rad per kg"
+    )
+    damping_ratio: float = Field(1.0, gt=0.0, description="of the wearer's joint tracking")
+
+
+class SupportConfig(Section):
+    """How the wearer is supported (rehabilitation practice)."""
+
+    mode: Literal["suspended", "treadmill", "overground"] = Field(
+        "treadmill",
+        description="suspended: pelvis fixed, feet clear; treadmill: pelvis held fore-aft, free "
+        "vertically, belt at the gait's speed; overground: pelvis free fore-aft and vertically",
+    )
+    body_weight_support: float = Field(
+        0.3, ge=0.0, le=1.0, description="fraction of body weight carried by the harness"
+    )
+    walking_speed_m_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="belt / walking speed, m/s; None: the gait's own (stride length / T)",
+    )
+
+
+class GaitConfig(Section):
+    """The reference gait (:func:`exo_rl.gait.load_gait`)."""
+
+    preset: Literal["opensim_refit", "paper"] = "opensim_refit"
+    stride_time_s: float | None = Field(None, gt=0.0, description="None: the preset's stride")
+
+
+class SimConfig(Section):
+    """Simulation timing and solver (see ``exo_rl/assets/README.md`` for the choices)."""
+
+    timestep_s: float = Field(0.002, gt=0.0, description="physics step, s")
+    control_dt_s: float = Field(
+        0.02, gt=0.0, description="policy step, s (50 Hz; exo_rl/assets/README.md says why)"
+    )
+    episode_duration_s: float = Field(10.0, gt=0.0, description="time limit, s")
+    integrator: Literal["implicitfast", "Euler", "RK4", "implicit"] = "implicitfast"
+    floor_friction: float = Field(1.0, gt=0.0, description="sliding friction of the floor/belt")
+
+    @model_validator(mode="after")
+    def _integral_ratios(self) -> SimConfig:
+        for name in ("control_dt_s", "episode_duration_s"):
+            value = getattr(self, name)
+            ratio = value / (self.timestep_s if name == "control_dt_s" else self.control_dt_s)
+            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+                base = "timestep_s" if name == "control_dt_s" else "control_dt_s"
+                raise ValueError(f"sim.{name} ({value}) must be a whole multiple of sim.{base}")
+        return self
+
+    @property
+    def frame_skip(self) -> int:
+        """Physics steps per policy step."""
+        return round(self.control_dt_s / self.timestep_s)
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Policy steps per episode (the time limit)."""
+        return round(self.episode_duration_s / self.control_dt_s)
+
+
+class RewardConfig(Section):
+    """Reward weights by term name (see :mod:`exo_rl.envs.rewards`) and the terms' parameters.
+
+    The reward is Σ weight[term] · term; the terms are >= 0, so penalties take negative weights.
+    """
+
+    weights: dict[str, float] = Field(
+        default_factory=lambda: {
+            "tracking_exp": 1.0,
+            "design_limit_l1": -10.0,
+            "design_limit_l2": -1.0,
+            "effort_l2": -0.05,
+            "action_rate_l2": -0.05,
+        }
+    )
+    tracking_sigma_deg: float = Field(
+        10.0, gt=0.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+    )
+    impaired_leg_weight: float = Field(
+        3.0, ge=0.0, description="weight of the impaired leg's error against the healthy leg's 1"
+    )
+
+    @model_validator(mode="after")
+    def _known_terms(self) -> RewardConfig:
+        unknown = sorted(set(self.weights) - set(TERM_NAMES))
+        if unknown:
+            hints = []
+            for name in unknown:
+                close = difflib.get_close_matches(name, TERM_NAMES, n=1)
+                hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+            raise ValueError(
+                f"unknown reward term(s) {', '.join(hints)}; known: {', '.join(TERM_NAMES)}"
+            )
+        return self
+
+    @property
+    def tracking_sigma_rad(self) -> float:
+        """Tracking kernel width, rad."""
+        return math.radians(self.tracking_sigma_deg)
+
+
+class ObservationConfig(Section):
+    """What the policy sees besides the current state (layout: :mod:`exo_rl.envs.observations`)."""
+
+    lookahead_s: tuple[float, ...] = Field(
+        (0.05, 0.1, 0.2), description="times ahead at which the reference is also shown, s"
+    )
+    velocity_clip_deg_s: float = Field(
+        1500.0, gt=0.0, description="joint velocities are clipped to ± this, deg/s"
+    )
+
+    @model_validator(mode="after")
+    def _positive_lookahead(self) -> ObservationConfig:
+        if any(not (0.0 < t <= 2.0) for t in self.lookahead_s):
+            raise ValueError(f"lookahead_s must lie in (0, 2] s, got {self.lookahead_s}")
+        return self
+
+
+class TerminationConfig(Section):
+    """When an episode ends on physical failure (the time limit truncates; see ``sim``)."""
+
+    joint_stop_tolerance_deg: float = Field(
+        10.0, gt=0.0, description="a joint this far beyond its mechanical stop ends the episode"
+    )
+    collapse_height_fraction: float = Field(
+        0.6,
+        gt=0.0,
+        lt=1.0,
+        description="pelvis below this fraction of the standing hip height is a collapse",
+    )
+
+    @property
+    def joint_stop_tolerance_rad(self) -> float:
+        """Tolerance beyond a stop, rad."""
+        return math.radians(self.joint_stop_tolerance_deg)
+
+
+class EnvConfig(Section):
+    """Everything the assist environment needs."""
+
+    wearer: WearerConfig = WearerConfig()
+    exo: ExoConfig = ExoConfig()
+    ankle: AnkleConfig = AnkleConfig()
+    impairment: ImpairmentConfig = ImpairmentConfig()
+    neural: NeuralConfig = NeuralConfig()
+    support: SupportConfig = SupportConfig()
+    gait: GaitConfig = GaitConfig()
+    sim: SimConfig = SimConfig()
+    reward: RewardConfig = RewardConfig()
+    observation: ObservationConfig = ObservationConfig()
+    termination: TerminationConfig = TerminationConfig()

@@ -1,0 +1,316 @@
+"""The typed run configuration: the environment plus PPO, training, baselines and evaluation.
+
+:class:`RunConfig` is what ``train.py`` and ``evaluate.py`` receive, built from YAML by
+:func:`exo_rl.config.loader.load_run_config`. Like :mod:`exo_rl.config.env`, every section is a
+frozen pydantic model with strict keys; ranges are checked per field and the rules that tie
+sections together (rollout size against minibatch size, evaluation seeds against training
+seeds) in :class:`RunConfig`'s validator, so a run never starts from a configuration that
+stable-baselines3 or the environment would reject later.
+
+Step counts (``total_timesteps``, ``checkpoint_every_steps``, ...) are environment steps summed
+over the vectorised environments, as stable-baselines3 counts ``num_timesteps``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BeforeValidator, Field, model_validator
+
+from exo_rl.config.env import EnvConfig, Section
+
+BaselineName = Literal["zero", "lagrange", "lagrange_pd"]
+BASELINE_NAMES: tuple[BaselineName, ...] = ("zero", "lagrange", "lagrange_pd")
+
+# Largest seed numpy accepts (np.random.seed takes 32-bit unsigned integers).
+_MAX_SEED = 2**32 - 1
+
+
+def _whole_number(value: object) -> object:
+    """Reads numeric strings for integer fields: PyYAML reads ``1e6`` as the string "1e6".
+
+    Integral values become ints; anything else is passed on unchanged so that pydantic reports
+    it (a fraction as "got a number with a fractional part", text as "unable to parse").
+    """
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        number = float(text)
+    except ValueError:
+        return value
+    return int(number) if number.is_integer() else number
+
+
+Count = Annotated[int, BeforeValidator(_whole_number)]
+"""An integer field that also accepts integral floats and numeric strings (``1e6``, "2048")."""
+
+
+class PPOConfig(Section):
+    """Hyperparameters of stable-baselines3's PPO (names as its keyword arguments)."""
+
+    learning_rate: float = Field(
+        3e-4, gt=0.0, le=1.0, allow_inf_nan=False, description="Adam step size"
+    )
+    n_steps: Count = Field(
+        1024, ge=1, description="steps collected per environment and rollout (per env)"
+    )
+    batch_size: Count = Field(
+        256, ge=2, description="minibatch size, steps (SB3 requires > 1 to normalise advantages)"
+    )
+    n_epochs: Count = Field(10, ge=1, description="passes over each rollout")
+    gamma: float = Field(0.99, ge=0.0, le=1.0, allow_inf_nan=False, description="discount")
+    gae_lambda: float = Field(
+        0.95, ge=0.0, le=1.0, allow_inf_nan=False, description="GAE bias/variance trade-off"
+    )
+    clip_range: float = Field(
+        0.2, gt=0.0, le=1.0, allow_inf_nan=False, description="PPO ratio clip, dimensionless"
+    )
+    ent_coef: float = Field(0.0, ge=0.0, allow_inf_nan=False, description="entropy bonus weight")
+    vf_coef: float = Field(0.5, ge=0.0, allow_inf_nan=False, description="value loss weight")
+    max_grad_norm: float = Field(
+        0.5, gt=0.0, allow_inf_nan=False, description="gradient clipping, global L2 norm"
+    )
+    target_kl: float | None = Field(
+        None,
+        gt=0.0,
+        allow_inf_nan=False,
+        description="stop an update's epochs early above this KL divergence; None: never",
+    )
+    net_arch: tuple[Annotated[Count, Field(ge=1)], ...] = Field(
+        (128, 128),
+        min_length=1,
+        description="hidden layer widths of the policy and of the value network",
+    )
+    activation: Literal["tanh", "relu"] = Field("tanh", description="hidden layer activation")
+    log_std_init: float = Field(
+        -1.0,
+        ge=-10.0,
+        le=2.0,
+        allow_inf_nan=False,
+        description="initial log standard deviation of the Gaussian policy, in normalised "
+        "action units (actions lie in [-1, 1]; -1 gives a std of 0.37)",
+    )
+    use_sde: bool = Field(False, description="state-dependent exploration (gSDE)")
+
+
+class TrainConfig(Section):
+    """How training runs (budget, vectorisation, normalisation, checkpoints)."""
+
+    total_timesteps: Count = Field(
+        1_000_000, ge=1, description="training budget, environment steps over all envs"
+    )
+    n_envs: Count = Field(8, ge=1, description="parallel environments")
+    vec_env: Literal["dummy", "subproc"] = Field(
+        "dummy", description="dummy: environments in this process; subproc: one process each"
+    )
+    seed: Count = Field(
+        0,
+        ge=0,
+        le=_MAX_SEED,
+        description="seed of PPO and of the training environments (env i gets seed + i)",
+    )
+    normalize_observation: bool = Field(True, description="running mean/std of observations")
+    normalize_reward: bool = Field(True, description="scale rewards by the return's running std")
+    checkpoint_every_steps: Count = Field(
+        100_000, ge=1, description="save the model every this many steps (over all envs)"
+    )
+    eval_every_steps: Count = Field(
+        100_000, ge=1, description="evaluate during training every this many steps (all envs)"
+    )
+    eval_episodes: Count = Field(4, ge=1, description="episodes per evaluation during training")
+    residual: bool = Field(
+        True,
+        description="True: the policy's action adds to the Lagrange feedforward baseline "
+        "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
+    )
+    progress_bar: bool = Field(True, description="show a progress bar while training")
+
+
+class LagrangeConfig(Section):
+    """The Lagrange feedforward baseline: inverse dynamics of the reference gait."""
+
+    equations: Literal["corrected", "paper"] = Field(
+        "corrected", description="the paper's eqs. 19-20 as printed, or corrected"
+    )
+    share: float = Field(
+        1.0,
+        ge=0.0,
+        le=1.0,
+        allow_inf_nan=False,
+        description="fraction of the Lagrange torque the exoskeleton supplies, 0-1",
+    )
+    phases: Literal["all", "swing"] = Field(
+        "all", description="assist through the whole gait cycle, or in swing only"
+    )
+
+
+class PDConfig(Section):
+    """Gains of the PD feedback on the reference gait (the ``lagrange_pd`` baseline)."""
+
+    hip_kp_nm_per_rad: float = Field(
+        100.0, ge=0.0, allow_inf_nan=False, description="hip stiffness, N·m/rad"
+    )
+    knee_kp_nm_per_rad: float = Field(
+        60.0, ge=0.0, allow_inf_nan=False, description="knee stiffness, N·m/rad"
+    )
+    hip_kd_nm_s_per_rad: float = Field(
+        5.0, ge=0.0, allow_inf_nan=False, description="hip damping, N·m·s/rad"
+    )
+    knee_kd_nm_s_per_rad: float = Field(
+        3.0, ge=0.0, allow_inf_nan=False, description="knee damping, N·m·s/rad"
+    )
+
+
+class BaselinesConfig(Section):
+    """The analytic controllers a policy is compared with (and the residual policy's base)."""
+
+    lagrange: LagrangeConfig = LagrangeConfig()
+    pd: PDConfig = PDConfig()
+
+
+class EvaluationConfig(Section):
+    """Evaluation after training, on held-out seeds."""
+
+    episodes: Count = Field(8, ge=1, description="episodes per controller")
+    seed: Count = Field(
+        1000,
+        ge=0,
+        le=_MAX_SEED,
+        description="first evaluation seed (episode k uses seed + k); must not overlap the "
+        "training environments' seeds",
+    )
+    baselines: tuple[BaselineName, ...] = Field(
+        BASELINE_NAMES, description="analytic controllers evaluated beside the policy"
+    )
+    episode_duration_s: float | None = Field(
+        None, gt=0.0, allow_inf_nan=False, description="episode length, s; None: env.sim's"
+    )
+
+    @model_validator(mode="after")
+    def _unique_baselines(self) -> EvaluationConfig:
+        repeated = sorted({name for name in self.baselines if self.baselines.count(name) > 1})
+        if repeated:
+            raise ValueError(f"evaluation.baselines lists {', '.join(repeated)} more than once")
+        return self
+
+
+class SizingConfig(Section):
+    """The motor-sizing grid of ``python -m exo_rl.studies.sizing`` (:mod:`exo_rl.studies.sizing`).
+
+    Wearers span the statures the exoskeleton fits (paper Table 1, with ``env.wearer``'s table
+    and sex) at the given body-mass indices; each is walked at every cadence and body-weight
+    support, and the exoskeleton's share is computed for every strength of the impaired leg.
+    """
+
+    statures: Count = Field(
+        3, ge=2, le=25, description="statures from the smallest to the largest that fits"
+    )
+    bmi_kg_m2: tuple[Annotated[float, Field(ge=15.0, le=45.0)], ...] = Field(
+        (20.0, 25.0, 30.0),
+        min_length=1,
+        description="body-mass indices (mass = BMI x stature²), kg/m²; WHO: 18.5-25 normal, "
+        "25-30 overweight, >= 30 obese",
+    )
+    cadence_steps_per_min: tuple[Annotated[float, Field(ge=40.0, le=160.0)], ...] = Field(
+        (80.0, 100.0, 120.0), min_length=1, description="cadences, steps/min (refit: 97)"
+    )
+    body_weight_support: tuple[Annotated[float, Field(ge=0.0, le=0.9)], ...] = Field(
+        (0.0, 0.2, 0.4), min_length=1, description="fractions of body weight the harness lifts"
+    )
+    strength: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
+        (0.0, 0.3, 0.6, 1.0),
+        min_length=1,
+        description="strength of the impaired leg's hip and knee (fraction of the healthy "
+        "peak torque, env.neural); the exoskeleton gives what the wearer cannot",
+    )
+    samples_per_cycle: Count = Field(500, ge=50, le=20_000, description="samples per gait cycle")
+    workers: Count = Field(2, ge=1, le=64, description="processes computing the grid")
+
+    @model_validator(mode="after")
+    def _distinct_values(self) -> SizingConfig:
+        for name in ("bmi_kg_m2", "cadence_steps_per_min", "body_weight_support", "strength"):
+            values = getattr(self, name)
+            if len(set(values)) != len(values):
+                raise ValueError(f"sizing.{name} lists a value more than once: {list(values)}")
+        return self
+
+
+class RunConfig(Section):
+    """Everything one training and evaluation run needs (and the motor-sizing grid)."""
+
+    name: str = Field(
+        "default",
+        pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$",
+        description="run name (part of the run folder name): letters, digits, '_', '-', '.'",
+    )
+    env: EnvConfig = EnvConfig()
+    ppo: PPOConfig = PPOConfig()
+    train: TrainConfig = TrainConfig()
+    baselines: BaselinesConfig = BaselinesConfig()
+    evaluation: EvaluationConfig = EvaluationConfig()
+    sizing: SizingConfig = SizingConfig()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> RunConfig:
+        problems = [*self._rollout_problems(), *self._evaluation_problems()]
+        if problems:
+            # One line per rule broken; the loader reports each line as its own problem.
+            raise ValueError("\n".join(problems))
+        return self
+
+    def _rollout_problems(self) -> list[str]:
+        n_steps, n_envs, batch = self.ppo.n_steps, self.train.n_envs, self.ppo.batch_size
+        rollout = n_steps * n_envs
+        if rollout <= 1:
+            return [
+                f"ppo.n_steps * train.n_envs ({n_steps} * {n_envs} = {rollout}) must be > 1 "
+                "(PPO normalises advantages over the rollout)"
+            ]
+        if rollout % batch:
+            return [
+                f"ppo.batch_size ({batch}) must divide ppo.n_steps * train.n_envs "
+                f"({n_steps} * {n_envs} = {rollout}) so that every minibatch is full"
+            ]
+        return []
+
+    def _evaluation_problems(self) -> list[str]:
+        problems = []
+        duration = self.evaluation.episode_duration_s
+        control_dt = self.env.sim.control_dt_s
+        if duration is not None:
+            ratio = duration / control_dt
+            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+                problems.append(
+                    f"evaluation.episode_duration_s ({duration}) must be a whole multiple of "
+                    f"env.sim.control_dt_s ({control_dt})"
+                )
+        train_lo, train_hi = self.train.seed, self.train.seed + self.train.n_envs - 1
+        eval_lo, eval_hi = self.evaluation.seed, self.evaluation.seed + self.evaluation.episodes - 1
+        if eval_lo <= train_hi and train_lo <= eval_hi:
+            problems.append(
+                f"evaluation seeds {eval_lo}..{eval_hi} (evaluation.seed, evaluation.episodes) "
+                f"overlap the training environments' seeds {train_lo}..{train_hi} (train.seed, "
+                "train.n_envs): evaluation must use held-out seeds"
+            )
+        return problems
+
+    @property
+    def rollout_steps(self) -> int:
+        """Steps per PPO rollout over all environments (``ppo.n_steps * train.n_envs``)."""
+        return self.ppo.n_steps * self.train.n_envs
+
+    @property
+    def evaluation_duration_s(self) -> float:
+        """Evaluation episode length, s (``evaluation.episode_duration_s`` or the env's)."""
+        duration = self.evaluation.episode_duration_s
+        return self.env.sim.episode_duration_s if duration is None else duration
+
+    @property
+    def evaluation_max_steps(self) -> int:
+        """Policy steps per evaluation episode."""
+        return round(self.evaluation_duration_s / self.env.sim.control_dt_s)

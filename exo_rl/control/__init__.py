@@ -1,0 +1,1 @@
+"""Controllers of the exoskeleton: the predictor protocol and the analytic baselines."""

@@ -1,0 +1,1 @@
+"""The MuJoCo model: its plan from the config, the MjSpec builder, the name-to-id index."""

@@ -1,0 +1,1 @@
+"""Studies beside the environment: the paper's Adams runs in MuJoCo, the walk, sizing."""

@@ -1,0 +1,91 @@
+"""``python -m exo_rl.studies.sizing``: the motor-sizing grid, written as CSV, Markdown and figures.
+
+    python -m exo_rl.studies.sizing [--config configs/base.yaml] [--set sizing.statures=5 ...]
+                            [--run runs/default[:best|final|latest]] [--out reports/sizing]
+
+The grid is the config's ``sizing`` section over its ``env`` (wearer table and sex, gait,
+exoskeleton links, neural peaks); ``--run`` adds a trained policy's own torque demand, recorded
+on the config's evaluation episodes, to the torque-speed figure. A bad config or run prints the
+reason and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from exo_rl.body.anthropometry import ExoskeletonFitError
+from exo_rl.config.loader import ConfigError, load_run_config
+from exo_rl.config.run import RunConfig
+from exo_rl.studies.sizing.compute import grid_cases, run_grid
+from exo_rl.studies.sizing.report import PolicyDemand, write_sizing_report
+
+PROG = "python -m exo_rl.studies.sizing"
+DEFAULT_CONFIG = Path(__file__).resolve().parents[3] / "configs" / "base.yaml"
+EXIT_BAD_INPUT = 2
+
+
+def policy_demand(spec: str, run: RunConfig) -> PolicyDemand:
+    """Records a trained run on the config's evaluation episodes: its exo torque and speeds."""
+    from exo_rl.evaluation.record import record_episodes
+    from exo_rl.evaluation.runner import evaluation_seeds, parse_run
+    from exo_rl.training.trainer import load_policy
+
+    folder, which = parse_run(spec)
+    policy, _ = load_policy(folder, which, env_cfg=run.env)
+    records = record_episodes(
+        run.env, policy, evaluation_seeds(run), run.evaluation.episode_duration_s
+    )
+    torque = np.concatenate([r.exo_torque_nm.reshape(-1, 2) for r in records])
+    speed = np.concatenate([r.qd[:, :, :2].reshape(-1, 2) for r in records])
+    return PolicyDemand(label=str(folder), torque_nm=torque, speed_rad_s=speed)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the grid and writes the report; returns the exit status."""
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="YAML run config")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--run", action="append", default=[], help="trained run folder[:which]")
+    parser.add_argument("--out", default="reports/sizing", help="output folder")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    try:
+        run = load_run_config(args.config, args.set)
+    except ConfigError as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    policies = []
+    if args.run:
+        from exo_rl.training.trainer import TrainingError  # torch: only when a run is asked for
+
+        try:
+            policies = [policy_demand(spec, run) for spec in args.run]
+        except (OSError, ValueError, TrainingError) as error:
+            print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    try:
+        n = len(grid_cases(run.env, run.sizing))
+        with tqdm(total=n, desc="sizing walks", unit="walk", disable=args.no_progress) as bar:
+
+            def advance(k: int) -> None:
+                bar.update(k)
+
+            results = run_grid(run.env, run.sizing, on_done=advance)
+        report = write_sizing_report(results, run.env, run.sizing, Path(args.out), policies)
+    except (OSError, ValueError) as error:  # ExoskeletonFitError, ModelBuildError are ValueErrors
+        where = f"{args.config}: env.wearer: " if isinstance(error, ExoskeletonFitError) else ""
+        print(f"{PROG}: error: {where}{' '.join(str(error).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(report.markdown.split("## By strength")[0].rstrip())
+    print(f"[exo_rl.studies.sizing] wrote {report.csv_path}, {report.markdown_path} and figures/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""PPO training of assist policies (stable-baselines3), its run folder and its callbacks."""

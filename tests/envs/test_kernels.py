@@ -1,0 +1,249 @@
+"""The compiled step (exo_rl.envs.kernels) equals the definitions it stands in for.
+
+Each kernel part is checked against its numpy definition (GaitReference.state for the
+reference, impairment.resistance_torques for the reflexes, Physics.support_torques and
+mj_jacSite for the support feedforward, Wearer.command for the servo targets,
+ObservationLayout.build for the observation, rewards.compute_terms + combine for the reward),
+on real steps of the environment in every support mode and exoskeleton option.
+"""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from exo_rl.body.impairment import JointImpairment, resistance_torques
+from exo_rl.config.env import EnvConfig
+from exo_rl.envs import kernels, rewards
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
+from exo_rl.envs.rewards import TERM_NAMES, RewardInputs
+from exo_rl.gait.reference import load_gait
+from exo_rl.names import JOINTS, LEG_SITES, SIDES
+
+# The kernels sum in the definitions' order; what differs is the evaluation of the series
+# (angle-sum recurrence against numpy's cos/sin of n ω t) and J_soleᵀ F (hinge axes against
+# mj_applyFT): a few ulp of the values.
+RTOL = 1e-12
+ATOL = 1e-12
+OBS_ATOL = 1e-6  # float32 observation: the float64 values round to within one float32 ulp
+
+
+@pytest.mark.parametrize("preset", ["opensim_refit", "paper"])
+def test_reference_kernel_equals_the_series(preset):
+    gait = load_gait(preset)
+    rows = kernels.gait_coefficients(gait)
+    for t in np.linspace(-2.0, 40.0, 97):
+        for i, side in enumerate(SIDES):
+            state = gait.state(t, side)
+            ankle, ankle_rate = gait.ankle_state(t, side)
+            values = zip([*state.q, ankle], [*state.qd, ankle_rate], strict=True)
+            for j, (q, qd) in enumerate(values):
+                got = kernels._reference(rows, len(JOINTS) * i + j, float(t))
+                np.testing.assert_allclose(got, (q, qd), rtol=1e-10, atol=1e-11)
+
+
+def test_resistance_kernel_equals_the_definition():
+    rng = np.random.default_rng(3)
+    constants = kernels.new_constants()
+    c = constants[0]
+    c["rom_stiffness"] = 300.0
+    for _ in range(300):
+        imp = JointImpairment(
+            spasticity_nm_s_per_rad=float(rng.choice([0.0, rng.uniform(0.1, 5.0)])),
+            spasticity_threshold_rad_s=float(rng.uniform(0.0, 2.0)),
+            rom_rad=None if rng.uniform() < 0.5 else (-0.2, 0.6),
+            spasticity_direction=int(rng.choice([-1, 0, 1])),
+        )
+        c["spasticity_gain"][0] = imp.spasticity_nm_s_per_rad
+        c["spasticity_threshold"][0] = imp.spasticity_threshold_rad_s
+        c["spasticity_direction"][0] = imp.spasticity_direction
+        c["rom_lo"][0] = -np.inf if imp.rom_rad is None else imp.rom_rad[0]
+        c["rom_hi"][0] = np.inf if imp.rom_rad is None else imp.rom_rad[1]
+        q, qd = rng.uniform(-1.0, 1.5), rng.uniform(-6.0, 6.0)
+        expected = resistance_torques(imp, q, qd)
+        assert kernels._resistance(c, 0, q, qd) == pytest.approx(expected, rel=1e-15, abs=0)
+
+
+def _contacts_by_loop(env):
+    """Foot contacts the way one reads them off data.contact, one contact at a time."""
+    index, data = env.physics.index, env.data
+    touching = np.zeros(2)
+    for g1, g2 in data.contact.geom[: data.ncon]:
+        other = g2 if g1 == index.floor_geom else g1 if g2 == index.floor_geom else -1
+        for side in range(2):
+            if other in index.foot_geom[side]:
+                touching[side] = 1.0
+    return touching
+
+
+def _support_by_jacobian(env, contacts):
+    """The support feedforward of Physics.support_torques with mj_jacSite and arrays."""
+    p, m, d = env.physics, env.model, env.data
+    tau = d.qfrc_bias[p.index.dof] - d.qfrc_passive[p.index.dof]
+    if contacts.sum() == 0 or p.index.mode == "suspended":
+        return tau
+    share = p.supported_weight_n / contacts.sum()
+    jac = np.zeros((3, m.nv))
+    for side in np.flatnonzero(contacts):
+        sole = p.index.site[side, LEG_SITES.index("sole")]
+        strut = d.site_xpos[p.index.site[side, LEG_SITES.index("hip")]] - d.site_xpos[sole]
+        force = share * np.array([strut[0] / max(strut[2], MIN_STRUT_HEIGHT_M), 1.0])
+        mujoco.mj_jacSite(m, d, jac, None, sole)
+        tau = tau - (force[0] * jac[0] + force[1] * jac[2])[p.index.dof]
+    return tau
+
+
+def _observation_by_definition(env, action):
+    """The observation built from the array accessors and the layout's dict-based build."""
+    p, t = env.physics, env._t
+    times = [t, *(t + np.asarray(env.cfg.observation.lookahead_s))]
+    phase = 2.0 * np.pi * float(env.gait.phase(t))
+    return env.layout.build(
+        {
+            "joint_angle_rad": p.joint_angles().ravel(),
+            "joint_velocity_rad_s": p.joint_velocities().ravel(),
+            "pelvis_height_m": np.array([p.pelvis_height()]),
+            "pelvis_velocity_m_s": p.pelvis_velocity(),
+            "gait_phase_sin_cos": np.array([np.sin(phase), np.cos(phase)]),
+            "reference_angle_rad": np.concatenate(
+                [env.wearer.reference(ti)[0][:, :2].ravel() for ti in times]
+            ),
+            "foot_contact": _contacts_by_loop(env),
+            "previous_action": action,
+        }
+    )
+
+
+def _reward_by_definition(env, motors, action, previous_action):
+    """The reward and weighted terms from rewards.TERMS; ``motors`` index the actuated ones."""
+    p, cfg = env.physics, env.cfg
+    weights = np.ones((2, 2))
+    weights[SIDES.index(p.impairment.side)] = cfg.reward.impaired_leg_weight
+    exo = cfg.exo
+    x = RewardInputs(
+        q=p.joint_angles()[:, :2].ravel(),
+        q_ref=env.wearer.reference(env._t)[0][:, :2].ravel(),
+        joint_weights=weights.ravel(),
+        tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
+        exo_torque_nm=p.exo_torques().ravel()[motors],
+        design_limit_nm=np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * 2)[motors],
+        peak_torque_nm=np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * 2)[motors],
+        action=action,
+        previous_action=previous_action,
+    )
+    return rewards.combine(rewards.compute_terms(x), cfg.reward.weights)
+
+
+SPASTIC_ROM = {
+    "side": "right",
+    "knee": {
+        "strength": (0.4, 0.4),
+        "spasticity_nm_s_per_rad": (2.0, 2.0),
+        "spasticity_direction": "flexion",
+        "rom_deg": (0.0, 45.0),
+    },
+    "hip": {"spasticity_nm_s_per_rad": (1.0, 1.0), "spasticity_threshold_deg_s": 20.0},
+}
+CASES = {
+    "treadmill": {},
+    "overground": {"support": {"mode": "overground"}},
+    "suspended": {"support": {"mode": "suspended"}},
+    "impaired motors, spasticity, range": {
+        "exo": {"actuated": "impaired"},
+        "impairment": SPASTIC_ROM,
+        "support": {"mode": "suspended"},
+    },
+    "rate limit, body-weight support": {
+        "exo": {"torque_rate_limit_nm_per_s": 2000.0},
+        "support": {"body_weight_support": 0.4},
+    },
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_steps_equal_the_definitions(case):
+    env = ExoAssistEnv(EnvConfig(**CASES[case]))
+    n_act = env.action_space.shape[0]
+    motors = np.asarray(env._constants[0]["motor_of_action"][:n_act])
+    obs, _ = env.reset(seed=11)
+    np.testing.assert_allclose(obs, _observation_by_definition(env, np.zeros(n_act)), atol=0)
+    rng = np.random.default_rng(11)
+    previous, stance_steps, reflex_steps, over_limit_steps = np.zeros(n_act), 0, 0, 0
+    exo_cmd = np.zeros(4)
+    max_delta = np.asarray(env._constants[0]["max_delta"])
+    for _ in range(120):
+        p = env.physics
+        contacts = _contacts_by_loop(env)
+        np.testing.assert_array_equal(p.foot_contacts(), contacts)
+        support = _support_by_jacobian(env, contacts)
+        np.testing.assert_allclose(p.support_torques(contacts), support, rtol=RTOL, atol=1e-9)
+        stance_steps += contacts.any()
+        command = env.wearer.command(
+            env._t + env.dt / 2, p.joint_angles(), p.joint_velocities(), support
+        )
+        action = rng.uniform(-1.3, 1.3, n_act).astype(np.float32)
+        clipped = np.clip(action, -1.0, 1.0).astype(np.float64)
+        obs, reward, terminated, _, info = env.step(action)
+        assert not terminated, info["failure"]
+        ctrl = env.data.ctrl
+        np.testing.assert_allclose(
+            ctrl[p.index.human_actuator], command.servo_target, rtol=RTOL, atol=1e-11
+        )
+        lo, hi = env.model.actuator_ctrlrange[p.index.reflex_actuator].transpose(2, 0, 1)
+        reflex = np.clip(command.reflex_torque_nm, lo, hi)
+        np.testing.assert_allclose(ctrl[p.index.reflex_actuator], reflex, rtol=RTOL, atol=ATOL)
+        reflex_steps += np.any(reflex != 0.0)
+        target = np.zeros(4)
+        target[motors] = clipped
+        exo_cmd = exo_cmd + np.clip(target - exo_cmd, -max_delta, max_delta)
+        np.testing.assert_allclose(ctrl[p.index.exo_actuator.ravel()], exo_cmd, rtol=RTOL)
+        # The observation carries the action just applied (clipped).
+        np.testing.assert_allclose(obs, _observation_by_definition(env, clipped), atol=OBS_ATOL)
+        total, weighted = _reward_by_definition(env, motors, clipped, previous)
+        assert reward == pytest.approx(total, rel=RTOL)
+        for name in TERM_NAMES:
+            assert info[f"reward_{name}"] == pytest.approx(weighted[name], rel=RTOL, abs=ATOL)
+        np.testing.assert_allclose(info["exo_torque_nm"], p.exo_torques().ravel(), rtol=RTOL)
+        over_limit_steps += info["raw_design_limit_l1"] > 0.0
+        previous = clipped
+    assert stance_steps > 0 or env.physics.index.mode == "suspended"
+    assert over_limit_steps > 0  # the design-limit term was exercised
+    if case.startswith("impaired"):
+        assert reflex_steps > 0  # spasticity or the range limit acted
+
+
+def _first_failure(cfg, n_steps=300):
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=0)
+    for _ in range(n_steps):
+        _, _, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+        if terminated or truncated:
+            return env, terminated, truncated, info
+    return env, False, False, info
+
+
+def test_a_joint_beyond_its_stop_ends_the_episode_and_is_named():
+    # With a 0.01° tolerance the impaired knee, which locks straight in stance, soon presses
+    # past its 0° stop (the stop is soft: it gives by a fraction of a degree under load).
+    env, terminated, truncated, info = _first_failure(
+        EnvConfig(termination={"joint_stop_tolerance_deg": 0.01})
+    )
+    assert terminated and not truncated
+    side, joint = info["failure"].removeprefix("joint_stop: ").split()
+    k = 3 * SIDES.index(side) + JOINTS.index(joint)
+    q = env.physics.joint_angles().ravel()[k]
+    lo, hi = (bound.ravel()[k] for bound in env.physics.joint_range)
+    assert q < lo - math.radians(0.01) or q > hi + math.radians(0.01)
+    assert info["physics_error"] == ""
+
+
+def test_a_collapse_ends_the_episode_only_where_the_pelvis_can_fall():
+    strict = {"collapse_height_fraction": 0.97}  # above the walking pelvis's lowest point
+    env, terminated, _, info = _first_failure(EnvConfig(termination=strict))
+    assert terminated and info["failure"] == "collapse"
+    assert env.physics.pelvis_height() < 0.97 * env.physics.index.standing_hip_height_m
+    suspended = EnvConfig(termination=strict, support={"mode": "suspended"})
+    _, terminated, _, _ = _first_failure(suspended, n_steps=100)
+    assert not terminated
