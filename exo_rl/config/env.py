@@ -17,7 +17,6 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from exo_rl.body.anthropometry import DEFAULT_EXO, ExoLinks, Wearer
-from exo_rl.envs.rewards import TERM_NAMES
 
 Range = tuple[float, float]
 
@@ -26,6 +25,12 @@ def _check_range(name: str, value: Range, low: float, high: float) -> None:
     lo, hi = value
     if not (math.isfinite(lo) and math.isfinite(hi)) or not low <= lo <= hi <= high:
         raise ValueError(f"{name} must satisfy {low} <= low <= high <= {high}, got {value}")
+
+
+def whole_multiple(value: float, base: float) -> bool:
+    """Whether ``value`` is a whole multiple (at least 1) of ``base``, to rounding (1e-9)."""
+    ratio = value / base
+    return ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
 
 
 class Section(BaseModel):
@@ -231,11 +236,9 @@ class SimConfig(Section):
 
     @model_validator(mode="after")
     def _integral_ratios(self) -> SimConfig:
-        for name in ("control_dt_s", "episode_duration_s"):
+        for name, base in (("control_dt_s", "timestep_s"), ("episode_duration_s", "control_dt_s")):
             value = getattr(self, name)
-            ratio = value / (self.timestep_s if name == "control_dt_s" else self.control_dt_s)
-            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-                base = "timestep_s" if name == "control_dt_s" else "control_dt_s"
+            if not whole_multiple(value, getattr(self, base)):
                 raise ValueError(f"sim.{name} ({value}) must be a whole multiple of sim.{base}")
         return self
 
@@ -250,21 +253,44 @@ class SimConfig(Section):
         return round(self.episode_duration_s / self.control_dt_s)
 
 
-class RewardConfig(Section):
-    """Reward weights by term name (see :mod:`exo_rl.envs.rewards`) and the terms' parameters.
+class RewardWeights(Section):
+    """Weight of each reward term (:mod:`exo_rl.envs.rewards`), one field per term.
 
-    The reward is Σ weight[term] · term; the terms are >= 0, so penalties take negative weights.
+    The reward is Σ weight · term over these fields, in this order; the terms are >= 0, so
+    penalties take negative weights and 0 switches a term off.
     """
 
-    weights: dict[str, float] = Field(
-        default_factory=lambda: {
-            "tracking_exp": 1.0,
-            "design_limit_l1": -10.0,
-            "design_limit_l2": -1.0,
-            "effort_l2": -0.05,
-            "action_rate_l2": -0.05,
-        }
-    )
+    tracking_exp: float = Field(1.0, description="exp(-(error / sigma)²) joint tracking")
+    design_limit_l1: float = Field(-10.0, description="Σ relative excess over the design limits")
+    design_limit_l2: float = Field(-1.0, description="Σ squared relative excess over the limits")
+    effort_l2: float = Field(-0.05, description="mean squared torque / hardware peak")
+    action_rate_l2: float = Field(-0.05, description="mean squared change of the action")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_terms(cls, data: object) -> object:
+        if isinstance(data, dict):
+            known = tuple(cls.model_fields)
+            unknown = sorted(str(name) for name in set(data) - set(known))
+            if unknown:
+                hints = []
+                for name in unknown:
+                    close = difflib.get_close_matches(name, known, n=1)
+                    hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+                raise ValueError(
+                    f"unknown reward term(s) {', '.join(hints)}; known: {', '.join(known)}"
+                )
+        return data
+
+
+# The reward terms, in the order the reward sums them (the fields of RewardWeights).
+TERM_NAMES: tuple[str, ...] = tuple(RewardWeights.model_fields)
+
+
+class RewardConfig(Section):
+    """Reward weights by term name and the terms' parameters (:mod:`exo_rl.envs.rewards`)."""
+
+    weights: RewardWeights = RewardWeights()
     tracking_sigma_deg: float = Field(
         10.0, gt=0.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
@@ -272,23 +298,14 @@ class RewardConfig(Section):
         3.0, ge=0.0, description="weight of the impaired leg's error against the healthy leg's 1"
     )
 
-    @model_validator(mode="after")
-    def _known_terms(self) -> RewardConfig:
-        unknown = sorted(set(self.weights) - set(TERM_NAMES))
-        if unknown:
-            hints = []
-            for name in unknown:
-                close = difflib.get_close_matches(name, TERM_NAMES, n=1)
-                hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-            raise ValueError(
-                f"unknown reward term(s) {', '.join(hints)}; known: {', '.join(TERM_NAMES)}"
-            )
-        return self
-
     @property
     def tracking_sigma_rad(self) -> float:
         """Tracking kernel width, rad."""
         return math.radians(self.tracking_sigma_deg)
+
+    def term_weights(self) -> tuple[float, ...]:
+        """The weights in :data:`TERM_NAMES` order."""
+        return tuple(getattr(self.weights, name) for name in TERM_NAMES)
 
 
 class ObservationConfig(Section):

@@ -17,7 +17,7 @@ from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, model_validator
 
-from exo_rl.config.env import EnvConfig, Section
+from exo_rl.config.env import EnvConfig, Section, whole_multiple
 
 BaselineName = Literal["zero", "lagrange", "lagrange_pd"]
 BASELINE_NAMES: tuple[BaselineName, ...] = ("zero", "lagrange", "lagrange_pd")
@@ -282,13 +282,11 @@ class RunConfig(Section):
         problems = []
         duration = self.evaluation.episode_duration_s
         control_dt = self.env.sim.control_dt_s
-        if duration is not None:
-            ratio = duration / control_dt
-            if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-                problems.append(
-                    f"evaluation.episode_duration_s ({duration}) must be a whole multiple of "
-                    f"env.sim.control_dt_s ({control_dt})"
-                )
+        if duration is not None and not whole_multiple(duration, control_dt):
+            problems.append(
+                f"evaluation.episode_duration_s ({duration}) must be a whole multiple of "
+                f"env.sim.control_dt_s ({control_dt})"
+            )
         train_lo, train_hi = self.train.seed, self.train.seed + self.train.n_envs - 1
         eval_lo, eval_hi = self.evaluation.seed, self.evaluation.seed + self.evaluation.episodes - 1
         if eval_lo <= train_hi and train_lo <= eval_hi:

@@ -54,11 +54,10 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
-from exo_rl.config.env import EnvConfig
+from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.envs import kernels
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
-from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.envs.wearer_control import Wearer
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES, actuated_motors
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
@@ -232,7 +231,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["sigma_sq"] = cfg.reward.tracking_sigma_rad**2
         c["design_limit"][: len(motor_of_action)] = limit[motor_of_action]
         c["peak_torque"][: len(motor_of_action)] = peak[motor_of_action]
-        c["term_weight"] = [cfg.reward.weights.get(name, 0.0) for name in TERM_NAMES]
+        c["term_weight"] = cfg.reward.term_weights()
         c["stop_lo"], c["stop_hi"] = (lo - tol).ravel(), (hi + tol).ravel()
         c["collapse_height_m"] = (
             -np.inf

@@ -38,8 +38,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.config.env import TERM_NAMES
 from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
-from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.gait.reference import GaitReference
 from exo_rl.gait.series import FourierSeries
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.config.env import TERM_NAMES
+
 FloatArray = NDArray[np.float64]
 
 
@@ -91,7 +93,8 @@ TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "effort_l2": effort_l2,
     "action_rate_l2": action_rate_l2,
 }
-TERM_NAMES = tuple(TERMS)
+if tuple(TERMS) != TERM_NAMES:
+    raise ImportError(f"exo_rl.envs.rewards defines {tuple(TERMS)}, the config weighs {TERM_NAMES}")
 
 
 def compute_terms(x: RewardInputs) -> dict[str, float]:

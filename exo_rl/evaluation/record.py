@@ -20,10 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl import names
-from exo_rl.config.env import EnvConfig, SimConfig
+from exo_rl.config.env import TERM_NAMES, EnvConfig, SimConfig
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 
 FloatArray = NDArray[np.float64]

@@ -49,12 +49,11 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
-from exo_rl.config.env import EnvConfig
+from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.config.loader import dump_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import LagrangeFeedforward, MotorMap, motors_of
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.rewards import TERM_NAMES
 
 CONFIG_FILE = "config.yaml"
 TRAINING_FILE = "training.json"  # steps and wall time of the learning, over all sessions

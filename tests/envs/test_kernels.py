@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from exo_rl.body.impairment import JointImpairment, resistance_torques
-from exo_rl.config.env import EnvConfig
+from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.envs import kernels, rewards
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
-from exo_rl.envs.rewards import TERM_NAMES, RewardInputs
+from exo_rl.envs.rewards import RewardInputs
 from exo_rl.gait.reference import load_gait
 from exo_rl.names import JOINTS, LEG_SITES, SIDES
 
@@ -133,7 +133,7 @@ def _reward_by_definition(env, motors, action, previous_action):
         action=action,
         previous_action=previous_action,
     )
-    return rewards.combine(rewards.compute_terms(x), cfg.reward.weights)
+    return rewards.combine(rewards.compute_terms(x), cfg.reward.weights.model_dump())
 
 
 SPASTIC_ROM = {

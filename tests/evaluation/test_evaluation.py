@@ -4,9 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from exo_rl.config.env import EnvConfig
+from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.rewards import TERM_NAMES
 from exo_rl.evaluation.metrics import (
     aggregate,
     cycle_profiles,

@@ -7,8 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from exo_rl.config.env import EnvConfig
-from exo_rl.envs.rewards import TERM_NAMES
+from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.evaluation.metrics import aggregate, episode_metrics, to_jsonable
 from exo_rl.evaluation.record import EpisodeRecord, record_episodes
 from exo_rl.evaluation.report import Cell, ReportContext, comparison_table, write_report
