@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from exo_rl.body import anthropometry as anth
+from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import (
     EnvConfig,
     ImpairmentConfig,
@@ -71,7 +71,7 @@ class Result:
 def wearers() -> list[WearerConfig]:
     out = []
     for table, sex in TABLES:
-        low, high = anth.fitting_height_range(table, sex)
+        low, high = fitting_height_range(table, sex)
         for height in (low, (low + high) / 2.0, high):
             for bmi in BMIS_KG_M2:
                 mass = bmi * height**2

@@ -16,8 +16,6 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from exo_rl.body.anthropometry import DEFAULT_EXO, ExoLinks, Wearer
-
 Range = tuple[float, float]
 
 
@@ -40,16 +38,12 @@ class Section(BaseModel):
 
 
 class WearerConfig(Section):
-    """The wearer's body (segments scaled by :mod:`exo_rl.body.anthropometry`)."""
+    """The wearer's body (:func:`exo_rl.body.anthropometry.wearer_body` scales its segments)."""
 
     height_m: float = Field(1.70, gt=0.0, description="stature, m")
     mass_kg: float = Field(70.0, gt=0.0, description="body mass, kg")
     sex: Literal["male", "female"] = "male"
     table: Literal["de_leva_1996", "winter_2009", "opensim_gait2354"] = "de_leva_1996"
-
-    def wearer(self) -> Wearer:
-        """The anthropometry wearer (validates height and mass ranges)."""
-        return Wearer(self.height_m, self.mass_kg, self.sex, self.table)
 
 
 class ExoConfig(Section):
@@ -70,11 +64,13 @@ class ExoConfig(Section):
     torque_rate_limit_nm_per_s: float | None = Field(
         None, gt=0.0, description="optional slew-rate limit of each motor, N·m/s"
     )
-    thigh_link_kg: float = Field(DEFAULT_EXO.thigh_link_kg, ge=0.0)
-    shank_link_kg: float = Field(DEFAULT_EXO.shank_link_kg, ge=0.0)
-    foot_kg: float = Field(DEFAULT_EXO.foot_kg, ge=0.0)
-    hip_motor_kg: float = Field(DEFAULT_EXO.hip_motor_kg, ge=0.0)
-    knee_motor_kg: float = Field(DEFAULT_EXO.knee_motor_kg, ge=0.0)
+    thigh_link_kg: float = Field(1.5, ge=0.0, description="thigh link with cuff and straps, kg")
+    shank_link_kg: float = Field(1.5, ge=0.0, description="shank link with cuff and adjuster, kg")
+    foot_kg: float = Field(0.5, ge=0.0, description="foot plate and ankle strut, kg")
+    hip_motor_kg: float = Field(1.2, ge=0.0, description="hip actuator (on the waist frame), kg")
+    knee_motor_kg: float = Field(
+        1.0, ge=0.0, description="knee actuator (a point mass at the knee), kg"
+    )
 
     @model_validator(mode="after")
     def _limits_within_peaks(self) -> ExoConfig:
@@ -97,16 +93,6 @@ class ExoConfig(Section):
     def motor_limits_nm(self) -> tuple[float, float, float, float]:
         """Design limit of each motor [left hip, left knee, right hip, right knee], N·m."""
         return (self.hip_design_limit_nm, self.knee_design_limit_nm) * 2
-
-    def links(self) -> ExoLinks:
-        """The link masses as :class:`exo_rl.body.anthropometry.ExoLinks` (other fields default)."""
-        return ExoLinks(
-            thigh_link_kg=self.thigh_link_kg,
-            shank_link_kg=self.shank_link_kg,
-            foot_kg=self.foot_kg,
-            hip_motor_kg=self.hip_motor_kg,
-            knee_motor_kg=self.knee_motor_kg,
-        )
 
 
 class AnkleConfig(Section):

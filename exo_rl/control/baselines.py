@@ -27,7 +27,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.body import anthropometry
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import BASELINE_NAMES, BaselinesConfig
 from exo_rl.control.predictor import Predictor
@@ -36,6 +37,7 @@ from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import SIDES, actuated_motors
 from exo_rl.robot.dynamics import gait_torques
+from exo_rl.robot.legs import combined_leg
 from exo_rl.sim.plan import reference_gait
 
 FloatArray = NDArray[np.float64]
@@ -171,8 +173,10 @@ class LagrangeFeedforward(Controller):
             raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
         super().__init__(layout, motors)
         self.gait: GaitReference = reference_gait(env_cfg)
-        leg = anthropometry.combined_leg(
-            env_cfg.wearer.wearer(), env_cfg.exo.links(), com_offsets=equations == "corrected"
+        leg = combined_leg(
+            wearer_body(env_cfg.wearer),
+            exo_links(env_cfg.exo),
+            com_offsets=equations == "corrected",
         )
         torques = gait_torques(leg, self.gait, TABLE_SAMPLES, equations)
         tau = share * torques.tau_nm  # (n, 2) clinical hip, knee flexor torque

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exo_rl.gait.series import FourierSeries
-from exo_rl.robot.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
+from exo_rl.gait.storage import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
 
 FloatArray = NDArray[np.float64]
 Side = Literal["right", "left"]

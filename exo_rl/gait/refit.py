@@ -20,8 +20,7 @@ import numpy as np
 from exo_rl.gait.events import RIGHT_VERTICAL_FORCE, detect_gait_events
 from exo_rl.gait.fitting import FitResult, fit_fourier_at, fit_fourier_shared
 from exo_rl.gait.series import FourierSeries
-from exo_rl.gait.storage import read_storage
-from exo_rl.robot.kinematics import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
+from exo_rl.gait.storage import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN, read_storage
 
 IK_FILE = "subject01_walk1_ik.mot"
 GRF_FILE = "subject01_walk1_grf.mot"

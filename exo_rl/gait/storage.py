@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -267,3 +267,20 @@ def _suggest(name: str, choices: Sequence[str] | dict[str, FloatArray]) -> str:
     """A '; did you mean ...?' hint with the closest names, or an empty string."""
     close = difflib.get_close_matches(name, list(choices), n=3)
     return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+
+
+# Signs of OpenSim's gait-model coordinates relative to the clinical angles (Gait2354,
+# ``subject01_walk1``): ``hip_flexion`` is flexion positive, ``knee_angle`` is negative in flexion.
+OPENSIM_HIP_SIGN = 1.0
+OPENSIM_KNEE_SIGN = -1.0
+
+
+def clinical_from_opensim(hip_flexion: ArrayLike, knee_angle: ArrayLike) -> FloatArray:
+    """Clinical (hip flexion, knee flexion) from OpenSim's ``hip_flexion`` and ``knee_angle``.
+
+    Any unit in, the same unit out; shape broadcast(inputs) + (2,).
+    """
+    hip, knee = np.broadcast_arrays(
+        np.asarray(hip_flexion, dtype=np.float64), np.asarray(knee_angle, dtype=np.float64)
+    )
+    return np.stack([OPENSIM_HIP_SIGN * hip, OPENSIM_KNEE_SIGN * knee], axis=-1)

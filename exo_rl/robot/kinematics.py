@@ -258,23 +258,6 @@ def paper_inverse_kinematics(x: float, y: float, phi: float, lengths: ArrayLike)
     return np.array([theta1, theta2, theta3], dtype=np.float64)
 
 
-# Signs of OpenSim's gait-model coordinates relative to the clinical angles (Gait2354,
-# ``subject01_walk1``): ``hip_flexion`` is flexion positive, ``knee_angle`` is negative in flexion.
-OPENSIM_HIP_SIGN = 1.0
-OPENSIM_KNEE_SIGN = -1.0
-
-
-def clinical_from_opensim(hip_flexion: ArrayLike, knee_angle: ArrayLike) -> FloatArray:
-    """Clinical (hip flexion, knee flexion) from OpenSim's ``hip_flexion`` and ``knee_angle``.
-
-    Any unit in, the same unit out; shape broadcast(inputs) + (2,).
-    """
-    hip, knee = np.broadcast_arrays(
-        np.asarray(hip_flexion, dtype=np.float64), np.asarray(knee_angle, dtype=np.float64)
-    )
-    return np.stack([OPENSIM_HIP_SIGN * hip, OPENSIM_KNEE_SIGN * knee], axis=-1)
-
-
 def dh_from_clinical(
     hip_flexion: ArrayLike, knee_flexion: ArrayLike, ankle_dorsiflexion: ArrayLike = 0.0
 ) -> FloatArray:

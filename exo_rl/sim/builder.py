@@ -18,8 +18,8 @@ from importlib import resources
 import mujoco
 
 from exo_rl import names
-from exo_rl.body.anthropometry import PlanarBody
 from exo_rl.body.impairment import ImpairmentSample
+from exo_rl.body.planar import PlanarBody
 from exo_rl.config.env import EnvConfig
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, JointName, Side
 from exo_rl.robot.dynamics import STANDARD_GRAVITY

@@ -25,12 +25,21 @@ import math
 from dataclasses import dataclass
 
 from exo_rl.body import anthropometry as anth
-from exo_rl.body.anthropometry import LegSegments, PlanarBody, composite
+from exo_rl.body.anthropometry import LegSegments, wearer_body
+from exo_rl.body.exo import (
+    ExoLinks,
+    check_fits_exoskeleton,
+    exo_foot_plate,
+    exo_link_parts,
+    exo_links,
+)
 from exo_rl.body.impairment import ImpairmentSample
+from exo_rl.body.planar import PlanarBody, composite
 from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference, load_gait
 from exo_rl.names import JOINTS, SIDES, JointName, Side
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
+from exo_rl.robot.legs import leg_link_bodies
 
 # Paper Table 1 (and Table 3): the exoskeleton's mechanical stops, clinical angles, degrees.
 HIP_RANGE_DEG = (-30.0, 120.0)
@@ -158,7 +167,7 @@ class ModelPlan:
 
 def exo_mass_kg(cfg: EnvConfig) -> float:
     """Mass of the exoskeleton: two legs with their motors plus the waist frame, kg."""
-    return 2.0 * cfg.exo.links().leg_mass_kg + EXO_WAIST_FRAME_KG
+    return 2.0 * exo_links(cfg.exo).leg_mass_kg + EXO_WAIST_FRAME_KG
 
 
 def mass_breakdown(cfg: EnvConfig) -> dict[str, float]:
@@ -167,10 +176,10 @@ def mass_breakdown(cfg: EnvConfig) -> dict[str, float]:
     Raises:
         ExoskeletonFitError: if the wearer does not fit Table 1.
     """
-    wearer = cfg.wearer.wearer()
-    anth.check_fits_exoskeleton(wearer)
+    wearer = wearer_body(cfg.wearer)
+    check_fits_exoskeleton(wearer)
     seg = anth.segment_parameters(wearer)
-    exo = cfg.exo.links()
+    exo = exo_links(cfg.exo)
     human_leg_kg = seg.thigh.mass_kg + seg.shank.mass_kg + seg.foot.mass_kg
     return {
         "wearer HAT (head, arms, trunk, pelvis)": cfg.wearer.mass_kg - 2.0 * human_leg_kg,
@@ -183,9 +192,7 @@ def mass_breakdown(cfg: EnvConfig) -> dict[str, float]:
     }
 
 
-def exo_leg_bodies(
-    seg: LegSegments, exo: anth.ExoLinks
-) -> tuple[PlanarBody, PlanarBody, PlanarBody]:
+def exo_leg_bodies(seg: LegSegments, exo: ExoLinks) -> tuple[PlanarBody, PlanarBody, PlanarBody]:
     """The exoskeleton's parts of one leg alone, as the model's bodies place them.
 
     Thigh link + knee motor (hip frame), shank link (knee frame), foot plate (ankle frame): with
@@ -193,11 +200,11 @@ def exo_leg_bodies(
     :func:`exo_rl.body.anthropometry.exo_only_leg` (the paper's unloaded run).
     """
     l1, l2, ankle_m = seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m
-    thigh_parts, shank_parts = anth.exo_link_parts(exo, l1, l2, ankle_m)
-    return composite(thigh_parts), shank_parts[0], anth.exo_foot_plate(exo, ankle_m)
+    thigh_parts, shank_parts = exo_link_parts(exo, l1, l2, ankle_m)
+    return composite(thigh_parts), shank_parts[0], exo_foot_plate(exo, ankle_m)
 
 
-def _shank_and_foot(seg: LegSegments, exo: anth.ExoLinks) -> tuple[PlanarBody, PlanarBody]:
+def _shank_and_foot(seg: LegSegments, exo: ExoLinks) -> tuple[PlanarBody, PlanarBody]:
     """Shank (knee frame) and foot (ankle frame) bodies, placed as anthropometry places them."""
     shank, foot = seg.shank, seg.foot
     human_shank = PlanarBody(
@@ -292,8 +299,8 @@ def walking_speed_m_s(cfg: EnvConfig) -> float:
     """
     if cfg.support.walking_speed_m_s is not None:
         return cfg.support.walking_speed_m_s
-    wearer = cfg.wearer.wearer()
-    anth.check_fits_exoskeleton(wearer)
+    wearer = wearer_body(cfg.wearer)
+    check_fits_exoskeleton(wearer)
     seg = anth.segment_parameters(wearer)
     gait = reference_gait(cfg)
     t_off = gait.toe_off_phase * gait.period_s
@@ -309,11 +316,11 @@ def model_plan(cfg: EnvConfig, impairment: ImpairmentSample) -> ModelPlan:
     Raises:
         ExoskeletonFitError: if the wearer does not fit Table 1 (naming the dimension).
     """
-    wearer = cfg.wearer.wearer()
-    anth.check_fits_exoskeleton(wearer)
+    wearer = wearer_body(cfg.wearer)
+    check_fits_exoskeleton(wearer)
     seg = anth.segment_parameters(wearer)
-    exo = cfg.exo.links()
-    thigh, _ = anth.leg_link_bodies(wearer, exo)
+    exo = exo_links(cfg.exo)
+    thigh, _ = leg_link_bodies(wearer, exo)
     shank, foot = _shank_and_foot(seg, exo)
     feet = foot_geometry(seg, wearer.height_m)
     l1, l2 = seg.thigh.length_m, seg.shank.length_m

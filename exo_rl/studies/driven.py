@@ -55,6 +55,8 @@ from numpy.typing import NDArray
 
 from exo_rl import names
 from exo_rl.body import anthropometry as anth
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import exo_links
 from exo_rl.body.impairment import healthy
 from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference
@@ -120,8 +122,8 @@ def _is_driven(side: Side, joint: str, drive: DriveSettings) -> bool:
 
 def _exo_only(spec: mujoco.MjSpec, cfg: EnvConfig) -> None:
     """Replaces each leg body's inertial by the exoskeleton's parts alone."""
-    seg = anth.segment_parameters(cfg.wearer.wearer())
-    bodies = exo_leg_bodies(seg, cfg.exo.links())
+    seg = anth.segment_parameters(wearer_body(cfg.wearer))
+    bodies = exo_leg_bodies(seg, exo_links(cfg.exo))
     for side in SIDES:
         for segment, planar in zip(SEGMENTS, bodies, strict=True):
             body = spec.body(names.body_name(side, segment))

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from exo_rl import names
 from exo_rl.body import anthropometry as anth
+from exo_rl.body.anthropometry import wearer_body
 from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import SIDES
@@ -128,7 +129,7 @@ def loaded_cycle(
     data = mujoco.MjData(model)
     weight = float(np.sum(model.body_mass)) * -float(model.opt.gravity[2])
     supported = weight * (1.0 - cfg.support.body_weight_support)
-    seg = anth.segment_parameters(cfg.wearer.wearer())
+    seg = anth.segment_parameters(wearer_body(cfg.wearer))
     feet = foot_geometry(seg, cfg.wearer.height_m)
     sole_z = -seg.ankle_height_m
     times = np.arange(n_samples) / n_samples * gait.period_s

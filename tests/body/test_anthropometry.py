@@ -8,7 +8,6 @@ import pytest
 
 from exo_rl.body.anthropometry import (
     DE_LEVA_1996,
-    DEFAULT_EXO,
     DEFAULT_TABLE,
     OPENSIM_ANKLE_IN_TIBIA_M,
     OPENSIM_BODIES,
@@ -17,29 +16,28 @@ from exo_rl.body.anthropometry import (
     OPENSIM_MTP_IN_CALCN_M,
     OPENSIM_TOTAL_MASS_KG,
     PAPER_WEARER,
-    TABLE1_RANGES_M,
     TABLES,
     WINTER_2009,
+    WearerBody,
+    segment_parameters,
+)
+from exo_rl.body.exo import (
+    DEFAULT_EXO,
+    TABLE1_RANGES_M,
     ExoLengths,
     ExoLinks,
     ExoskeletonFitError,
-    PlanarBody,
-    Wearer,
     check_fits_exoskeleton,
-    combined_leg,
-    composite,
-    exo_only_leg,
     fitting_height_range,
-    human_leg,
-    leg_link_bodies,
-    segment_parameters,
 )
+from exo_rl.body.planar import PlanarBody, composite
+from exo_rl.robot.legs import combined_leg, exo_only_leg, human_leg, leg_link_bodies
 
 OSIM_DIR = Path(__file__).resolve().parents[3] / "shared/data/opensim_gait2354"
 OSIM_FILE = OSIM_DIR / "gait2354_simbody.osim"
 FITTING = {  # a wearer of each table who fits Table 1
-    "de_leva_1996": Wearer(1.70, 68.0, "male", "de_leva_1996"),
-    "winter_2009": Wearer(1.70, 68.0, "male", "winter_2009"),
+    "de_leva_1996": WearerBody(1.70, 68.0, "male", "de_leva_1996"),
+    "winter_2009": WearerBody(1.70, 68.0, "male", "winter_2009"),
     "opensim_gait2354": PAPER_WEARER,
 }
 
@@ -72,7 +70,7 @@ def test_winter_table41_values_and_worked_radii():
 @pytest.mark.parametrize("table", TABLES)
 @pytest.mark.parametrize("sex", ["male", "female"])
 def test_leg_mass_fraction_is_sane(table, sex):
-    seg = segment_parameters(Wearer(1.75, 70.0, sex, table))
+    seg = segment_parameters(WearerBody(1.75, 70.0, sex, table))
     leg = seg.thigh.mass_kg + seg.shank.mass_kg + seg.foot.mass_kg
     assert 0.15 < leg / 70.0 < 0.21  # one leg is 16-20 % of body mass in all three sources
     assert seg.thigh.mass_kg > seg.shank.mass_kg > seg.foot.mass_kg
@@ -94,13 +92,13 @@ def test_foot_com_geometry():
     h, s = 1.70, 1.70 / 1.80  # landmarks come from Gait2354's foot, scaled by stature
     heel = np.array(OPENSIM_HEEL_IN_TALUS_M) * s
     mtp = (np.array(OPENSIM_HEEL_IN_TALUS_M) + OPENSIM_MTP_IN_CALCN_M) * s
-    leva = segment_parameters(Wearer(h, 70.0, "male", "de_leva_1996"))
+    leva = segment_parameters(WearerBody(h, 70.0, "male", "de_leva_1996"))
     assert leva.foot_com_forward_m == pytest.approx(heel[0] + 0.4415 * 258.1 / 1741 * h)
     assert leva.foot_com_below_ankle_m == pytest.approx(-heel[1])
-    winter = segment_parameters(Wearer(h, 70.0, "male", "winter_2009"))
+    winter = segment_parameters(WearerBody(h, 70.0, "male", "winter_2009"))
     assert winter.foot.length_m == pytest.approx(np.hypot(*mtp))
     assert (winter.foot_com_forward_m, -winter.foot_com_below_ankle_m) == pytest.approx(mtp / 2)
-    osim = segment_parameters(Wearer(1.80, OPENSIM_TOTAL_MASS_KG, "male", "opensim_gait2354"))
+    osim = segment_parameters(WearerBody(1.80, OPENSIM_TOTAL_MASS_KG, "male", "opensim_gait2354"))
     calcn_origin = np.array(OPENSIM_HEEL_IN_TALUS_M)
     calcn = calcn_origin + np.array([0.1, 0.03])
     toes = calcn_origin + np.array(OPENSIM_MTP_IN_CALCN_M) + np.array([0.0346, 0.006])
@@ -114,8 +112,8 @@ def test_foot_com_geometry():
 
 @pytest.mark.parametrize("table", TABLES)
 def test_scaling_laws_are_exact(table):
-    a = segment_parameters(Wearer(1.62, 58.0, "male", table))
-    b = segment_parameters(Wearer(1.91, 97.0, "male", table))
+    a = segment_parameters(WearerBody(1.62, 58.0, "male", table))
+    b = segment_parameters(WearerBody(1.91, 97.0, "male", table))
     rm, rl = 97.0 / 58.0, 1.91 / 1.62
     for sa, sb in ((a.thigh, b.thigh), (a.shank, b.shank), (a.foot, b.foot)):
         assert sb.mass_kg / sa.mass_kg == pytest.approx(rm, rel=1e-12)
@@ -127,12 +125,12 @@ def test_scaling_laws_are_exact(table):
 
 
 def test_sex_changes_de_leva_only():
-    assert segment_parameters(Wearer(1.7, 65.0, "female")) != segment_parameters(
-        Wearer(1.7, 65.0, "male")
+    assert segment_parameters(WearerBody(1.7, 65.0, "female")) != segment_parameters(
+        WearerBody(1.7, 65.0, "male")
     )
     for table in ("winter_2009", "opensim_gait2354"):
-        f = segment_parameters(Wearer(1.7, 65.0, "female", table))
-        m = segment_parameters(Wearer(1.7, 65.0, "male", table))
+        f = segment_parameters(WearerBody(1.7, 65.0, "female", table))
+        m = segment_parameters(WearerBody(1.7, 65.0, "male", table))
         assert replace(f, sex="male") == m
 
 
@@ -259,7 +257,7 @@ def test_paper_wearer_fits_and_its_de_leva_twin_does_not():
     check_fits_exoskeleton(PAPER_WEARER)
     check_fits_exoskeleton(segment_parameters(PAPER_WEARER))
     with pytest.raises(ExoskeletonFitError, match=r"shank length 448\.7 mm outside 297-434 mm"):
-        check_fits_exoskeleton(Wearer(1.80, 75.16, table=DEFAULT_TABLE))
+        check_fits_exoskeleton(WearerBody(1.80, 75.16, table=DEFAULT_TABLE))
 
 
 @pytest.mark.parametrize(
@@ -271,13 +269,13 @@ def test_paper_wearer_fits_and_its_de_leva_twin_does_not():
 )
 def test_wearer_outside_table1_names_all_dimensions(height, names):
     with pytest.raises(ExoskeletonFitError) as info:
-        combined_leg(Wearer(height, 80.0))
+        combined_leg(WearerBody(height, 80.0))
     message = str(info.value)
     for name in names:
         low, high = (round(v * 1e3) for v in TABLE1_RANGES_M[name])
         assert f"{name} " in message and f"outside {low}-{high} mm" in message
     assert message.count("outside") == len(names)
-    combined_leg(Wearer(height, 80.0), check_fit=False)  # the opt-out
+    combined_leg(WearerBody(height, 80.0), check_fit=False)  # the opt-out
 
 
 @pytest.mark.parametrize("table", TABLES)
@@ -285,10 +283,10 @@ def test_fitting_height_range_endpoints(table):
     low, high = fitting_height_range(table, "male")
     assert 1.5 < low < 1.8 < high or table != "opensim_gait2354"
     for h in (low, high, low + 1e-6, high - 1e-6):
-        check_fits_exoskeleton(Wearer(h, 70.0, "male", table))
+        check_fits_exoskeleton(WearerBody(h, 70.0, "male", table))
     for h in (low - 1e-4, high + 1e-4):
         with pytest.raises(ExoskeletonFitError):
-            check_fits_exoskeleton(Wearer(h, 70.0, "male", table))
+            check_fits_exoskeleton(WearerBody(h, 70.0, "male", table))
 
 
 def test_no_fitting_height_for_de_leva_female():
@@ -303,21 +301,21 @@ def test_no_fitting_height_for_de_leva_female():
 @pytest.mark.parametrize(
     ("kwargs", "pattern"),
     [
-        ({"height_m": math.nan}, r"Wearer\.height_m .*\[1\.2, 2\.2\] m, got nan"),
-        ({"height_m": 2.5}, r"Wearer\.height_m .*got 2\.5"),
-        ({"height_m": "1.8"}, r"Wearer\.height_m"),
-        ({"mass_kg": -70.0}, r"Wearer\.mass_kg .*\[30\.0, 200\.0\] kg, got -70\.0"),
-        ({"mass_kg": math.inf}, r"Wearer\.mass_kg"),
-        ({"table": "deleva"}, r"Wearer\.table .*got 'deleva'; did you mean 'de_leva_1996'\?"),
+        ({"height_m": math.nan}, r"WearerBody\.height_m .*\[1\.2, 2\.2\] m, got nan"),
+        ({"height_m": 2.5}, r"WearerBody\.height_m .*got 2\.5"),
+        ({"height_m": "1.8"}, r"WearerBody\.height_m"),
+        ({"mass_kg": -70.0}, r"WearerBody\.mass_kg .*\[30\.0, 200\.0\] kg, got -70\.0"),
+        ({"mass_kg": math.inf}, r"WearerBody\.mass_kg"),
+        ({"table": "deleva"}, r"WearerBody\.table .*got 'deleva'; did you mean 'de_leva_1996'\?"),
         ({"table": "winter"}, r"did you mean 'winter_2009'\?"),
-        ({"table": "gbt17245"}, r"Wearer\.table must be one of"),
-        ({"sex": "F"}, r"Wearer\.sex must be one of \['male', 'female'\], got 'F'"),
+        ({"table": "gbt17245"}, r"WearerBody\.table must be one of"),
+        ({"sex": "F"}, r"WearerBody\.sex must be one of \['male', 'female'\], got 'F'"),
     ],
 )
 def test_bad_wearer_input(kwargs, pattern):
     args = {"height_m": 1.8, "mass_kg": 75.0, **kwargs}
     with pytest.raises(ValueError, match=pattern):
-        Wearer(**args)
+        WearerBody(**args)
 
 
 def test_bad_exo_input():

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from exo_rl.body import anthropometry
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig
 from exo_rl.control.baselines import (
     TABLE_SAMPLES,
@@ -16,6 +17,7 @@ from exo_rl.control.baselines import (
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.robot.dynamics import inverse_dynamics, paper_inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
+from exo_rl.robot.legs import combined_leg
 
 SUSPENDED = EnvConfig(support={"mode": "suspended"})
 
@@ -27,8 +29,8 @@ def _env(cfg=SUSPENDED):
 
 def _dynamics_torque(cfg, gait, phase, side, equations):
     """Clinical (hip, knee) torque of the combined leg along the reference at ``phase``."""
-    leg = anthropometry.combined_leg(
-        cfg.wearer.wearer(), cfg.exo.links(), com_offsets=equations == "corrected"
+    leg = combined_leg(
+        wearer_body(cfg.wearer), exo_links(cfg.exo), com_offsets=equations == "corrected"
     )
     ref = gait.state(phase * gait.period_s, side)
     q, qd, qdd = (dh_from_clinical(x[0], x[1])[:2] for x in (ref.q, ref.qd, ref.qdd))

@@ -2,6 +2,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from exo_rl.gait.storage import clinical_from_opensim
 from exo_rl.robot import kinematics as kin
 
 PAPER_LENGTHS = (0.517, 0.415, 0.063)  # m, the worked examples of section 2.3
@@ -112,8 +113,8 @@ def test_bad_ik_input():
 
 
 def test_opensim_mapping_flips_the_knee_only():
-    np.testing.assert_array_equal(kin.clinical_from_opensim(20.0, -60.0), [20.0, 60.0])
-    theta = kin.dh_from_clinical(*kin.clinical_from_opensim(0.3, -1.0))
+    np.testing.assert_array_equal(clinical_from_opensim(20.0, -60.0), [20.0, 60.0])
+    theta = kin.dh_from_clinical(*clinical_from_opensim(0.3, -1.0))
     np.testing.assert_array_equal(theta, [0.3, -1.0, 0.0])  # OpenSim knee_angle is D-H θ2
 
 

@@ -6,7 +6,10 @@ import pytest
 
 from exo_rl import names
 from exo_rl.body import anthropometry as anth
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import ExoskeletonFitError, exo_links, fitting_height_range
 from exo_rl.body.impairment import ImpairmentSample, JointImpairment, healthy, sample_impairment
+from exo_rl.body.planar import composite
 from exo_rl.config.env import (
     AnkleConfig,
     EnvConfig,
@@ -17,6 +20,7 @@ from exo_rl.config.env import (
 )
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
+from exo_rl.robot.legs import combined_leg, leg_link_bodies
 from exo_rl.sim.builder import (
     ModelBuildError,
     ModelIndex,
@@ -53,8 +57,8 @@ def _fitting_wearers() -> list[WearerConfig]:
     for table in anth.TABLES:
         for sex in anth.SEXES:
             try:
-                low, high = anth.fitting_height_range(table, sex)
-            except anth.ExoskeletonFitError:
+                low, high = fitting_height_range(table, sex)
+            except ExoskeletonFitError:
                 continue  # de Leva's female proportions fit no stature (Table 1)
             out += [WearerConfig(height_m=h, mass_kg=m, sex=sex, table=table) for h, m in
                     ((low, 50.0), (high, 110.0))]  # fmt: skip
@@ -123,7 +127,7 @@ def test_total_mass_is_wearer_plus_exoskeleton(mode):
         expected = wearer.mass_kg + exo_mass_kg(cfg)
         assert abs(mujoco.mj_getTotalmass(model) - expected) < 1e-9
         assert abs(sum(mass_breakdown(cfg).values()) - expected) < 1e-9
-    links = DEFAULT.exo.links()
+    links = exo_links(DEFAULT.exo)
     assert exo_mass_kg(DEFAULT) == pytest.approx(2 * links.leg_mass_kg + EXO_WAIST_FRAME_KG)
 
 
@@ -226,7 +230,7 @@ def test_random_exo_actions_with_servos_give_no_warning(mode):
 
 def _dh_points(model, index, data, side):
     s = names.SIDES.index(side)
-    seg = anth.segment_parameters(DEFAULT.wearer.wearer())
+    seg = anth.segment_parameters(wearer_body(DEFAULT.wearer))
     lengths = (seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m)
     hip, knee, ankle = data.qpos[index.qpos[s]]
     points = sagittal_from_dh(joint_positions(dh_from_clinical(hip, knee, ankle), lengths))
@@ -254,8 +258,8 @@ def test_dh_forward_kinematics_equals_site_positions(mode):
 
 def test_shank_plus_foot_is_anthropometry_link_2():
     plan = model_plan(DEFAULT, healthy())
-    _, link2 = anth.leg_link_bodies(DEFAULT.wearer.wearer(), DEFAULT.exo.links())
-    both = anth.composite([plan.shank, shifted(plan.foot, plan.segments.shank.length_m)])
+    _, link2 = leg_link_bodies(wearer_body(DEFAULT.wearer), exo_links(DEFAULT.exo))
+    both = composite([plan.shank, shifted(plan.foot, plan.segments.shank.length_m)])
     for field in ("mass_kg", "x_m", "y_m", "inertia_com_kgm2"):
         assert getattr(both, field) == pytest.approx(getattr(link2, field), abs=1e-12)
 
@@ -266,7 +270,7 @@ def test_suspended_inverse_dynamics_equals_lagrange(wearer):
     model = build_model(cfg, WEAK)
     index = ModelIndex.from_model(model)
     data = mujoco.MjData(model)
-    leg = anth.combined_leg(cfg.wearer.wearer(), cfg.exo.links())
+    leg = combined_leg(wearer_body(cfg.wearer), exo_links(cfg.exo))
     rng = np.random.default_rng(2)
     for _ in range(200):
         q = rng.uniform([-0.45, 0.05], [2.0, 2.0])  # inside the stops: no limit force
@@ -286,9 +290,9 @@ def test_suspended_inverse_dynamics_equals_lagrange(wearer):
 
 def test_wearer_outside_table_1_names_the_dimension():
     cfg = _cfg(wearer=WearerConfig(height_m=1.90, mass_kg=80.0))
-    with pytest.raises(anth.ExoskeletonFitError, match="shank length"):
+    with pytest.raises(ExoskeletonFitError, match="shank length"):
         build_model(cfg, healthy())
-    with pytest.raises(anth.ExoskeletonFitError, match="thigh length"):
+    with pytest.raises(ExoskeletonFitError, match="thigh length"):
         build_spec(_cfg(wearer=WearerConfig(height_m=1.45, mass_kg=45.0)), healthy())
 
 

@@ -10,11 +10,13 @@ import numpy as np
 import pytest
 
 from exo_rl import names
-from exo_rl.body.anthropometry import PAPER_WEARER, combined_leg, exo_only_leg
+from exo_rl.body.anthropometry import PAPER_WEARER
+from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig, GaitConfig, SupportConfig, WearerConfig
 from exo_rl.names import SEGMENTS, SIDES
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
+from exo_rl.robot.legs import combined_leg, exo_only_leg
 from exo_rl.studies.driven import (
     DrivenCase,
     DrivenRun,
@@ -43,7 +45,7 @@ def _lagrange(case: DrivenCase, times: np.ndarray, exo_only: bool) -> np.ndarray
     """exo_rl.robot.dynamics' right-leg torque along the case's reference, clinical, (N, 2)."""
     ref = case.reference().state(times, "right")
     q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
-    links = case.cfg.exo.links()
+    links = exo_links(case.cfg.exo)
     leg = exo_only_leg(PAPER_WEARER, links) if exo_only else combined_leg(PAPER_WEARER, links)
     return clinical_from_dh(inverse_dynamics(leg, q, qd, qdd))
 
@@ -109,7 +111,7 @@ def test_samples_pair_each_state_with_its_own_drive_force(
 
 def test_the_unloaded_model_carries_the_exo_links_only() -> None:
     model = build_driven_model(_suspended("opensim_refit"), UNLOADED)
-    exo = EnvConfig().exo.links()
+    exo = exo_links(EnvConfig().exo)
     for side in SIDES:
         legs = [model.body(names.body_name(side, seg)).mass[0] for seg in SEGMENTS]
         assert sum(legs) == pytest.approx(exo.leg_mass_kg - exo.hip_motor_kg, rel=1e-12)

@@ -7,10 +7,13 @@ import numpy as np
 import pytest
 
 from exo_rl.body import anthropometry as anth
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig, GaitConfig, SupportConfig, WearerConfig
 from exo_rl.names import SIDES
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical, joint_positions
+from exo_rl.robot.legs import combined_leg
 from exo_rl.sim.plan import foot_geometry, reference_gait
 from exo_rl.studies.loaded import LoadedCycle, loaded_cycle, weight_share
 
@@ -56,7 +59,7 @@ def test_swing_torques_equal_the_two_link_lagrange_torques(
     paper_cycle: tuple[EnvConfig, LoadedCycle],
 ) -> None:
     cfg, cycle = paper_cycle
-    leg = anth.combined_leg(cfg.wearer.wearer(), cfg.exo.links())
+    leg = combined_leg(wearer_body(cfg.wearer), exo_links(cfg.exo))
     lagrange = clinical_from_dh(inverse_dynamics(leg, *_dh_state(cycle)))
     swing = ~cycle.stance[:, RIGHT]
     assert swing.sum() > 50
@@ -70,7 +73,7 @@ def test_stance_torques_equal_lagrange_less_the_ground_reaction_moment(
     rolling from heel to toe, pointing at the hip, vertical part = share x supported weight):
     checks MuJoCo's frames, mj_applyFT and the sign of the subtraction, not the model itself."""
     cfg, cycle = paper_cycle
-    wearer = cfg.wearer.wearer()
+    wearer = wearer_body(cfg.wearer)
     seg = anth.segment_parameters(wearer)
     feet = foot_geometry(seg, wearer.height_m)
     gait = reference_gait(cfg)
@@ -88,7 +91,7 @@ def test_stance_torques_equal_lagrange_less_the_ground_reaction_moment(
     force = vertical[:, None] * to_hip / -to_hip[:, :1]  # up (-x0) component = vertical
     arms = [cop - points[:, j] for j in (0, 1)]  # from hip and from knee
     moments = np.stack([r[:, 0] * force[:, 1] - r[:, 1] * force[:, 0] for r in arms], axis=-1)
-    leg = anth.combined_leg(wearer, cfg.exo.links())
+    leg = combined_leg(wearer, exo_links(cfg.exo))
     expected = clinical_from_dh(inverse_dynamics(leg, q_dh, qd_dh, qdd_dh) - moments)
     stance = cycle.stance[:, RIGHT]
     np.testing.assert_allclose(cycle.torque_nm[stance, RIGHT, :2], expected[stance], atol=1e-8)

@@ -6,12 +6,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from exo_rl.body.anthropometry import PAPER_WEARER, combined_leg
+from exo_rl.body.anthropometry import PAPER_WEARER
 from exo_rl.gait.reference import load_gait, load_refit_data
 from exo_rl.gait.refit import refit_opensim_trial
 from exo_rl.gait.storage import read_storage
 from exo_rl.robot.dynamics import GaitTorques, gait_torques, inverse_dynamics
 from exo_rl.robot.kinematics import dh_from_clinical
+from exo_rl.robot.legs import combined_leg
 from exo_rl.studies.paper.analysis import torque_rows, trial_id_rows
 from exo_rl.studies.paper.report import write_report
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from conftest import run_module
 
-from exo_rl.body.anthropometry import fitting_height_range
+from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS

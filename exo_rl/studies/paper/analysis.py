@@ -13,20 +13,21 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import butter, filtfilt, savgol_filter
 
-from exo_rl.body.anthropometry import DEFAULT_EXO, ExoLinks, Wearer, combined_leg
+from exo_rl.body.anthropometry import WearerBody
+from exo_rl.body.exo import DEFAULT_EXO, ExoLinks
 from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait, load_refit_data
 from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN, refit_opensim_trial
-from exo_rl.gait.storage import read_storage
+from exo_rl.gait.storage import clinical_from_opensim, read_storage
 from exo_rl.robot.dynamics import GaitTorques, TwoLinkLeg, gait_torques, inverse_dynamics
 from exo_rl.robot.kinematics import (
     clinical_from_dh,
-    clinical_from_opensim,
     dh_from_clinical,
     forward_kinematics,
     inverse_kinematics,
     paper_forward_kinematics,
     paper_inverse_kinematics,
 )
+from exo_rl.robot.legs import combined_leg
 
 FloatArray = NDArray[np.float64]
 
@@ -45,7 +46,7 @@ SAMPLES_PER_CYCLE = 1000
 
 
 def paper_model_leg(
-    wearer: Wearer, exo: ExoLinks | None = DEFAULT_EXO, check_fit: bool = True
+    wearer: WearerBody, exo: ExoLinks | None = DEFAULT_EXO, check_fit: bool = True
 ) -> TwoLinkLeg:
     """The wearer's two-link leg as the paper models it: centres of mass on the link axes.
 
@@ -175,7 +176,9 @@ class TorqueRow:
         return hip <= PAPER_SWING_LIMITS_NM["hip"] and knee <= PAPER_SWING_LIMITS_NM["knee"]
 
 
-def torque_rows(wearer: Wearer, gaits: tuple[GaitReference, ...] | None = None) -> list[TorqueRow]:
+def torque_rows(
+    wearer: WearerBody, gaits: tuple[GaitReference, ...] | None = None
+) -> list[TorqueRow]:
     """Swing and stance peaks for every gait × equations × load combination."""
     gaits = gaits or (load_gait("paper"), load_gait("opensim_refit"))
     legs: dict[Load, TwoLinkLeg] = {
@@ -217,7 +220,7 @@ class OrderRow:
     swing_peak_nm: tuple[float, float]
 
 
-def order_rows(data_dir: Path, wearer: Wearer, orders: tuple[int, ...]) -> list[OrderRow]:
+def order_rows(data_dir: Path, wearer: WearerBody, orders: tuple[int, ...]) -> list[OrderRow]:
     """How the torque peaks depend on the order of the gait fit.
 
     Accelerations weigh harmonic n by n² ω², so the upper harmonics of a fit (which carry the
@@ -295,7 +298,7 @@ def _moving_pelvis_torques(data_dir: Path, leg: TwoLinkLeg, cutoff_hz: float | N
     return clinical_from_dh(tau)
 
 
-def trial_id_rows(data_dir: Path, wearer: Wearer) -> list[TrialIdRow]:
+def trial_id_rows(data_dir: Path, wearer: WearerBody) -> list[TrialIdRow]:
     """Swing torques of the trial by OpenSim's inverse dynamics and by exo_rl's models."""
     events = load_refit_data()["gait_events"]
     ik = read_storage(data_dir / IK_FILE)

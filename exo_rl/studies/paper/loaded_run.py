@@ -32,9 +32,8 @@ from numpy.typing import NDArray
 from exo_rl.config.env import EnvConfig, GaitConfig, NeuralConfig, SupportConfig
 from exo_rl.evaluation.metrics import contact_edges, debounced_contact, phase_lag_cycles
 from exo_rl.gait.refit import IK_FILE
-from exo_rl.gait.storage import read_storage
+from exo_rl.gait.storage import clinical_from_opensim, read_storage
 from exo_rl.names import SEGMENTS, SIDES
-from exo_rl.robot.kinematics import clinical_from_opensim
 from exo_rl.sim.plan import reference_gait
 from exo_rl.studies.driven import DrivenCase, DrivenRun, DriveSettings, drive
 from exo_rl.studies.loaded import LoadedCycle

@@ -9,19 +9,13 @@ from pathlib import Path
 
 import matplotlib
 
+from exo_rl.body.anthropometry import PAPER_WEARER, TABLES, WearerBody, segment_parameters
+from exo_rl.body.exo import DEFAULT_EXO, ExoskeletonFitError, check_fits_exoskeleton
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from exo_rl.body.anthropometry import (
-    DEFAULT_EXO,
-    PAPER_WEARER,
-    TABLES,
-    ExoskeletonFitError,
-    Wearer,
-    check_fits_exoskeleton,
-    segment_parameters,
-)
 from exo_rl.evaluation.document import md_table
 from exo_rl.gait.fitting import PAPER_TABLE4
 from exo_rl.gait.reference import load_gait, load_refit_data
@@ -222,7 +216,7 @@ def _plot_gait(trial: TrialCurves | None, path: Path) -> None:
     plt.close(fig)
 
 
-def _leg_markdown(wearer: Wearer) -> str:
+def _leg_markdown(wearer: WearerBody) -> str:
     legs = {"human": paper_model_leg(wearer, None), "human+exo": paper_model_leg(wearer)}
     fields = ("m1", "l1", "lc1", "i1", "m2", "lc2", "i2")
     units = ("kg", "m", "m", "kg·m²", "kg", "m", "kg·m²")
@@ -267,7 +261,7 @@ def _table_sensitivity_markdown() -> str:
     gait = load_gait()
     body = []
     for table in TABLES:
-        wearer = Wearer(PAPER_WEARER.height_m, PAPER_WEARER.mass_kg, PAPER_WEARER.sex, table)
+        wearer = WearerBody(PAPER_WEARER.height_m, PAPER_WEARER.mass_kg, PAPER_WEARER.sex, table)
         try:
             check_fits_exoskeleton(wearer)
             fits = "yes"

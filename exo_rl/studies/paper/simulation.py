@@ -13,12 +13,15 @@ from pathlib import Path
 
 import matplotlib
 
+from exo_rl.body.anthropometry import PAPER_WEARER
+from exo_rl.body.exo import exo_links
+from exo_rl.robot.legs import exo_only_leg
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.body.anthropometry import PAPER_WEARER, exo_only_leg
 from exo_rl.config.env import EnvConfig, GaitConfig, SupportConfig, WearerConfig
 from exo_rl.evaluation.document import md_table
 from exo_rl.gait.reference import PRESETS
@@ -96,7 +99,7 @@ def unloaded_rows() -> list[UnloadedRow]:
         gait = case.reference()
         ref = gait.state(run.time_s, "right")
         q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
-        links = cfg.exo.links()
+        links = exo_links(cfg.exo)
         exact_leg = exo_only_leg(PAPER_WEARER, links)
         axis_leg = exo_only_leg(PAPER_WEARER, links, com_offsets=False)
         lagrange = clinical_from_dh(inverse_dynamics(exact_leg, q, qd, qdd))

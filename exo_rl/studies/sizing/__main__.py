@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from exo_rl.body.anthropometry import ExoskeletonFitError
+from exo_rl.body.exo import ExoskeletonFitError
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.studies.sizing.compute import grid_cases, run_grid

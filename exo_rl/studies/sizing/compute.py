@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.body.anthropometry import fitting_height_range
+from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import EnvConfig, GaitConfig
 from exo_rl.config.run import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
