@@ -48,7 +48,7 @@ from exo_rl.gait.reference import GaitReference
 from exo_rl.names import SIDES
 from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import foot_geometry, reference_gait
-from exo_rl.studies.driven import DriveSettings, build_driven_model
+from exo_rl.studies.driven.model import DriveSettings, build_driven_model
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

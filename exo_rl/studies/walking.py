@@ -14,7 +14,7 @@ motion is the simulated one, within the servos' tracking error of the reference
 Sampling is at every physics step: the environment runs with its policy step equal to the
 physics step. The torque of a sample is the one that acted over its step: the servos' force
 at the state before the step, less the damping the implicit integrator applies at the velocity
-after it (:func:`exo_rl.studies.driven.applied_torque`).
+after it (:func:`exo_rl.studies.driven.run.applied_torque`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from exo_rl.config.env import (
 )
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
-from exo_rl.studies.driven import DrivenRun, applied_torque
+from exo_rl.studies.driven.run import DrivenRun, applied_torque
 
 # The wearer's healthy peaks are lifted to this (N·m per kg) so that no servo saturates: the
 # walk asks for the torque the motion needs, not for what a given wearer can give.

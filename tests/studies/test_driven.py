@@ -17,11 +17,10 @@ from exo_rl.names import SEGMENTS, SIDES
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
 from exo_rl.robot.legs import combined_leg, exo_only_leg
-from exo_rl.studies.driven import (
+from exo_rl.studies.driven.model import DriveSettings, build_driven_model
+from exo_rl.studies.driven.run import (
     DrivenCase,
     DrivenRun,
-    DriveSettings,
-    build_driven_model,
     drive,
     drive_many,
     inverse_along_reference,

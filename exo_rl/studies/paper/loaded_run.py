@@ -35,7 +35,8 @@ from exo_rl.gait.refit import IK_FILE
 from exo_rl.gait.storage import clinical_from_opensim, read_storage
 from exo_rl.names import SEGMENTS, SIDES
 from exo_rl.sim.plan import reference_gait
-from exo_rl.studies.driven import DrivenCase, DrivenRun, DriveSettings, drive
+from exo_rl.studies.driven.model import DriveSettings
+from exo_rl.studies.driven.run import DrivenCase, DrivenRun, drive
 from exo_rl.studies.loaded import LoadedCycle
 from exo_rl.studies.paper.analysis import ID_FILE
 from exo_rl.studies.paper.simulation import PAPER_WEARER_CONFIG

@@ -28,7 +28,8 @@ from exo_rl.gait.reference import PRESETS
 from exo_rl.names import SIDES
 from exo_rl.robot.dynamics import inverse_dynamics, paper_inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
-from exo_rl.studies.driven import DrivenCase, DriveSettings, drive, inverse_along_reference
+from exo_rl.studies.driven.model import DriveSettings
+from exo_rl.studies.driven.run import DrivenCase, drive, inverse_along_reference
 
 FloatArray = NDArray[np.float64]
 

@@ -1,52 +1,18 @@
-"""The paper's Adams runs in MuJoCo: the legs made to follow the gait, the torque it takes measured.
+"""Driven runs: a case (config, drive, time span) run along its reference, and what it records.
 
-Ning et al. 2025 drive the joints of their Adams model along the OpenSim angle curves
-("joint motions") and read off the torque each motion needs (section 3.2). exo_rl does the same
-with the MuJoCo model of :mod:`exo_rl.sim.builder`:
-
-* **The drive.** The wearer's position servos become stiff joint drives, a PD law
-  ``τ = k_p (q_ref - q) + k_v (q̇_ref - q̇)`` (:class:`DriveSettings`), run inside MuJoCo at every
-  physics step with no torque limit and with the joint stops off (they are the device's safety,
-  not part of a prescribed motion). The torque a joint needs is the drive's force. A motion
-  constraint in Adams is the limit of infinite stiffness; at finite stiffness the joint lags the
-  reference (:attr:`DrivenRun.tracking_error_deg`), and the torque error falls as 1/k_p.
-  Measured on the unloaded run of the paper's wearer (``tests/test_driven.py``): lag under
-  0.004°, torque within 0.02 N·m RMS and 0.06 N·m at worst of the exact torque from 0.3 s on.
-  The drive starts on the reference at rest in its error, so it needs a few milliseconds to
-  build the torque: a start-up spike (33 N·m at t = 0 on the published curves, like the
-  paper's own spike at the start) that falls under 1 N·m within 50 ms.
-* **The exact torque.** Where the reference prescribes every coordinate (a suspended pelvis,
-  locked ankles: the unloaded run), MuJoCo's inverse dynamics (``mj_inverse``) along the
-  reference gives the torque with no drive in the loop (:func:`inverse_along_reference`); it
-  equals :func:`exo_rl.robot.dynamics.inverse_dynamics` of the same links to 1e-13 N·m.
-* **The controls are open loop** (the PD law is the actuator's own), so every run is one call of
-  MuJoCo's multithreaded :func:`mujoco.rollout.rollout`, and many runs share one call.
-* **The ankle** is passive (the exoskeleton's spring-damper, :class:`exo_rl.config.env.AnkleConfig`)
-  as in the paper's device, locked at neutral by a stiff drive (the two-link model's rigid
-  shank + foot), or driven along the gait's ankle curve. The wearer's own muscles are off: a
-  driven joint's torque is the whole torque the motion needs, wearer's and exoskeleton's.
-* **The load** is the wearer with the exoskeleton (the loaded run), or the exoskeleton's links
-  alone (the unloaded run, the paper's Fig. 12), and :attr:`DriveSettings.fixed_side` holds one
-  leg at its neutral pose (the paper's unloaded run fixes the left leg).
-
-Times are on the gait's clock: seconds since the right heel strike of the reference.
-
-**Known limit: loaded walking.** Driving both legs of the floating model (pelvis free, feet on
-the floor) is kinematically over-constrained in double support: the two legs' prescribed
-angles put the pelvis in two places, and a stiff drive against a stiff foot-floor contact turns
-the mismatch into forces that grow with the drive's stiffness instead of converging. Measured
-for the paper's wearer overground along the refit gait, the ankle following the gait (damping
-200 N·m·s/rad, 2.5 s from left heel strike): right stance hip -361..411, -526..671 and
--1832..2273 N·m and swing peaks 113, 261 and 1003 N·m at 3·10⁴, 10⁵ and 10⁶ N·m/rad, against
-the free leg's 57 N·m; with a passive ankle the model hops (pelvis up to 1.4-1.7 m). Loaded runs
-therefore need a compliant method; this module's loaded runs are for study, not for sizing.
+:func:`drive_many` runs cases (:class:`DrivenCase`) in batches, each batch one call of MuJoCo's
+multithreaded :func:`mujoco.rollout.rollout` on the models of
+:func:`~exo_rl.studies.driven.model.build_driven_model`, and returns each run as a
+:class:`DrivenRun` sampled at every physics step, its torque the one that acted over the step
+(:func:`applied_torque`). :func:`inverse_along_reference` is the exact torque of a fully
+prescribed case, with no drive in the loop. The method and its accuracy:
+:mod:`exo_rl.studies.driven`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -54,136 +20,18 @@ from mujoco import rollout
 from numpy.typing import NDArray
 
 from exo_rl import names
-from exo_rl.body import anthropometry as anth
-from exo_rl.body.anthropometry import wearer_body
-from exo_rl.body.exo import exo_links
-from exo_rl.body.impairment import healthy
 from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, SEGMENTS, SIDES, Side
-from exo_rl.sim.builder import INSTABILITY_WARNINGS, build_spec, compile_spec
+from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
+from exo_rl.sim.builder import INSTABILITY_WARNINGS
 from exo_rl.sim.index import ModelIndex, reference_pose
-from exo_rl.sim.plan import ZERO_STRENGTH_FORCE_NM, exo_leg_bodies, reference_gait
+from exo_rl.sim.plan import reference_gait
+from exo_rl.studies.driven.model import DriveSettings, build_driven_model
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Load = Literal["human+exo", "exo"]
-AnkleMode = Literal["gait", "passive", "locked"]
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
-# Default drive, chosen on the unloaded run (exo links of the paper's wearer, both gaits, 0.25
-# ms step): the torque error falls as 1/k_p, 0.55 N·m at worst at 10⁵ N·m/rad, 0.18 at 3·10⁵,
-# 0.06 at 10⁶ (damping 100-200 N·m·s/rad; 20 rings, 8 N·m). The damping is integrated
-# implicitly (implicitfast), so a stiff, well-damped drive is stable at this step.
-DRIVE_STIFFNESS_NM_PER_RAD = 1e6
-DRIVE_DAMPING_NM_S_PER_RAD = 200.0
-DRIVE_TIMESTEP_S = 2.5e-4
-
-
-@dataclass(frozen=True)
-class DriveSettings:
-    """How a driven run is set up.
-
-    Attributes:
-        stiffness_nm_per_rad: k_p of every joint drive, N·m/rad.
-        damping_nm_s_per_rad: k_v of every joint drive, N·m·s/rad.
-        timestep_s: physics step, s (replaces ``sim.timestep_s``).
-        load: ``"human+exo"`` (the loaded run) or ``"exo"`` (exoskeleton links only).
-        ankle: ``"passive"`` (spring-damper only), ``"locked"`` (driven at neutral) or
-            ``"gait"`` (driven along the gait's ankle curve; neutral for a gait without one).
-        fixed_side: a leg held at its neutral pose (hip, knee, ankle at 0), or None.
-    """
-
-    stiffness_nm_per_rad: float = DRIVE_STIFFNESS_NM_PER_RAD
-    damping_nm_s_per_rad: float = DRIVE_DAMPING_NM_S_PER_RAD
-    timestep_s: float = DRIVE_TIMESTEP_S
-    load: Load = "human+exo"
-    ankle: AnkleMode = "passive"
-    fixed_side: Side | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("stiffness_nm_per_rad", "damping_nm_s_per_rad", "timestep_s"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"DriveSettings.{name} must be a positive number, got {value}")
-        if self.load not in ("human+exo", "exo"):
-            raise ValueError(f"DriveSettings.load must be 'human+exo' or 'exo', got {self.load!r}")
-        if self.ankle not in ("gait", "passive", "locked"):
-            raise ValueError(
-                f"DriveSettings.ankle must be 'gait', 'passive' or 'locked', got {self.ankle!r}"
-            )
-        if self.fixed_side not in (None, *SIDES):
-            raise ValueError("DriveSettings.fixed_side must be None, 'left' or 'right'")
-
-
-def _is_driven(side: Side, joint: str, drive: DriveSettings) -> bool:
-    return joint != "ankle" or drive.ankle != "passive" or side == drive.fixed_side
-
-
-def _exo_only(spec: mujoco.MjSpec, cfg: EnvConfig) -> None:
-    """Replaces each leg body's inertial by the exoskeleton's parts alone."""
-    seg = anth.segment_parameters(wearer_body(cfg.wearer))
-    bodies = exo_leg_bodies(seg, exo_links(cfg.exo))
-    for side in SIDES:
-        for segment, planar in zip(SEGMENTS, bodies, strict=True):
-            body = spec.body(names.body_name(side, segment))
-            body.mass = planar.mass_kg
-            body.ipos = (planar.y_m, 0.0, -planar.x_m)
-            body.inertia = (planar.inertia_com_kgm2,) * 3
-
-
-def _add_sensors(spec: mujoco.MjSpec) -> None:
-    """Drive forces and segment centres of mass, recorded by the rollout."""
-    for side in SIDES:
-        for joint in JOINTS:
-            spec.add_sensor(
-                name=names.drive_sensor_name(side, joint),
-                type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
-                objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
-                objname=names.human_actuator_name(side, joint),
-            )
-    for side in SIDES:
-        for segment in SEGMENTS:
-            spec.add_sensor(
-                name=names.com_sensor_name(side, segment),
-                type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
-                objtype=mujoco.mjtObj.mjOBJ_BODY,  # the body's centre of mass (xipos)
-                objname=names.body_name(side, segment),
-            )
-
-
-def build_driven_model(cfg: EnvConfig, drive: DriveSettings) -> mujoco.MjModel:
-    """The model of ``cfg`` with joint drives in place of the wearer's muscles.
-
-    The wearer's servos become the drives (no torque limit) where a joint is driven, and are
-    switched off (a force range of ~0) where it is passive; the exoskeleton's motors and the
-    impairment motors stay at zero.
-
-    Raises:
-        ExoskeletonFitError: if the wearer does not fit Table 1.
-        ModelBuildError: if MuJoCo rejects the model.
-    """
-    spec = build_spec(cfg, healthy())
-    spec.option.timestep = drive.timestep_s
-    if drive.load == "exo":
-        _exo_only(spec, cfg)
-    for side in SIDES:
-        for joint in JOINTS:
-            actuator = spec.actuator(names.human_actuator_name(side, joint))
-            if _is_driven(side, joint, drive):
-                actuator.set_to_position(
-                    kp=drive.stiffness_nm_per_rad, kv=drive.damping_nm_s_per_rad
-                )
-                actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
-            else:
-                actuator.forcerange = (-ZERO_STRENGTH_FORCE_NM, ZERO_STRENGTH_FORCE_NM)
-    for side in SIDES:
-        for joint in JOINTS:
-            # the stops are the device's safety, not part of a prescribed motion: a drive that
-            # follows the reference to its end of range would otherwise push against them
-            spec.joint(names.joint_name(side, joint)).limited = mujoco.mjtLimited.mjLIMITED_FALSE
-    _add_sensors(spec)
-    return compile_spec(spec, cfg)
 
 
 @dataclass(frozen=True)
@@ -247,7 +95,7 @@ class DrivenCase:
     """
 
     cfg: EnvConfig
-    drive: DriveSettings = DriveSettings()
+    drive: DriveSettings = field(default_factory=DriveSettings)
     start_s: float = 0.0
     duration_s: float = 2.5
     gait: GaitReference | None = None
