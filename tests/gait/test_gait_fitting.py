@@ -8,14 +8,8 @@ import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
-from exo_rl.gait.fitting import (
-    PAPER_TABLE4,
-    FitResult,
-    fit,
-    fit_fourier_shared,
-    omega_grid,
-    projected_sse,
-)
+from exo_rl.gait.fitting import PAPER_TABLE4, FitResult, fit, fit_fourier_shared
+from exo_rl.gait.fourier_fit import omega_grid, projected_sse
 from exo_rl.gait.series import FourierSeries
 from exo_rl.gait.storage import read_storage
 
