@@ -1,7 +1,7 @@
 # exo_rl run configuration: every key with its default value (the schema in YAML form).
 #
 # Schema: exo_rl/config/run.py (RunConfig) and exo_rl/config/env.py (env). Load and check a file,
-# and print it resolved, with:  python -m exo_rl.config.loader configs/base.yaml [--set k=v]
+# and print it resolved, with:  python -m exo_rl.config configs/base.yaml [--set k=v]
 # Units are in the key names (_m, _kg, _s, _nm, _deg, ...); degrees only here, radians in code.
 # A variant starts with `extends: base.yaml` and sets only what differs; mappings merge key by
 # key, any other value (lists too) replaces the one below. Ranges [lo, hi] are sampled

@@ -16,66 +16,33 @@ given and what was expected, e.g.::
       ppo.learning_rat: unknown key; did you mean 'learning_rate'? Valid keys of ppo: ...
       train.n_envs: got 0; expected a number >= 1 (from --set train.n_envs=0)
 
-``python -m exo_rl.config.loader FILE [--set KEY=VALUE ...]`` prints the resolved configuration,
-or the error and exit status 2.
+The problem lines are written by :mod:`exo_rl.config.problems`;
+``python -m exo_rl.config FILE [--set KEY=VALUE ...]`` (:mod:`exo_rl.config.__main__`) prints
+the resolved configuration, or the error and exit status 2.
 """
 
 from __future__ import annotations
 
-import argparse
-import difflib
 import os
-import re
-import sys
-import types
-import typing
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 import yaml
-from pydantic import BaseModel, ValidationError
-from pydantic.fields import FieldInfo
-from pydantic_core import ErrorDetails
+from pydantic import ValidationError
 
+from exo_rl.config.problems import (
+    EXTENDS_KEY,
+    KeyPath,
+    Sources,
+    bool_problems,
+    in_schema_order,
+    show,
+    type_name,
+    valid_keys,
+    validation_problems,
+)
 from exo_rl.config.run import RunConfig
-
-EXTENDS_KEY = "extends"
-
-# A path of keys into the nested configuration mapping (list indices for sequences).
-KeyPath = tuple[str | int, ...]
-
-# What the configured value was, for each key path set by a file or an override.
-_Sources = dict[KeyPath, str]
-
-# The longest value representation shown in a message, characters.
-_MAX_SHOWN = 80
-
-# What a value should have been, by pydantic error type (fields filled from the error's ctx).
-_EXPECTED = {
-    "float_type": "a number",
-    "float_parsing": "a number",
-    "int_type": "an integer",
-    "int_parsing": "an integer",
-    "int_from_float": "a whole number (this key is an integer)",
-    "bool_type": "true or false",
-    "bool_parsing": "true or false",
-    "string_type": "a string",
-    "finite_number": "a finite number",
-    "tuple_type": "a list",
-    "list_type": "a list",
-    "dict_type": "a mapping of keys",
-    "model_type": "a mapping of keys (a section)",
-    "model_attributes_type": "a mapping of keys (a section)",
-    "greater_than": "a number > {gt}",
-    "greater_than_equal": "a number >= {ge}",
-    "less_than": "a number < {lt}",
-    "less_than_equal": "a number <= {le}",
-    "literal_error": "one of {expected}",
-    "string_pattern_mismatch": "a string matching {pattern}",
-    "too_short": "at least {min_length} item(s)",
-    "too_long": "at most {max_length} item(s)",
-}
 
 
 class ConfigError(ValueError):
@@ -114,21 +81,16 @@ def load_run_config(path: str | os.PathLike[str], overrides: Iterable[str] = ())
             is unknown or any value invalid (all such problems reported together).
     """
     source = os.fspath(path)
-    sources: _Sources = {}
+    sources: Sources = {}
     data = _read_with_extends(Path(source), (), sources)
     data = _apply_overrides(data, tuple(overrides), source, sources)
-    problems = _bool_problems(data, RunConfig, ())
+    problems = bool_problems(data)
     try:
         config = RunConfig.model_validate(data)
     except ValidationError as error:
-        problems += [
-            (tuple(detail["loc"]), line)
-            for detail in error.errors(include_url=False)
-            for line in _describe(detail, source, sources)
-        ]
+        problems += validation_problems(error, source, sources)
     if problems:
-        problems.sort(key=lambda problem: _schema_order(problem[0]))
-        raise ConfigError(source, [line for _, line in problems])
+        raise ConfigError(source, in_schema_order(problems))
     return config
 
 
@@ -150,38 +112,6 @@ def dump_run_config(config: RunConfig) -> str:
     )
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Prints a configuration file resolved (``python -m exo_rl.config.loader``).
-
-    Args:
-        argv: command-line arguments (without the program name); None: ``sys.argv[1:]``.
-
-    Returns:
-        The exit status: 0, or 2 for a bad configuration (its message on stderr).
-    """
-    parser = argparse.ArgumentParser(
-        prog="python -m exo_rl.config.loader",
-        description="Check a run configuration and print it resolved (every key, as YAML).",
-    )
-    parser.add_argument("config", help="YAML run configuration, e.g. configs/base.yaml")
-    parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one key, e.g. --set ppo.learning_rate=1e-4 (repeatable)",
-    )
-    args = parser.parse_args(argv)
-    try:
-        config = load_run_config(args.config, args.overrides)
-    except ConfigError as error:
-        print(error, file=sys.stderr)
-        return 2
-    sys.stdout.write(dump_run_config(config))
-    return 0
-
-
 class _Dumper(yaml.SafeDumper):
     """Writes sequences (net_arch, ranges) in flow style, ``[128, 128]``, and tuples as lists."""
 
@@ -197,7 +127,7 @@ _Dumper.add_representer(tuple, _represent_sequence)
 # --- reading files -------------------------------------------------------------------------
 
 
-def _read_with_extends(path: Path, chain: tuple[Path, ...], sources: _Sources) -> dict[str, Any]:
+def _read_with_extends(path: Path, chain: tuple[Path, ...], sources: Sources) -> dict[str, Any]:
     """The file's mapping merged over what it extends (recursively); records value sources."""
     data = _read_mapping(path)
     parent = data.pop(EXTENDS_KEY, None)
@@ -205,7 +135,7 @@ def _read_with_extends(path: Path, chain: tuple[Path, ...], sources: _Sources) -
     if parent is not None:
         if not isinstance(parent, str) or not parent.strip():
             raise ConfigError(
-                str(path), [f"{EXTENDS_KEY}: got {_show(parent)}; expected a file name"]
+                str(path), [f"{EXTENDS_KEY}: got {show(parent)}; expected a file name"]
             )
         parent_path = path.parent / parent
         resolved = parent_path.resolve()
@@ -236,12 +166,12 @@ def _read_mapping(path: Path) -> dict[str, Any]:
     if data is None:
         return {}
     if not isinstance(data, dict):
-        keys = ", ".join([EXTENDS_KEY, *RunConfig.model_fields])
+        keys = ", ".join(valid_keys(()))
         raise ConfigError(
             str(path),
             [
                 f"the top level must be a mapping of keys ({keys}), "
-                f"got {_type_name(data)} {_show(data)}"
+                f"got {type_name(data)} {show(data)}"
             ],
         )
     return data
@@ -282,7 +212,7 @@ def _yaml_problem(error: yaml.YAMLError) -> str:
 
 
 def _merge(
-    base: Mapping[Any, Any], over: Mapping[Any, Any], label: str, sources: _Sources, at: KeyPath
+    base: Mapping[Any, Any], over: Mapping[Any, Any], label: str, sources: Sources, at: KeyPath
 ) -> dict[Any, Any]:
     """``over`` merged onto ``base``: mappings key by key, other values replace; sources noted."""
     out = dict(base)
@@ -302,7 +232,7 @@ def _merge(
     return out
 
 
-def _note_sources(value: Any, path: KeyPath, label: str, sources: _Sources) -> None:
+def _note_sources(value: Any, path: KeyPath, label: str, sources: Sources) -> None:
     if isinstance(value, dict) and value:
         for key, item in value.items():
             _note_sources(item, (*path, key), label, sources)
@@ -311,7 +241,7 @@ def _note_sources(value: Any, path: KeyPath, label: str, sources: _Sources) -> N
 
 
 def _apply_overrides(
-    data: dict[str, Any], overrides: Sequence[str], source: str, sources: _Sources
+    data: dict[str, Any], overrides: Sequence[str], source: str, sources: Sources
 ) -> dict[str, Any]:
     """``data`` with every ``dotted.key=value`` override merged in (all problems at once)."""
     problems = []
@@ -341,151 +271,3 @@ def _apply_overrides(
     for text, nested in parsed:
         data = _merge(data, nested, f"--set {text}", sources, ())
     return data
-
-
-# --- checking ------------------------------------------------------------------------------
-
-
-def _bool_problems(
-    data: Mapping[Any, Any], model: type[BaseModel], at: KeyPath
-) -> list[tuple[KeyPath, str]]:
-    """true/false given for numeric keys: pydantic would silently read them as 1 and 0."""
-    problems = []
-    for key, value in data.items():
-        field = model.model_fields.get(key) if isinstance(key, str) else None
-        if field is None:
-            continue
-        path, section, scalars = (*at, key), _section_class(field.annotation), _scalars(field)
-        if section is not None and isinstance(value, dict):
-            problems += _bool_problems(value, section, path)
-        elif isinstance(value, bool) and scalars and scalars <= {int, float}:
-            expected = "an integer" if scalars == {int} else "a number"
-            problems.append((path, f"{_key(path)}: got {_show(value)}; expected {expected}"))
-    return problems
-
-
-def _describe(detail: ErrorDetails, source: str, sources: _Sources) -> list[str]:
-    """The problem lines of one pydantic error: dotted key, value given, what was expected."""
-    loc = tuple(detail["loc"])
-    kind, ctx = detail["type"], detail.get("ctx", {})
-    if kind in ("value_error", "assertion_error"):
-        lines = [_rule_line(loc, line) for line in str(ctx.get("error", detail["msg"])).split("\n")]
-    elif kind == "extra_forbidden":
-        lines = [_unknown_key_line(loc)]
-    else:
-        template = _EXPECTED.get(kind)
-        expected = template.format(**ctx) if template else detail["msg"].lower()
-        lines = [f"{_key(loc)}: got {_show(detail['input'])}; expected {expected}"]
-    origin = _origin(loc, sources)
-    if origin is not None and origin != source:
-        lines = [f"{line} (from {origin})" for line in lines]
-    return lines
-
-
-def _rule_line(loc: KeyPath, message: str) -> str:
-    """A section rule's message, its keys dotted from the top (``sim.x`` → ``env.sim.x``)."""
-    message = message.strip()
-    if not loc:
-        return message
-    key = _key(loc)
-    message = re.sub(rf"(?<![\w.]){re.escape(str(loc[-1]))}\.(?=\w)", f"{key}.", message)
-    return message if message.startswith(f"{key}.") else f"{key}: {message}"
-
-
-def _unknown_key_line(loc: KeyPath) -> str:
-    """'x.y: unknown key; did you mean 'z'? Valid keys of x: ...'."""
-    model = _model_at(loc[:-1])
-    valid = [*([] if loc[:-1] else [EXTENDS_KEY]), *(model.model_fields if model else ())]
-    close = difflib.get_close_matches(str(loc[-1]), valid, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else "."
-    where = _key(loc[:-1]) if loc[:-1] else "the top level"
-    return f"{_key(loc)}: unknown key{hint} Valid keys of {where}: {', '.join(valid)}"
-
-
-def _origin(loc: KeyPath, sources: _Sources) -> str | None:
-    """The file or override that set the value at ``loc``, if exactly one did."""
-    labels = {
-        label
-        for path, label in sources.items()
-        if path[: len(loc)] == loc or loc[: len(path)] == path
-    }
-    return labels.pop() if len(labels) == 1 else None
-
-
-# --- the schema ----------------------------------------------------------------------------
-
-
-def _model_at(path: KeyPath) -> type[BaseModel] | None:
-    """The section model at a key path of :class:`RunConfig` (None below the sections)."""
-    model: type[BaseModel] | None = RunConfig
-    for key in path:
-        field = model.model_fields.get(str(key)) if model is not None else None
-        model = _section_class(field.annotation) if field is not None else None
-    return model
-
-
-def _schema_order(loc: KeyPath) -> tuple[int, ...]:
-    """Sort key of a problem: its keys' positions in the schema (unknown keys after known)."""
-    order: list[int] = []
-    model: type[BaseModel] | None = RunConfig
-    for key in loc:
-        if model is None:
-            order.append(key if isinstance(key, int) else 0)
-            continue
-        names = list(model.model_fields)
-        order.append(names.index(key) if key in names else len(names))
-        model = _model_at(loc[: len(order)])
-    return tuple(order)
-
-
-def _section_class(annotation: Any) -> type[BaseModel] | None:
-    """The section model of a field's annotation (``X`` or ``X | None``), if any."""
-    for candidate in _members(annotation):
-        if isinstance(candidate, type) and issubclass(candidate, BaseModel):
-            return candidate
-    return None
-
-
-def _scalars(field: FieldInfo) -> set[Any]:
-    """The types a field admits besides None (``float | None`` → ``{float}``)."""
-    return {member for member in _members(field.annotation) if member is not type(None)}
-
-
-def _members(annotation: Any) -> tuple[Any, ...]:
-    is_union = isinstance(annotation, types.UnionType) or typing.get_origin(annotation) is Union
-    return typing.get_args(annotation) if is_union else (annotation,)
-
-
-# --- formatting ----------------------------------------------------------------------------
-
-
-def _key(path: Sequence[str | int]) -> str:
-    """``('ppo', 'net_arch', 0)`` → ``ppo.net_arch[0]``."""
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
-
-
-def _show(value: Any) -> str:
-    """A value as given, in YAML's spelling for true, false and null; long ones shortened."""
-    if isinstance(value, bool) or value is None:
-        text = {True: "true", False: "false", None: "null"}[value]
-    else:
-        text = repr(value)
-    return text if len(text) <= _MAX_SHOWN else text[: _MAX_SHOWN - 3] + "..."
-
-
-def _type_name(value: Any) -> str:
-    """What a YAML value is, in YAML's words."""
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, int | float):
-        return "a number"
-    if isinstance(value, list):
-        return "a list"
-    return "a string" if isinstance(value, str) else f"a {type(value).__name__}"
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

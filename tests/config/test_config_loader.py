@@ -8,8 +8,10 @@ from typing import Any
 
 import pytest
 import yaml
+from conftest import run_module
 
-from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config, main
+from exo_rl.config.__main__ import main
+from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
@@ -447,3 +449,10 @@ def test_cli_reports_a_bad_config_with_status_2(tmp_path: Path, capsys: pytest.C
     assert status == 2 and out == ""
     assert err.startswith(f"{path}: ppo.learning_rat: unknown key; did you mean 'learning_rate'?")
     assert "Traceback" not in err
+
+
+def test_python_m_exo_rl_config_prints_a_file_resolved():
+    done = run_module("exo_rl.config", "configs/smoke.yaml", "--set", "train.seed=3")
+    assert done.returncode == 0, done.stderr
+    expected = load_run_config(CONFIG_DIR / "smoke.yaml", ("train.seed=3",))
+    assert done.stdout == dump_run_config(expected)
