@@ -28,6 +28,13 @@ SEGMENTS: tuple[Segment, Segment, Segment] = ("thigh", "shank", "foot")
 FOOT_POINTS: tuple[FootPoint, FootPoint] = ("heel", "toe")
 LEG_SITES: tuple[LegSite, ...] = ("hip", "knee", "ankle", "sole", "heel", "toe")
 
+N_LEG = len(SIDES) * len(JOINTS)  # leg joints, flat side-major [left hip, knee, ankle, right ...]
+N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, right hip, knee]
+# Position of each motor's joint among the leg joints.
+MOTOR_JOINT: tuple[int, ...] = tuple(
+    len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS
+)
+
 
 def actuated_motors(actuated: Literal["both", "impaired"], impaired_side: Side) -> tuple[int, ...]:
     """The exoskeleton motors the actions drive: all four, or the impaired leg's two.

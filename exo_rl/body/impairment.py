@@ -1,9 +1,10 @@
-"""The impaired leg: per-episode impairment values and the resistance torques they cause.
+"""The impaired leg: per-episode impairment values (weakness, spasticity, reduced range).
 
 Pure numpy. An :class:`ImpairmentSample` is drawn once per episode from
 :class:`exo_rl.config.env.ImpairmentConfig` with the environment's generator; the model builder uses
-its strengths (the wearer's actuators' peak torque) and :func:`resistance_torques` turns its
-spasticity and range-of-motion values into joint torques at every control step.
+its strengths (the wearer's actuators' peak torque) and the environment's step turns its
+spasticity and range-of-motion values into joint torques at every control step
+(:func:`exo_rl.envs.wearer_control.resistance_torque`, compiled).
 
 - Weakness: strength s ∈ [0, 1] scales the wearer's torque and its peak (s · healthy peak).
 - Spasticity (Lance 1980: a velocity-dependent increase in tonic stretch reflexes): above a
@@ -120,25 +121,3 @@ def sample_impairment(cfg: ImpairmentConfig, rng: np.random.Generator) -> Impair
         knee=_sample_joint(cfg.knee, rng),
         ankle=_sample_joint(cfg.ankle, rng),
     )
-
-
-def resistance_torques(impairment: JointImpairment, q: float, qd: float) -> float:
-    """Spasticity and contracture torque of one joint, N·m (clinical sign, flexion positive).
-
-    Args:
-        impairment: the joint's impairment.
-        q: joint angle, rad (clinical).
-        qd: joint angular velocity, rad/s.
-    """
-    tau = 0.0
-    excess = abs(qd) - impairment.spasticity_threshold_rad_s
-    stretching = impairment.spasticity_direction * qd >= 0.0
-    if impairment.spasticity_nm_s_per_rad > 0.0 and excess > 0.0 and stretching:
-        tau -= math.copysign(impairment.spasticity_nm_s_per_rad * excess, qd)
-    if impairment.rom_rad is not None:
-        lo, hi = impairment.rom_rad
-        if q < lo:
-            tau += ROM_STIFFNESS_NM_PER_RAD * (lo - q)
-        elif q > hi:
-            tau -= ROM_STIFFNESS_NM_PER_RAD * (q - hi)
-    return tau

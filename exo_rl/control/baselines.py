@@ -31,10 +31,9 @@ from exo_rl.body import anthropometry
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import BASELINE_NAMES, BaselinesConfig
 from exo_rl.control.predictor import Predictor
-from exo_rl.envs.kernels import MOTOR_JOINT, N_MOTOR
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import SIDES, actuated_motors
+from exo_rl.names import MOTOR_JOINT, N_MOTOR, SIDES, actuated_motors
 from exo_rl.robot.dynamics import gait_torques
 from exo_rl.sim.plan import reference_gait
 

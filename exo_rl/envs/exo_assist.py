@@ -58,8 +58,9 @@ from exo_rl.config.env import TERM_NAMES, EnvConfig
 from exo_rl.envs import kernels
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
-from exo_rl.envs.wearer_control import Wearer
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDE_CAMERA, SIDES, actuated_motors
+from exo_rl.envs.reference import gait_coefficients
+from exo_rl.envs.wearer_control import WearerController
+from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES, actuated_motors
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 from exo_rl.sim.plan import reference_gait
 
@@ -94,8 +95,9 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     """Gymnasium environment ``exo_rl/ExoAssist-v0`` (see the module docstring).
 
     The arithmetic of a step (wearer, observation, reward, failure) runs compiled in
-    :mod:`exo_rl.envs.kernels`; this class prepares its constants per episode, checks the
-    action, steps MuJoCo and turns the kernels' results into Gymnasium's return values.
+    :mod:`exo_rl.envs.kernels`, which calls the definitions of its parts (the module's table);
+    this class prepares their constants per episode, checks the action, steps MuJoCo and turns
+    the kernels' results into Gymnasium's return values.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}  # noqa: RUF012
@@ -110,7 +112,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.cfg = config or EnvConfig()
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
-        self._gait_rows = kernels.gait_coefficients(self.gait)
+        self._gait_rows = gait_coefficients(self.gait)
         # A nominal draw sizes the spaces; reset() draws each episode's impairment.
         self.physics = Physics(
             self.cfg, self.gait, sample_impairment(self.cfg.impairment, np.random.default_rng(0))
@@ -186,7 +188,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def _start_episode(self) -> None:
         """Per-episode constants of the kernels from the current physics and impairment."""
         p, cfg = self.physics, self.cfg
-        self.wearer = Wearer(self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp)
+        self.wearer = WearerController(self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp)
         impaired = SIDES.index(p.impairment.side)
         motor_of_action = list(actuated_motors(cfg.exo.actuated, p.impairment.side))
         exo = cfg.exo
@@ -329,7 +331,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Ends the episode on an instability with the last finite observation and no reward."""
         info: dict[str, Any] = dict.fromkeys(_TERM_KEYS, 0.0)
         info.update(
-            exo_torque_nm=np.zeros(kernels.N_MOTOR),
+            exo_torque_nm=np.zeros(N_MOTOR),
             physics_error=error,
             failure="instability",
             time_s=self._t,

@@ -1,19 +1,23 @@
 """The observation of the assist environment: named parts, one fixed layout, declared bounds.
 
 The layout is data (:class:`ObservationLayout`): baselines and reports decode observations by
-part name, never by literal index. Values are float32 and clipped into the declared bounds
-(velocities by ``ObservationConfig.velocity_clip_deg_s``; everything else lies inside its
-bounds by construction).
+part name, never by literal index. :func:`write_observation` writes one observation in that
+layout inside the environment's compiled step (:mod:`exo_rl.envs.kernels`). Values are float32
+and clipped into the declared bounds (velocities by ``ObservationConfig.velocity_clip_deg_s``;
+everything else lies inside its bounds by construction).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+from exo_rl.envs.compiled import Record, compiled
+from exo_rl.envs.reference import joint_reference
+from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 FloatArray = NDArray[np.float64]
 Float32Array = NDArray[np.float32]
@@ -23,9 +27,6 @@ Float32Array = NDArray[np.float32]
 ANGLE_BOUND_RAD = math.pi
 PELVIS_HEIGHT_BOUNDS_M = (-1.0, 3.0)
 PELVIS_SPEED_BOUND_M_S = 10.0
-
-N_JOINTS = 6  # hip, knee, ankle of each leg
-N_REFERENCE = 4  # hip and knee of each leg
 
 
 @dataclass(frozen=True)
@@ -51,20 +52,6 @@ class ObservationLayout:
         """The part ``name`` of one observation (or of a batch, last axis)."""
         return obs[..., self.slices[name]]
 
-    def build(self, parts: Mapping[str, FloatArray]) -> Float32Array:
-        """Concatenates the parts in layout order and clips them into the bounds (float32)."""
-        self._check_names(parts)
-        flat = np.concatenate([np.ravel(parts[name]) for name in self.slices]).astype(np.float32)
-        if flat.size != self.size:
-            raise ValueError(f"observation has {flat.size} values, layout expects {self.size}")
-        return np.clip(flat, self.low, self.high)
-
-    def _check_names(self, parts: Mapping[str, object]) -> None:
-        if parts.keys() != self.slices.keys():
-            missing = set(self.slices) - set(parts)
-            extra = set(parts) - set(self.slices)
-            raise ValueError(f"observation parts differ: missing {missing}, unexpected {extra}")
-
 
 def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) -> ObservationLayout:
     """The layout for a given look-ahead count and action size.
@@ -77,12 +64,12 @@ def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) ->
     that led to this state, 0 after a reset).
     """
     parts: list[tuple[str, int, float, float]] = [
-        ("joint_angle_rad", N_JOINTS, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
-        ("joint_velocity_rad_s", N_JOINTS, -velocity_clip_rad_s, velocity_clip_rad_s),
+        ("joint_angle_rad", N_LEG, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
+        ("joint_velocity_rad_s", N_LEG, -velocity_clip_rad_s, velocity_clip_rad_s),
         ("pelvis_height_m", 1, *PELVIS_HEIGHT_BOUNDS_M),
         ("pelvis_velocity_m_s", 2, -PELVIS_SPEED_BOUND_M_S, PELVIS_SPEED_BOUND_M_S),
         ("gait_phase_sin_cos", 2, -1.0, 1.0),
-        ("reference_angle_rad", N_REFERENCE * (1 + n_lookahead), -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
+        ("reference_angle_rad", N_MOTOR * (1 + n_lookahead), -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
         ("foot_contact", 2, 0.0, 1.0),
         ("previous_action", n_actions, -1.0, 1.0),
     ]
@@ -96,3 +83,57 @@ def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) ->
     return ObservationLayout(
         slices=slices, low=np.asarray(low, np.float32), high=np.asarray(high, np.float32)
     )
+
+
+@compiled
+def write_observation(
+    p: Record,
+    gait: FloatArray,
+    lookahead: FloatArray,
+    low: Float32Array,
+    high: Float32Array,
+    action: FloatArray,
+    t: float,
+    qpos: FloatArray,
+    qvel: FloatArray,
+    xpos: FloatArray,
+    contacts: FloatArray,
+    obs: Float32Array,
+) -> None:
+    """Writes the observation at time ``t`` into ``obs`` (float32, clipped into [low, high]).
+
+    Args:
+        p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
+            addresses, where each part starts, the action count, the gait period).
+        gait: the gait's rows (:func:`exo_rl.envs.reference.gait_coefficients`).
+        lookahead: the look-ahead times of the reference angles, s.
+        low: the layout's lower bounds.
+        high: its upper bounds.
+        action: the previous action (its first ``n_actions`` entries).
+        t: time, s since a right heel strike of the reference.
+        qpos: MjData's qpos.
+        qvel: its qvel.
+        xpos: its xpos.
+        contacts: the foot contacts (:func:`exo_rl.envs.physics.foot_contacts`).
+        obs: receives the observation.
+    """
+    values = np.zeros(obs.shape[0])
+    for k in range(N_LEG):
+        values[p.obs_angle + k] = qpos[p.qpos[k]]
+        values[p.obs_velocity + k] = qvel[p.dof[k]]
+    values[p.obs_pelvis_height] = xpos[p.pelvis_body, 2]
+    if p.pelvis_tx_dof >= 0:
+        values[p.obs_pelvis_velocity] = qvel[p.pelvis_tx_dof]
+    if p.pelvis_tz_dof >= 0:
+        values[p.obs_pelvis_velocity + 1] = qvel[p.pelvis_tz_dof]
+    phase = 2.0 * math.pi * ((t / p.period_s) % 1.0)
+    values[p.obs_phase], values[p.obs_phase + 1] = math.sin(phase), math.cos(phase)
+    for i in range(lookahead.shape[0] + 1):
+        ti = t if i == 0 else t + lookahead[i - 1]
+        for m in range(N_MOTOR):
+            values[p.obs_reference + N_MOTOR * i + m] = joint_reference(gait, MOTOR_JOINT[m], ti)[0]
+    values[p.obs_contact], values[p.obs_contact + 1] = contacts[0], contacts[1]
+    for i in range(p.n_actions):
+        values[p.obs_action + i] = action[i]
+    for i in range(obs.shape[0]):
+        obs[i] = min(max(np.float32(values[i]), low[i]), high[i])

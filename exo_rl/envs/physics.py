@@ -4,9 +4,15 @@ This is the physics side of the environment (dm_control's split): it owns the Mu
 built by :mod:`exo_rl.sim.builder`, reads its state by name through :class:`ModelIndex`, applies
 steps, and reports MuJoCo's instabilities. The task (observation, reward,
 termination) lives in :mod:`exo_rl.envs.exo_assist`.
+
+The feet's contact with the floor has one source, each foot's contact sensor, read by
+:func:`foot_contacts` both in the environment's compiled step and in
+:meth:`Physics.foot_contacts`.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -14,24 +20,23 @@ from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.config.env import EnvConfig
+from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import LEG_SITES, SIDES
 from exo_rl.sim.builder import ModelIndex, build_model, reference_pose
 
 FloatArray = NDArray[np.float64]
-# Floor of the hip's height above the sole in the strut direction, m: keeps the support
-# force finite if a collapsing leg folds flat.
-MIN_STRUT_HEIGHT_M = 0.2
-_X, _Z = 0, 2  # components of a world position: anterior, superior (the sagittal plane)
+IntArray = NDArray[np.integer[Any]]
+_Z = 2  # component of a world position: superior
 
 
 class Physics:
     """A compiled model for one configuration and impairment, with its data.
 
-    Accessors give arrays shaped [side, joint] (``joint_angles``, ``support_torques``, ...);
-    they are the definitions of what the environment's compiled step computes
-    (:mod:`exo_rl.envs.kernels`) and serve analysis and tests. Everything they address is
-    resolved to indices in ``__init__``.
+    Accessors give arrays shaped [side, joint] (``joint_angles``, ``exo_torques``, ...) of the
+    current state, for analysis and tests (the environment's compiled step reads MjData
+    itself, :mod:`exo_rl.envs.kernels`). Everything they address is resolved to indices in
+    ``__init__``.
     """
 
     def __init__(self, cfg: EnvConfig, gait: GaitReference, impairment: ImpairmentSample):
@@ -54,7 +59,6 @@ class Physics:
         self.joint_range = (lo.reshape(2, 3), hi.reshape(2, 3))
         self.sole_sites = index.site[:, LEG_SITES.index("sole")]  # [left, right]
         self.hip_sites = index.site[:, LEG_SITES.index("hip")]
-        self._contact_side = _contact_sides(index.floor_geom, index.foot_geom)
         self._exo_gear = model.actuator_gear[index.exo_actuator, 0]
 
     def reset(self, t: float) -> None:
@@ -84,43 +88,10 @@ class Physics:
         return np.array([0.0 if tx is None else qvel[tx], 0.0 if tz is None else qvel[tz]])
 
     def foot_contacts(self) -> FloatArray:
-        """1.0 where a foot touches the floor (left, right), else 0.0."""
+        """1.0 where a foot touches the floor (left, right), else 0.0 (:func:`foot_contacts`)."""
         touching = np.zeros(len(SIDES))
-        for g1, g2 in self.data.contact.geom.tolist():
-            side = self._contact_side.get((g1, g2))
-            if side is not None:
-                touching[side] = 1.0
+        foot_contacts(self.data.sensordata, self.index.foot_floor_sensor, touching)
         return touching
-
-    def support_torques(self, contacts: FloatArray) -> FloatArray:
-        """Joint torques that hold the legs up with the body weight on the feet, N·m, (2, 3).
-
-        Each foot on the floor carries an equal share W of the supported body weight (less the
-        harness) as a force along the line from its sole to its hip (the leg as a strut, as the
-        ground reaction force of walking points roughly at the hip), so that its vertical part
-        is W. The torques are τ = c(q, q̇) + g(q) - τ_passive - J_soleᵀ F over the leg joints:
-        the generalised gravity and velocity forces less the passive ones (the exoskeleton's
-        ankle spring and damper, the harness's lift; a wearer used to the device counters
-        them), minus that of these forces.
-
-        Args:
-            contacts: 1.0 where a foot is on the floor (left, right), shape (2,).
-        """
-        d, dof = self.data, self.index.dof
-        tau = d.qfrc_bias[dof] - d.qfrc_passive[dof]
-        stance = np.flatnonzero(np.ravel(contacts))
-        if stance.size == 0 or self.index.mode == "suspended":
-            return np.asarray(tau)
-        share = self.supported_weight_n / stance.size
-        qfrc = np.zeros(self.model.nv)  # Σ J_soleᵀ F over the feet on the floor
-        for side in stance:
-            sole = d.site_xpos[self.sole_sites[side]]
-            strut = d.site_xpos[self.hip_sites[side]] - sole
-            force = share * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
-            body = int(self.model.site_bodyid[self.sole_sites[side]])
-            mujoco.mj_applyFT(self.model, d, force, np.zeros(3), sole, body, qfrc)
-        # No leg joint moves both feet: on each leg joint the sum is one foot's term.
-        return np.asarray(tau - qfrc[dof])
 
     def exo_torques(self) -> FloatArray:
         """Torques the exoskeleton motors deliver, N·m, shape (2, 2) [side, (hip, knee)]."""
@@ -129,10 +100,15 @@ class Physics:
         return np.asarray(self.data.actuator_force[self.index.exo_actuator] * self._exo_gear)
 
 
-def _contact_sides(floor: int, foot_geoms: NDArray[np.intp]) -> dict[tuple[int, int], int]:
-    """Side (0 left, 1 right) of each contact pair (geom1, geom2) of a foot with the floor."""
-    sides = {}
-    for side, geoms in enumerate(foot_geoms.tolist()):
-        for geom in geoms:
-            sides[(floor, geom)] = sides[(geom, floor)] = side
-    return sides
+@compiled
+def foot_contacts(sensordata: FloatArray, sensors: IntArray, out: FloatArray) -> None:
+    """out[side] = 1.0 where the foot's floor-contact sensor counts a contact, else 0.0.
+
+    Args:
+        sensordata: MjData's sensordata.
+        sensors: the sensordata address of each foot's contact sensor (left, right),
+            :attr:`exo_rl.sim.index.ModelIndex.foot_floor_sensor`.
+        out: receives the contacts, shape (2,).
+    """
+    for side in range(2):
+        out[side] = 1.0 if sensordata[sensors[side]] > 0.0 else 0.0

@@ -1,92 +1,141 @@
-"""Reward terms of the assist task: named pure functions, weighted by config under the same names.
+"""Reward terms of the assist task: named compiled functions, weighted by config by name.
 
-Every term is >= 0 and dimensionless; the reward is Σ weight[name] · term[name], so penalties
-take negative weights (:class:`exo_rl.config.env.RewardConfig`). The environment reports each
-weighted term as ``info["reward_<name>"]`` and each raw term as ``info["raw_<name>"]``; the
-weighted terms add up to the reward exactly.
+Every term is >= 0 and dimensionless; the reward is Σ weight[name] · term[name]
+(:func:`combine`), so penalties take negative weights (:class:`exo_rl.config.env.RewardConfig`).
+The environment reports each weighted term as ``info["reward_<name>"]`` and each raw term as
+``info["raw_<name>"]``; the weighted terms add up to the reward exactly.
 
-The named functions are the definitions. The environment's step computes all of them and the
-reward at once, compiled (:func:`exo_rl.envs.kernels.observe`); a test asserts that it gives
-the same values.
+These functions are the definitions, and they are what runs: the environment's step
+(:func:`exo_rl.envs.kernels.observe`) calls each of them, compiled (:mod:`exo_rl.envs.compiled`),
+on the angles, torques and actions of the step. The arrays over the exoskeleton's motors hold
+the actuated ones only, in action order.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.env import TERM_NAMES
+from exo_rl.envs.compiled import compiled
 
 FloatArray = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class RewardInputs:
-    """What the terms see at one policy step (SI units, clinical signs).
+@compiled
+def tracking_exp(
+    q: FloatArray, q_ref: FloatArray, weight: FloatArray, weight_sum: float, sigma_sq: float
+) -> float:
+    """exp(-Σ w_j e_j² / (σ² Σ w_j)): 1 on the reference, 1/e at an RMS error of σ. In (0, 1].
 
-    Attributes:
+    Args:
         q: hip and knee angles of both legs, rad, shape (4,) (left hip, left knee, right ...).
         q_ref: the reference angles, rad, shape (4,).
-        joint_weights: weight of each angle's error (the impaired leg's are larger), shape (4,).
-        tracking_sigma_rad: kernel width of :func:`tracking_exp`, rad.
-        exo_torque_nm: torque the exoskeleton motors deliver, N·m, shape (k,).
-        design_limit_nm: their design limits (60 / 40 N·m by default), shape (k,).
-        peak_torque_nm: their hardware peaks, shape (k,).
-        action: normalised action of this step, shape (k,).
-        previous_action: that of the previous step, shape (k,).
+        weight: weight w_j of each angle's error (the impaired leg's are larger), shape (4,).
+        weight_sum: Σ w_j.
+        sigma_sq: σ², the squared kernel width, rad².
     """
-
-    q: FloatArray
-    q_ref: FloatArray
-    joint_weights: FloatArray
-    tracking_sigma_rad: float
-    exo_torque_nm: FloatArray
-    design_limit_nm: FloatArray
-    peak_torque_nm: FloatArray
-    action: FloatArray
-    previous_action: FloatArray
+    weighted_sq = 0.0
+    for j in range(q.shape[0]):
+        err = q[j] - q_ref[j]
+        weighted_sq += weight[j] * (err * err)
+    return math.exp(-(weighted_sq / weight_sum) / sigma_sq)
 
 
-def tracking_exp(x: RewardInputs) -> float:
-    """exp(-Σ w_j e_j² / (σ² Σ w_j)): 1 on the reference, 1/e at an RMS error of σ. In (0, 1]."""
-    err = x.q - x.q_ref
-    mean_sq = float(np.dot(x.joint_weights, err * err) / np.sum(x.joint_weights))
-    return math.exp(-mean_sq / x.tracking_sigma_rad**2)
+@compiled
+def _relative_excess(torque: float, limit: float) -> float:
+    """max(0, |τ| - limit) / limit."""
+    excess = abs(torque) - limit
+    return (excess if excess > 0.0 else 0.0) / limit
 
 
-def design_limit_l1(x: RewardInputs) -> float:
+@compiled
+def design_limit_l1(torque: FloatArray, design_limit: FloatArray) -> float:
     """Σ max(0, |τ| - limit) / limit: zero within the design limits, linear beyond. >= 0.
 
     Unlike :func:`design_limit_l2` its slope does not vanish at the limit, so that a policy
     gains nothing by riding just above it.
+
+    Args:
+        torque: torque each motor delivers, N·m, shape (k,).
+        design_limit: their design limits (60 / 40 N·m by default), N·m, shape (k,).
     """
-    excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
-    return float(np.sum(excess))
+    total = 0.0
+    for i in range(torque.shape[0]):
+        total += _relative_excess(torque[i], design_limit[i])
+    return total
 
 
-def design_limit_l2(x: RewardInputs) -> float:
-    """Σ (max(0, |τ| - limit) / limit)²: zero within the design limits, growing beyond. >= 0."""
-    excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
-    return float(np.dot(excess, excess))
+@compiled
+def design_limit_l2(torque: FloatArray, design_limit: FloatArray) -> float:
+    """Σ (max(0, |τ| - limit) / limit)²: zero within the design limits, growing beyond. >= 0.
+
+    Args:
+        torque: torque each motor delivers, N·m, shape (k,).
+        design_limit: their design limits, N·m, shape (k,).
+    """
+    total = 0.0
+    for i in range(torque.shape[0]):
+        excess = _relative_excess(torque[i], design_limit[i])
+        total += excess * excess
+    return total
 
 
-def effort_l2(x: RewardInputs) -> float:
-    """Mean (τ / peak)²: exoskeleton effort, 0 when idle, 1 at full peak on every motor."""
-    ratio = x.exo_torque_nm / x.peak_torque_nm
-    return float(np.dot(ratio, ratio) / ratio.size)
+@compiled
+def effort_l2(torque: FloatArray, peak_torque: FloatArray) -> float:
+    """Mean (τ / peak)²: exoskeleton effort, 0 when idle, 1 at full peak on every motor.
+
+    Args:
+        torque: torque each motor delivers, N·m, shape (k,).
+        peak_torque: their hardware peaks, N·m, shape (k,).
+    """
+    n: int = torque.shape[0]
+    total = 0.0
+    for i in range(n):
+        ratio = torque[i] / peak_torque[i]
+        total += ratio * ratio
+    return total / n
 
 
-def action_rate_l2(x: RewardInputs) -> float:
-    """Mean (a_t - a_{t-1})²: smoothness of the exoskeleton command, in [0, 4]."""
-    delta = x.action - x.previous_action
-    return float(np.dot(delta, delta) / delta.size)
+@compiled
+def action_rate_l2(action: FloatArray, previous_action: FloatArray) -> float:
+    """Mean (a_t - a_{t-1})²: smoothness of the exoskeleton command, in [0, 4].
+
+    Args:
+        action: normalised action of this step, shape (k,).
+        previous_action: that of the previous step, shape (k,).
+    """
+    n: int = action.shape[0]
+    total = 0.0
+    for i in range(n):
+        delta = action[i] - previous_action[i]
+        total += delta * delta
+    return total / n
 
 
-TERMS: dict[str, Callable[[RewardInputs], float]] = {
+@compiled
+def combine(raw: FloatArray, weight: FloatArray, weighted: FloatArray) -> float:
+    """The reward: writes weighted[j] = weight[j] · raw[j] and returns their sum.
+
+    The sum runs in term order, so that it equals the weighted terms added up in that order
+    exactly.
+
+    Args:
+        raw: the raw terms in :data:`TERMS` order.
+        weight: their weights (0 for a term that does not count).
+        weighted: receives the weighted terms.
+    """
+    total = 0.0
+    for j in range(raw.shape[0]):
+        weighted[j] = weight[j] * raw[j]
+        total += weighted[j]
+    return total
+
+
+TERMS: dict[str, Callable[..., float]] = {
     "tracking_exp": tracking_exp,
     "design_limit_l1": design_limit_l1,
     "design_limit_l2": design_limit_l2,
@@ -95,23 +144,3 @@ TERMS: dict[str, Callable[[RewardInputs], float]] = {
 }
 if tuple(TERMS) != TERM_NAMES:
     raise ImportError(f"exo_rl.envs.rewards defines {tuple(TERMS)}, the config weighs {TERM_NAMES}")
-
-
-def compute_terms(x: RewardInputs) -> dict[str, float]:
-    """Every raw term by name."""
-    return {name: term(x) for name, term in TERMS.items()}
-
-
-def combine(
-    terms: Mapping[str, float], weights: Mapping[str, float]
-) -> tuple[float, dict[str, float]]:
-    """The reward and its weighted terms (terms without a weight count 0).
-
-    Returns:
-        (total, weighted) with total == sum(weighted.values()) exactly (same summation order).
-    """
-    weighted = {name: weights.get(name, 0.0) * value for name, value in terms.items()}
-    total = 0.0
-    for value in weighted.values():
-        total += value
-    return total, weighted

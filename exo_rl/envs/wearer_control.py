@@ -4,28 +4,31 @@ The wearer's muscles are PD servos that run inside MuJoCo at every physics step 
 actuators ``human_<side>_<joint>``, gains and torque limits written by :mod:`exo_rl.sim.builder`
 from :class:`exo_rl.config.env.NeuralConfig` and the impairment's strength, so weakness caps
 what the wearer can produce). Once per control step the wearer sets each servo's target to
+(:func:`servo_target`)
 
     u = q_ref + (k_v / k_p) · q̇_ref + τ_support / k_p,
 
 so that the servo torque k_p (u - q) - k_v q̇ = k_p (q_ref - q) + k_v (q̇_ref - q̇) + τ_support:
 tracking of the reference angle and velocity plus a feedforward τ_support that holds the body
-up. τ_support (computed by :mod:`exo_rl.envs.physics`) is the joint torque that balances
-gravity with the body weight (less the harness) carried by the feet on the floor: an
-anti-gravity support synergy; without it a PD servo of physiological bandwidth cannot carry
-stance (the model's stability sweep shows the collapse). The ankle follows the gait's ankle
-curve where the preset has one (the OpenSim refit), else neutral (0). The impaired leg's
-spasticity and contractures
-(:func:`exo_rl.body.impairment.resistance_torques`) go to the ``reflex_*`` motors.
+up (:func:`exo_rl.envs.support.support_torques`, the support synergy). The ankle follows the
+gait's ankle curve where the preset has one (the OpenSim refit), else neutral (0). The impaired
+leg's spasticity and contractures (:func:`resistance_torque`, from the episode's
+:class:`exo_rl.body.impairment.ImpairmentSample`) go to the ``reflex_*`` motors.
+
+The functions here are compiled (:mod:`exo_rl.envs.compiled`) and are what the environment's
+step runs (:func:`exo_rl.envs.kernels.control`); :class:`WearerController` holds what they
+need of one episode.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.body.impairment import ImpairmentSample, resistance_torques
+from exo_rl.body.impairment import ImpairmentSample
+from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, SIDES
 from exo_rl.sim.index import reference_angles
@@ -34,27 +37,8 @@ from exo_rl.sim.plan import MIN_SERVO_STRENGTH
 FloatArray = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class WearerCommand:
-    """The wearer's commands of one control step, arrays of shape (2, 3) [side, joint].
-
-    Attributes:
-        servo_target: targets u of the ``human_*`` servos, rad.
-        reflex_torque_nm: torques of the ``reflex_*`` motors, N·m.
-        q_ref: the reference angles, rad (the ankle's from the gait, 0 without one).
-    """
-
-    servo_target: FloatArray
-    reflex_torque_nm: FloatArray
-    q_ref: FloatArray
-
-
-class Wearer:
-    """The wearer's controller for one episode (a gait, servo gains, an impairment).
-
-    This is the definition; the environment's step runs it compiled
-    (:func:`exo_rl.envs.kernels.control`, with :attr:`healthy_kp` from here).
-    """
+class WearerController:
+    """The wearer's controller for one episode (a gait, servo gains, an impairment)."""
 
     def __init__(
         self,
@@ -84,26 +68,59 @@ class Wearer:
         """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint]."""
         return reference_angles(self.gait, t)
 
-    def command(
-        self, t: float, q: FloatArray, qd: FloatArray, support_nm: FloatArray
-    ) -> WearerCommand:
-        """Servo targets and reflex torques at time ``t`` (s since right heel strike).
 
-        Args:
-            t: time, s.
-            q: joint angles, rad, shape (2, 3).
-            qd: joint velocities, rad/s, shape (2, 3).
-            support_nm: the support feedforward torque, N·m, shape (2, 3).
-        """
-        q_ref, qd_ref = self.reference(t)
-        target = q_ref + self.servo_lead_s * qd_ref + np.asarray(support_nm) / self.healthy_kp
-        reflex = np.array(
-            [
-                [
-                    resistance_torques(self.impairment.joint(side, joint), q[i, j], qd[i, j])
-                    for j, joint in enumerate(JOINTS)
-                ]
-                for i, side in enumerate(SIDES)
-            ]
-        )
-        return WearerCommand(target, reflex, q_ref)
+@compiled
+def servo_target(
+    q_ref: float, qd_ref: float, lead_s: float, support_nm: float, healthy_kp: float
+) -> float:
+    """Target u = q_ref + lead · q̇_ref + τ_support / k_p,healthy of one ``human_*`` servo, rad.
+
+    Args:
+        q_ref: the joint's reference angle, rad.
+        qd_ref: its reference velocity, rad/s.
+        lead_s: the servo's k_v / k_p, s.
+        support_nm: the joint's support torque, N·m.
+        healthy_kp: the servo's k_p at full strength (:attr:`WearerController.healthy_kp`).
+    """
+    return q_ref + lead_s * qd_ref + support_nm / healthy_kp
+
+
+@compiled
+def resistance_torque(
+    q: float,
+    qd: float,
+    spasticity_gain: float,
+    spasticity_threshold: float,
+    spasticity_direction: float,
+    rom_lo: float,
+    rom_hi: float,
+    rom_stiffness: float,
+) -> float:
+    """Spasticity and contracture torque of one joint, N·m (clinical sign, flexion positive).
+
+    Spasticity (Lance 1980): above the stretch-velocity threshold v0 the joint resists with
+    -k (|q̇| - v0) sign(q̇), where q̇ stretches the spastic muscles. Contracture: outside the
+    range [lo, hi] the joint is pushed back with K_ROM times the distance beyond the bound.
+    The parameters are those of the joint's
+    :class:`exo_rl.body.impairment.JointImpairment`.
+
+    Args:
+        q: joint angle, rad (clinical).
+        qd: joint angular velocity, rad/s.
+        spasticity_gain: k, N·m·s/rad (0: not spastic).
+        spasticity_threshold: v0, rad/s.
+        spasticity_direction: +1 resists flexion only, -1 extension only, 0 both.
+        rom_lo: lower bound of the range of motion, rad (-inf where not reduced).
+        rom_hi: its upper bound, rad (inf where not reduced).
+        rom_stiffness: K_ROM, N·m/rad.
+    """
+    tau = 0.0
+    excess = abs(qd) - spasticity_threshold
+    stretching = spasticity_direction * qd >= 0.0
+    if spasticity_gain > 0.0 and excess > 0.0 and stretching:
+        tau -= math.copysign(spasticity_gain * excess, qd)
+    if q < rom_lo:
+        tau += rom_stiffness * (rom_lo - q)
+    elif q > rom_hi:
+        tau -= rom_stiffness * (q - rom_hi)
+    return tau
