@@ -7,10 +7,25 @@ from exo_rl.body.impairment import (
     ROM_STIFFNESS_NM_PER_RAD,
     JointImpairment,
     healthy,
-    resistance_torques,
     sample_impairment,
 )
 from exo_rl.config.env import ImpairmentConfig, JointImpairmentConfig
+from exo_rl.envs.wearer_control import resistance_torque
+
+
+def resistance_torques(impairment, q, qd):
+    """The compiled resistance torque (what the env's step runs) of one joint's impairment."""
+    lo, hi = (-math.inf, math.inf) if impairment.rom_rad is None else impairment.rom_rad
+    return resistance_torque(
+        q,
+        qd,
+        impairment.spasticity_nm_s_per_rad,
+        impairment.spasticity_threshold_rad_s,
+        float(impairment.spasticity_direction),
+        lo,
+        hi,
+        ROM_STIFFNESS_NM_PER_RAD,
+    )
 
 
 def test_fixed_config_samples_its_values_on_the_configured_side():

@@ -1,24 +1,37 @@
-"""The compiled step (exo_rl.envs.kernels) equals the definitions it stands in for.
+"""The compiled step (exo_rl.envs.kernels and the functions it calls) equals independent oracles.
 
-Each kernel part is checked against its numpy definition (GaitReference.state for the
-reference, impairment.resistance_torques for the reflexes, Physics.support_torques and
-mj_jacSite for the support feedforward, Wearer.command for the servo targets,
-ObservationLayout.build for the observation, rewards.compute_terms + combine for the reward),
-on real steps of the environment in every support mode and exoskeleton option.
+Each part is checked against a separate definition (GaitReference.state for the reference,
+the oracles of ``oracles.py`` for the reflexes, servo targets, observation and reward,
+mj_jacSite and mj_applyFT for the support feedforward, MuJoCo's contact list for the foot
+contacts), on real steps of the environment in every support mode and exoskeleton option.
 """
 
+import inspect
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
+import oracles
 import pytest
+from numba.core.registry import CPUDispatcher
 
-from exo_rl.body.impairment import JointImpairment, resistance_torques
+from exo_rl import names
+from exo_rl.body.impairment import JointImpairment
 from exo_rl.config.env import TERM_NAMES, EnvConfig
-from exo_rl.envs import kernels, rewards
+from exo_rl.envs import (
+    compiled,
+    kernels,
+    observations,
+    physics,
+    reference,
+    rewards,
+    support,
+    wearer_control,
+)
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.physics import MIN_STRUT_HEIGHT_M
-from exo_rl.envs.rewards import RewardInputs
+from exo_rl.envs.support import MIN_STRUT_HEIGHT_M
+from exo_rl.envs.wearer_control import resistance_torque
 from exo_rl.gait.reference import load_gait
 from exo_rl.names import JOINTS, LEG_SITES, SIDES
 
@@ -33,22 +46,19 @@ OBS_ATOL = 1e-6  # float32 observation: the float64 values round to within one f
 @pytest.mark.parametrize("preset", ["opensim_refit", "paper"])
 def test_reference_kernel_equals_the_series(preset):
     gait = load_gait(preset)
-    rows = kernels.gait_coefficients(gait)
+    rows = reference.gait_coefficients(gait)
     for t in np.linspace(-2.0, 40.0, 97):
         for i, side in enumerate(SIDES):
             state = gait.state(t, side)
             ankle, ankle_rate = gait.ankle_state(t, side)
             values = zip([*state.q, ankle], [*state.qd, ankle_rate], strict=True)
             for j, (q, qd) in enumerate(values):
-                got = kernels._reference(rows, len(JOINTS) * i + j, float(t))
+                got = reference.joint_reference(rows, len(JOINTS) * i + j, float(t))
                 np.testing.assert_allclose(got, (q, qd), rtol=1e-10, atol=1e-11)
 
 
 def test_resistance_kernel_equals_the_definition():
     rng = np.random.default_rng(3)
-    constants = kernels.new_constants()
-    c = constants[0]
-    c["rom_stiffness"] = 300.0
     for _ in range(300):
         imp = JointImpairment(
             spasticity_nm_s_per_rad=float(rng.choice([0.0, rng.uniform(0.1, 5.0)])),
@@ -56,14 +66,20 @@ def test_resistance_kernel_equals_the_definition():
             rom_rad=None if rng.uniform() < 0.5 else (-0.2, 0.6),
             spasticity_direction=int(rng.choice([-1, 0, 1])),
         )
-        c["spasticity_gain"][0] = imp.spasticity_nm_s_per_rad
-        c["spasticity_threshold"][0] = imp.spasticity_threshold_rad_s
-        c["spasticity_direction"][0] = imp.spasticity_direction
-        c["rom_lo"][0] = -np.inf if imp.rom_rad is None else imp.rom_rad[0]
-        c["rom_hi"][0] = np.inf if imp.rom_rad is None else imp.rom_rad[1]
+        lo, hi = (-np.inf, np.inf) if imp.rom_rad is None else imp.rom_rad
         q, qd = rng.uniform(-1.0, 1.5), rng.uniform(-6.0, 6.0)
-        expected = resistance_torques(imp, q, qd)
-        assert kernels._resistance(c, 0, q, qd) == pytest.approx(expected, rel=1e-15, abs=0)
+        expected = oracles.resistance_torque(imp, q, qd)
+        got = resistance_torque(
+            q,
+            qd,
+            imp.spasticity_nm_s_per_rad,
+            imp.spasticity_threshold_rad_s,
+            float(imp.spasticity_direction),
+            lo,
+            hi,
+            300.0,
+        )
+        assert got == pytest.approx(expected, rel=1e-15, abs=0)
 
 
 def _contacts_by_loop(env):
@@ -79,7 +95,7 @@ def _contacts_by_loop(env):
 
 
 def _support_by_jacobian(env, contacts):
-    """The support feedforward of Physics.support_torques with mj_jacSite and arrays."""
+    """The support feedforward (support.support_torques) with mj_jacSite and arrays."""
     p, m, d = env.physics, env.model, env.data
     tau = d.qfrc_bias[p.index.dof] - d.qfrc_passive[p.index.dof]
     if contacts.sum() == 0 or p.index.mode == "suspended":
@@ -95,12 +111,23 @@ def _support_by_jacobian(env, contacts):
     return tau
 
 
+def _support_compiled(env, contacts):
+    """support.support_torques on the current state, shape (6,)."""
+    d, tau = env.data, np.empty(6)
+    support.support_torques(
+        env._constants[0],
+        *(d.qfrc_bias, d.qfrc_passive, d.site_xpos, d.xanchor, d.xaxis, contacts, tau),
+    )
+    return tau
+
+
 def _observation_by_definition(env, action):
-    """The observation built from the array accessors and the layout's dict-based build."""
+    """The observation built from the array accessors and the oracle's dict-based build."""
     p, t = env.physics, env._t
     times = [t, *(t + np.asarray(env.cfg.observation.lookahead_s))]
     phase = 2.0 * np.pi * float(env.gait.phase(t))
-    return env.layout.build(
+    return oracles.build_observation(
+        env.layout,
         {
             "joint_angle_rad": p.joint_angles().ravel(),
             "joint_velocity_rad_s": p.joint_velocities().ravel(),
@@ -112,17 +139,17 @@ def _observation_by_definition(env, action):
             ),
             "foot_contact": _contacts_by_loop(env),
             "previous_action": action,
-        }
+        },
     )
 
 
 def _reward_by_definition(env, motors, action, previous_action):
-    """The reward and weighted terms from rewards.TERMS; ``motors`` index the actuated ones."""
+    """The reward and weighted terms from oracles.TERMS; ``motors`` index the actuated ones."""
     p, cfg = env.physics, env.cfg
     weights = np.ones((2, 2))
     weights[SIDES.index(p.impairment.side)] = cfg.reward.impaired_leg_weight
     exo = cfg.exo
-    x = RewardInputs(
+    x = oracles.RewardInputs(
         q=p.joint_angles()[:, :2].ravel(),
         q_ref=env.wearer.reference(env._t)[0][:, :2].ravel(),
         joint_weights=weights.ravel(),
@@ -133,7 +160,7 @@ def _reward_by_definition(env, motors, action, previous_action):
         action=action,
         previous_action=previous_action,
     )
-    return rewards.combine(rewards.compute_terms(x), cfg.reward.weights.model_dump())
+    return oracles.combine(oracles.compute_terms(x), cfg.reward.weights.model_dump())
 
 
 SPASTIC_ROM = {
@@ -178,10 +205,13 @@ def test_steps_equal_the_definitions(case):
         contacts = _contacts_by_loop(env)
         np.testing.assert_array_equal(p.foot_contacts(), contacts)
         support = _support_by_jacobian(env, contacts)
-        np.testing.assert_allclose(p.support_torques(contacts), support, rtol=RTOL, atol=1e-9)
+        by_applyft = oracles.support_by_applyft(p, contacts)
+        np.testing.assert_allclose(by_applyft, support, rtol=RTOL, atol=1e-9)
+        compiled_support = _support_compiled(env, contacts).reshape(2, 3)
+        np.testing.assert_allclose(compiled_support, support, rtol=RTOL, atol=1e-9)
         stance_steps += contacts.any()
-        command = env.wearer.command(
-            env._t + env.dt / 2, p.joint_angles(), p.joint_velocities(), support
+        servo_target, reflex_torque = oracles.wearer_command(
+            env.wearer, env._t + env.dt / 2, p.joint_angles(), p.joint_velocities(), support
         )
         action = rng.uniform(-1.3, 1.3, n_act).astype(np.float32)
         clipped = np.clip(action, -1.0, 1.0).astype(np.float64)
@@ -189,10 +219,10 @@ def test_steps_equal_the_definitions(case):
         assert not terminated, info["failure"]
         ctrl = env.data.ctrl
         np.testing.assert_allclose(
-            ctrl[p.index.human_actuator], command.servo_target, rtol=RTOL, atol=1e-11
+            ctrl[p.index.human_actuator], servo_target, rtol=RTOL, atol=1e-11
         )
         lo, hi = env.model.actuator_ctrlrange[p.index.reflex_actuator].transpose(2, 0, 1)
-        reflex = np.clip(command.reflex_torque_nm, lo, hi)
+        reflex = np.clip(reflex_torque, lo, hi)
         np.testing.assert_allclose(ctrl[p.index.reflex_actuator], reflex, rtol=RTOL, atol=ATOL)
         reflex_steps += np.any(reflex != 0.0)
         target = np.zeros(4)
@@ -247,3 +277,34 @@ def test_a_collapse_ends_the_episode_only_where_the_pelvis_can_fall():
     suspended = EnvConfig(termination=strict, support={"mode": "suspended"})
     _, terminated, _, _ = _first_failure(suspended, n_steps=100)
     assert not terminated
+
+
+STEP_MODULES = (kernels, observations, physics, reference, rewards, support, wearer_control)
+
+
+def test_every_step_function_is_cached_on_the_sources_of_the_whole_step():
+    # numba keys a disk cache on the function's own file only: a kernel would keep the old
+    # code of an edited function it calls from another module. compiled adds every source.
+    sources = {path.resolve() for path in compiled.STEP_SOURCES}
+    assert Path(inspect.getfile(names)).resolve() in sources
+    n_compiled = 0
+    for module in STEP_MODULES:
+        assert Path(inspect.getfile(module)).resolve() in sources
+        for fn in vars(module).values():
+            if isinstance(fn, CPUDispatcher) and fn.py_func.__module__ == module.__name__:
+                assert isinstance(fn._cache, compiled._StepCache), fn
+                key = fn._cache._index_key((), fn.targetctx.codegen())
+                assert key[-1] == compiled.source_digest()
+                n_compiled += 1
+    assert n_compiled >= 15
+
+
+def test_the_source_digest_changes_with_any_source(tmp_path, monkeypatch):
+    files = [tmp_path / "a.py", tmp_path / "b.py"]
+    for f in files:
+        f.write_text("x = 1\n")
+    monkeypatch.setattr(compiled, "STEP_SOURCES", tuple(files))
+    digest = compiled.source_digest.__wrapped__
+    before = digest()
+    files[1].write_text("x = 2\n")
+    assert digest() != before

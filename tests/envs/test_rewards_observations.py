@@ -1,6 +1,11 @@
+"""The reward terms and their sum (the compiled definitions in exo_rl.envs.rewards, on named
+inputs), against the numpy oracles too; the observation layout."""
+
 import numpy as np
+import oracles
 import pytest
 
+from exo_rl.config.env import TERM_NAMES
 from exo_rl.envs import rewards
 from exo_rl.envs.observations import make_layout
 
@@ -18,11 +23,37 @@ def _inputs(**changes):
         previous_action=np.array([0.1, 0.0, -0.2, 0.1]),
     )
     base.update(changes)
-    return rewards.RewardInputs(**base)
+    return oracles.RewardInputs(**base)
+
+
+def _terms(x):
+    """Every raw term by name, from the compiled functions."""
+    w = x.joint_weights
+    tracking_args = (x.q, x.q_ref, w, float(np.sum(w)), x.tracking_sigma_rad**2)
+    torque = x.exo_torque_nm
+    return {
+        "tracking_exp": rewards.tracking_exp(*tracking_args),
+        "design_limit_l1": rewards.design_limit_l1(torque, x.design_limit_nm),
+        "design_limit_l2": rewards.design_limit_l2(torque, x.design_limit_nm),
+        "effort_l2": rewards.effort_l2(torque, x.peak_torque_nm),
+        "action_rate_l2": rewards.action_rate_l2(x.action, x.previous_action),
+    }
+
+
+def _combine(terms, weights):
+    """The reward and its weighted terms by name, from the compiled combine."""
+    raw = np.array([terms[name] for name in TERM_NAMES])
+    weighted = np.empty(len(TERM_NAMES))
+    total = rewards.combine(raw, np.array([weights.get(n, 0.0) for n in TERM_NAMES]), weighted)
+    return total, dict(zip(TERM_NAMES, weighted.tolist(), strict=True))
+
+
+def test_the_terms_are_the_configs_terms():
+    assert tuple(rewards.TERMS) == TERM_NAMES == tuple(_terms(_inputs()))
 
 
 def test_terms_at_rest_on_the_reference():
-    terms = rewards.compute_terms(_inputs())
+    terms = _terms(_inputs())
     assert terms["tracking_exp"] == 1.0
     assert terms["design_limit_l2"] == 0.0
     assert terms["action_rate_l2"] == 0.0
@@ -32,29 +63,29 @@ def test_terms_at_rest_on_the_reference():
 def test_tracking_falls_to_one_over_e_at_sigma_and_weighs_the_impaired_leg():
     sigma = np.deg2rad(10.0)
     all_off = _inputs(q=np.array([0.1, 0.5, -0.1, 0.2]) + sigma)
-    assert rewards.tracking_exp(all_off) == pytest.approx(np.exp(-1.0))
+    assert _terms(all_off)["tracking_exp"] == pytest.approx(np.exp(-1.0))
     impaired_off = _inputs(q=np.array([0.1, 0.5, -0.1 + sigma, 0.2]))
     healthy_off = _inputs(q=np.array([0.1 + sigma, 0.5, -0.1, 0.2]))
-    assert rewards.tracking_exp(impaired_off) < rewards.tracking_exp(healthy_off)
+    assert _terms(impaired_off)["tracking_exp"] < _terms(healthy_off)["tracking_exp"]
 
 
 def test_design_limit_penalty_starts_at_the_limit_and_grows():
     at_limit = _inputs(exo_torque_nm=np.array([60.0, -40.0, 0.0, 0.0]))
     beyond = _inputs(exo_torque_nm=np.array([72.0, -40.0, 0.0, 0.0]))
-    assert rewards.design_limit_l2(at_limit) == 0.0
-    assert rewards.design_limit_l2(beyond) == pytest.approx((12.0 / 60.0) ** 2)
-    assert rewards.design_limit_l1(at_limit) == 0.0
-    assert rewards.design_limit_l1(beyond) == pytest.approx(12.0 / 60.0)
+    assert _terms(at_limit)["design_limit_l2"] == 0.0
+    assert _terms(beyond)["design_limit_l2"] == pytest.approx((12.0 / 60.0) ** 2)
+    assert _terms(at_limit)["design_limit_l1"] == 0.0
+    assert _terms(beyond)["design_limit_l1"] == pytest.approx(12.0 / 60.0)
     # Linear: just above the limit it already costs in proportion (no free margin).
     just = _inputs(exo_torque_nm=np.array([60.6, -40.0, 0.0, 0.0]))
-    assert rewards.design_limit_l1(just) == pytest.approx(0.01)
-    assert rewards.design_limit_l2(just) == pytest.approx(1e-4)
+    assert _terms(just)["design_limit_l1"] == pytest.approx(0.01)
+    assert _terms(just)["design_limit_l2"] == pytest.approx(1e-4)
 
 
 def test_combine_sums_exactly_and_ignores_unweighted_terms():
-    terms = rewards.compute_terms(_inputs(q=np.zeros(4), action=np.ones(4)))
+    terms = _terms(_inputs(q=np.zeros(4), action=np.ones(4)))
     weights = {"tracking_exp": 1.0, "effort_l2": -0.3, "action_rate_l2": -0.7}
-    total, weighted = rewards.combine(terms, weights)
+    total, weighted = _combine(terms, weights)
     assert total == sum(weighted.values())
     assert weighted["design_limit_l2"] == 0.0
     assert weighted["effort_l2"] == -0.3 * terms["effort_l2"]
@@ -69,9 +100,31 @@ def test_layout_slices_cover_the_vector_in_order():
         layout.slices["reference_angle_rad"].stop - layout.slices["reference_angle_rad"].start == 16
     )
     parts = {name: np.full(s.stop - s.start, 1e3) for name, s in layout.slices.items()}
-    obs = layout.build(parts)
+    obs = oracles.build_observation(layout, parts)
     assert obs.dtype == np.float32
     np.testing.assert_array_equal(obs, layout.high)  # clipped into the bounds
     assert layout.part(obs, "joint_velocity_rad_s").max() == pytest.approx(20.0)
     with pytest.raises(ValueError, match="missing"):
-        layout.build({k: v for k, v in parts.items() if k != "foot_contact"})
+        oracles.build_observation(layout, {k: v for k, v in parts.items() if k != "foot_contact"})
+
+
+def test_the_compiled_terms_equal_the_oracles():
+    rng = np.random.default_rng(5)
+    for k in (4, 2):
+        for _ in range(200):
+            x = _inputs(
+                q=rng.uniform(-1.0, 1.0, 4),
+                joint_weights=rng.choice([1.0, 3.0], 4),
+                tracking_sigma_rad=float(rng.uniform(0.05, 0.5)),
+                exo_torque_nm=rng.uniform(-90.0, 90.0, k),
+                design_limit_nm=np.array([60.0, 40.0, 60.0, 40.0][:k]),
+                peak_torque_nm=np.array([80.0, 60.0, 80.0, 60.0][:k]),
+                action=rng.uniform(-1.0, 1.0, k),
+                previous_action=rng.uniform(-1.0, 1.0, k),
+            )
+            expected, got = oracles.compute_terms(x), _terms(x)
+            for name in TERM_NAMES:
+                assert got[name] == pytest.approx(expected[name], rel=1e-13, abs=1e-15), name
+            weights = dict(zip(TERM_NAMES, rng.uniform(-2.0, 2.0, len(TERM_NAMES)), strict=True))
+            total, weighted = _combine(got, weights)
+            assert (total, weighted) == oracles.combine(got, weights)

@@ -1,0 +1,189 @@
+"""Independent numpy definitions of the environment's compiled step functions (test oracles).
+
+The environment runs one compiled definition of each step computation (the table in
+``exo_rl/envs/kernels.py``); these are second, separately written definitions that the tests
+hold them against: numpy on named inputs where the compiled functions loop over addresses,
+MuJoCo's own functions where it has them (``mj_applyFT`` for the support feedforward; the
+contact list for the feet's contacts is read in ``test_kernels.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, JointImpairment
+from exo_rl.envs.observations import ObservationLayout
+from exo_rl.envs.physics import Physics
+from exo_rl.envs.support import MIN_STRUT_HEIGHT_M
+from exo_rl.envs.wearer_control import WearerController
+from exo_rl.names import JOINTS, SIDES
+
+FloatArray = NDArray[np.float64]
+Float32Array = NDArray[np.float32]
+_X, _Z = 0, 2  # components of a world position: anterior, superior (the sagittal plane)
+
+
+# --- reward (exo_rl.envs.rewards) ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RewardInputs:
+    """What the terms see at one policy step (SI units, clinical signs).
+
+    Attributes:
+        q: hip and knee angles of both legs, rad, shape (4,) (left hip, left knee, right ...).
+        q_ref: the reference angles, rad, shape (4,).
+        joint_weights: weight of each angle's error (the impaired leg's are larger), shape (4,).
+        tracking_sigma_rad: kernel width of :func:`tracking_exp`, rad.
+        exo_torque_nm: torque the exoskeleton motors deliver, N·m, shape (k,).
+        design_limit_nm: their design limits (60 / 40 N·m by default), shape (k,).
+        peak_torque_nm: their hardware peaks, shape (k,).
+        action: normalised action of this step, shape (k,).
+        previous_action: that of the previous step, shape (k,).
+    """
+
+    q: FloatArray
+    q_ref: FloatArray
+    joint_weights: FloatArray
+    tracking_sigma_rad: float
+    exo_torque_nm: FloatArray
+    design_limit_nm: FloatArray
+    peak_torque_nm: FloatArray
+    action: FloatArray
+    previous_action: FloatArray
+
+
+def tracking_exp(x: RewardInputs) -> float:
+    """exp(-Σ w_j e_j² / (σ² Σ w_j)): 1 on the reference, 1/e at an RMS error of σ. In (0, 1]."""
+    err = x.q - x.q_ref
+    mean_sq = float(np.dot(x.joint_weights, err * err) / np.sum(x.joint_weights))
+    return math.exp(-mean_sq / x.tracking_sigma_rad**2)
+
+
+def design_limit_l1(x: RewardInputs) -> float:
+    """Σ max(0, |τ| - limit) / limit: zero within the design limits, linear beyond. >= 0."""
+    excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
+    return float(np.sum(excess))
+
+
+def design_limit_l2(x: RewardInputs) -> float:
+    """Σ (max(0, |τ| - limit) / limit)²: zero within the design limits, growing beyond. >= 0."""
+    excess = np.maximum(np.abs(x.exo_torque_nm) - x.design_limit_nm, 0.0) / x.design_limit_nm
+    return float(np.dot(excess, excess))
+
+
+def effort_l2(x: RewardInputs) -> float:
+    """Mean (τ / peak)²: exoskeleton effort, 0 when idle, 1 at full peak on every motor."""
+    ratio = x.exo_torque_nm / x.peak_torque_nm
+    return float(np.dot(ratio, ratio) / ratio.size)
+
+
+def action_rate_l2(x: RewardInputs) -> float:
+    """Mean (a_t - a_{t-1})²: smoothness of the exoskeleton command, in [0, 4]."""
+    delta = x.action - x.previous_action
+    return float(np.dot(delta, delta) / delta.size)
+
+
+TERMS: dict[str, Callable[[RewardInputs], float]] = {
+    "tracking_exp": tracking_exp,
+    "design_limit_l1": design_limit_l1,
+    "design_limit_l2": design_limit_l2,
+    "effort_l2": effort_l2,
+    "action_rate_l2": action_rate_l2,
+}
+
+
+def compute_terms(x: RewardInputs) -> dict[str, float]:
+    """Every raw term by name."""
+    return {name: term(x) for name, term in TERMS.items()}
+
+
+def combine(
+    terms: Mapping[str, float], weights: Mapping[str, float]
+) -> tuple[float, dict[str, float]]:
+    """The reward and its weighted terms (terms without a weight count 0)."""
+    weighted = {name: weights.get(name, 0.0) * value for name, value in terms.items()}
+    total = 0.0
+    for value in weighted.values():
+        total += value
+    return total, weighted
+
+
+# --- observation (exo_rl.envs.observations) -----------------------------------------------
+
+
+def build_observation(layout: ObservationLayout, parts: Mapping[str, FloatArray]) -> Float32Array:
+    """Concatenates the parts in layout order and clips them into the bounds (float32)."""
+    if parts.keys() != layout.slices.keys():
+        missing = set(layout.slices) - set(parts)
+        extra = set(parts) - set(layout.slices)
+        raise ValueError(f"observation parts differ: missing {missing}, unexpected {extra}")
+    flat = np.concatenate([np.ravel(parts[name]) for name in layout.slices]).astype(np.float32)
+    if flat.size != layout.size:
+        raise ValueError(f"observation has {flat.size} values, layout expects {layout.size}")
+    return np.clip(flat, layout.low, layout.high)
+
+
+# --- wearer (exo_rl.envs.wearer_control, exo_rl.envs.support) -----------------------------
+
+
+def resistance_torque(impairment: JointImpairment, q: float, qd: float) -> float:
+    """Spasticity and contracture torque of one joint, N·m (clinical sign, flexion positive)."""
+    tau = 0.0
+    excess = abs(qd) - impairment.spasticity_threshold_rad_s
+    stretching = impairment.spasticity_direction * qd >= 0.0
+    if impairment.spasticity_nm_s_per_rad > 0.0 and excess > 0.0 and stretching:
+        tau -= math.copysign(impairment.spasticity_nm_s_per_rad * excess, qd)
+    if impairment.rom_rad is not None:
+        lo, hi = impairment.rom_rad
+        if q < lo:
+            tau += ROM_STIFFNESS_NM_PER_RAD * (lo - q)
+        elif q > hi:
+            tau -= ROM_STIFFNESS_NM_PER_RAD * (q - hi)
+    return tau
+
+
+def wearer_command(
+    wearer: WearerController, t: float, q: FloatArray, qd: FloatArray, support_nm: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Servo targets (rad) and reflex torques (N·m) at time ``t``, arrays (2, 3) [side, joint].
+
+    ``q``, ``qd`` and ``support_nm`` are the joint angles, velocities and support torques,
+    shape (2, 3).
+    """
+    q_ref, qd_ref = wearer.reference(t)
+    target = q_ref + wearer.servo_lead_s * qd_ref + np.asarray(support_nm) / wearer.healthy_kp
+    reflex = np.array(
+        [
+            [
+                resistance_torque(wearer.impairment.joint(side, joint), q[i, j], qd[i, j])
+                for j, joint in enumerate(JOINTS)
+            ]
+            for i, side in enumerate(SIDES)
+        ]
+    )
+    return target, reflex
+
+
+def support_by_applyft(physics: Physics, contacts: FloatArray) -> FloatArray:
+    """The support feedforward, N·m, shape (2, 3), with MuJoCo's mj_applyFT for J_soleᵀ F."""
+    model, d, dof = physics.model, physics.data, physics.index.dof
+    tau = d.qfrc_bias[dof] - d.qfrc_passive[dof]
+    stance = np.flatnonzero(np.ravel(contacts))
+    if stance.size == 0 or physics.index.mode == "suspended":
+        return np.asarray(tau)
+    share = physics.supported_weight_n / stance.size
+    qfrc = np.zeros(model.nv)  # Σ J_soleᵀ F over the feet on the floor
+    for side in stance:
+        sole = d.site_xpos[physics.sole_sites[side]]
+        strut = d.site_xpos[physics.hip_sites[side]] - sole
+        force = share * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
+        body = int(model.site_bodyid[physics.sole_sites[side]])
+        mujoco.mj_applyFT(model, d, force, np.zeros(3), sole, body, qfrc)
+    return np.asarray(tau - qfrc[dof])
