@@ -91,7 +91,7 @@ def simulate(run: Run) -> Result:
     env = ExoAssistEnv(cfg)
     env.reset(seed=0, options={"phase": 0.0})
     data = env.data
-    standing_m = env.physics.index.standing_hip_height_m
+    standing_m = env.physics.quantities.standing_hip_height_m
     idle = np.zeros(np.shape(env.action_space.sample()), np.float32)
     depth, low, high, iterations, steps = 0.0, np.inf, -np.inf, 0, 0
     for _ in range(round(run.duration_s / cfg.sim.control_dt_s)):

@@ -188,7 +188,9 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def _start_episode(self) -> None:
         """Per-episode constants of the kernels from the current physics and impairment."""
         p, cfg = self.physics, self.cfg
-        self.wearer = WearerController(self.gait, p.impairment, p.index.servo_lead_s, p.servo_kp)
+        self.wearer = WearerController(
+            self.gait, p.impairment, p.quantities.servo_lead_s, p.servo_kp
+        )
         impaired = SIDES.index(p.impairment.side)
         motor_of_action = list(actuated_motors(cfg.exo.actuated, p.impairment.side))
         exo = cfg.exo
@@ -218,7 +220,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["max_delta"] = np.inf if rate_limit is None else rate_limit * self._dt / peak
         c["exo_gear"] = model.actuator_gear[index.exo_actuator.ravel(), 0]
         c["dt_s"], c["period_s"] = self._dt, self.gait.period_s
-        c["lead_s"], c["healthy_kp"] = index.servo_lead_s.ravel(), self.wearer.healthy_kp.ravel()
+        c["lead_s"], c["healthy_kp"] = (
+            p.quantities.servo_lead_s.ravel(),
+            self.wearer.healthy_kp.ravel(),
+        )
         c["carries_weight"] = int(index.mode != "suspended")
         c["supported_weight_n"] = p.supported_weight_n
         c["spasticity_gain"] = [j.spasticity_nm_s_per_rad for j in imp]
@@ -238,7 +243,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["collapse_height_m"] = (
             -np.inf
             if index.mode == "suspended"
-            else cfg.termination.collapse_height_fraction * index.standing_hip_height_m
+            else cfg.termination.collapse_height_fraction * p.quantities.standing_hip_height_m
         )
         for part, field in _OBS_FIELDS.items():
             c[field] = self.layout.slices[part].start

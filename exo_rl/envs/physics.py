@@ -23,7 +23,10 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import LEG_SITES, SIDES
-from exo_rl.sim.builder import ModelIndex, build_model, reference_pose
+from exo_rl.sim.builder import build_model
+from exo_rl.sim.index import ModelIndex
+from exo_rl.sim.pose import reference_pose
+from exo_rl.sim.quantities import ModelQuantities
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
@@ -47,6 +50,7 @@ class Physics:
         self.model = build_model(cfg, impairment)
         self.data = mujoco.MjData(self.model)
         self.index = ModelIndex.from_model(self.model)
+        self.quantities = ModelQuantities.from_model(self.model, self.index)
         index, model = self.index, self.model
         self.servo_kp = np.asarray(model.actuator_gainprm[index.human_actuator, 0])
         total_mass = float(np.sum(model.body_mass))

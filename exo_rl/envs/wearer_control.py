@@ -31,8 +31,8 @@ from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, SIDES
-from exo_rl.sim.index import reference_angles
 from exo_rl.sim.plan import MIN_SERVO_STRENGTH
+from exo_rl.sim.pose import reference_angles
 
 FloatArray = NDArray[np.float64]
 

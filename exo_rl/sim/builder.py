@@ -23,28 +23,12 @@ from exo_rl.body.planar import PlanarBody
 from exo_rl.config.env import EnvConfig
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, JointName, Side
 from exo_rl.robot.dynamics import STANDARD_GRAVITY
-from exo_rl.sim.index import ModelIndex, reference_pose, servo_ctrl
 from exo_rl.sim.plan import (
     HIP_RANGE_DEG,
     KNEE_RANGE_DEG,
     ModelPlan,
-    mass_breakdown,
     model_plan,
-    walking_speed_m_s,
 )
-
-__all__ = [
-    "INSTABILITY_WARNINGS",
-    "ModelBuildError",
-    "ModelIndex",
-    "build_model",
-    "build_spec",
-    "compile_spec",
-    "mass_breakdown",
-    "reference_pose",
-    "servo_ctrl",
-    "walking_speed_m_s",
-]
 
 SCENE_FILE = "scene.xml"  # in exo_rl/assets/, includes exo_leg.xml
 

@@ -1,4 +1,4 @@
-"""Names resolved to indices once per compiled model, and the reference reset state.
+"""Names resolved to ids and addresses once per compiled model (no physical values).
 
 :class:`ModelIndex` is everything the environment needs to address the model without a literal
 integer (STYLE.md A6): qpos/dof addresses of every leg joint, actuator ids of the exoskeleton's
@@ -19,8 +19,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exo_rl import names
-from exo_rl.config.env import EnvConfig
-from exo_rl.gait.reference import GaitReference
 from exo_rl.names import FOOT_POINTS, JOINTS, LEG_SITES, MOTORISED_JOINTS, SIDES, Side
 
 IntArray = NDArray[np.intp]
@@ -79,10 +77,6 @@ class ModelIndex:
         pelvis_tx_dof: its dof address, else None.
         pelvis_tz_qpos: qpos address of the vertical slide (treadmill, overground), else None.
         pelvis_tz_dof: its dof address, else None.
-        servo_lead_s: kv / kp of each servo, s, shape (2, 3): ctrl = q_ref + lead · qd_ref.
-        belt_speed_m_s: speed of the belt (backward), m/s; 0 unless treadmill.
-        standing_hip_height_m: height of the hip joint centres with the pelvis slides at 0:
-            standing (sole on the floor, neutral posture), or the fixed height when suspended, m.
     """
 
     mode: SupportMode
@@ -101,9 +95,6 @@ class ModelIndex:
     pelvis_tx_dof: int | None
     pelvis_tz_qpos: int | None
     pelvis_tz_dof: int | None
-    servo_lead_s: FloatArray
-    belt_speed_m_s: float
-    standing_hip_height_m: float
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> ModelIndex:
@@ -126,8 +117,6 @@ class ModelIndex:
             _id(model, obj.mjOBJ_SENSOR, names.foot_floor_sensor_name(side)) for side in SIDES
         ]
         pelvis = _id(model, obj.mjOBJ_BODY, names.PELVIS)
-        lead = -model.actuator_biasprm[human, 2] / model.actuator_gainprm[human, 0]
-        lead.flags.writeable = False
         return cls(
             mode=_support_mode(tx_qpos is not None, tz_qpos is not None),
             qpos=_readonly(model.jnt_qposadr[joints]),
@@ -147,9 +136,6 @@ class ModelIndex:
             pelvis_tx_dof=tx_dof,
             pelvis_tz_qpos=tz_qpos,
             pelvis_tz_dof=tz_dof,
-            servo_lead_s=lead,
-            belt_speed_m_s=float(-model.geom_surfacevel[floor, 0]),
-            standing_hip_height_m=float(model.body_pos[pelvis, 2]),
         )
 
 
@@ -164,108 +150,3 @@ def _readonly(values: ArrayLike) -> IntArray:
     out = np.array(values, dtype=np.intp)
     out.flags.writeable = False
     return out
-
-
-def servo_ctrl(index: ModelIndex, q_ref: ArrayLike, qd_ref: ArrayLike) -> FloatArray:
-    """Set points of the wearer's servos that track a reference angle and velocity.
-
-    A position servo with damping gives kp (ctrl - q) - kv q̇; with ctrl = q_ref + (kv/kp) qd_ref
-    it gives kp (q_ref - q) + kv (qd_ref - q̇).
-
-    Args:
-        index: the model's index.
-        q_ref: reference angles, rad, shape (2, 3) [side, joint] (clinical).
-        qd_ref: reference velocities, rad/s, shape (2, 3).
-
-    Returns:
-        ctrl values for ``index.human_actuator``, rad, shape (2, 3).
-    """
-    q, qd = np.asarray(q_ref, dtype=np.float64), np.asarray(qd_ref, dtype=np.float64)
-    return np.asarray(q + index.servo_lead_s * qd, dtype=np.float64)
-
-
-def reference_angles(gait: GaitReference, t: float) -> tuple[FloatArray, FloatArray]:
-    """Reference (q, qd) of both legs at time ``t`` (s since right heel strike).
-
-    The ankle follows the gait's ankle series, or stays neutral where the gait has none.
-
-    Returns:
-        Angles (rad) and velocities (rad/s), each shape (2, 3) [side, joint].
-    """
-    q, qd = np.zeros((2, 3)), np.zeros((2, 3))
-    for i, side in enumerate(SIDES):
-        state = gait.state(t, side)
-        q[i, :2], qd[i, :2] = state.q, state.qd
-        q[i, 2], qd[i, 2] = gait.ankle_state(t, side)
-    return q, qd
-
-
-def lowest_foot_point(
-    model: mujoco.MjModel, data: mujoco.MjData, index: ModelIndex
-) -> tuple[float, int]:
-    """Height of the lowest point of any foot contact sphere (m) and that geom's id.
-
-    Needs ``data`` after at least ``mj_kinematics``.
-    """
-    geoms = index.foot_geom.ravel()
-    bottoms = data.geom_xpos[geoms, 2] - model.geom_size[geoms, 0]
-    k = int(np.argmin(bottoms))
-    return float(bottoms[k]), int(geoms[k])
-
-
-def reference_pose(
-    model: mujoco.MjModel,
-    index: ModelIndex,
-    cfg: EnvConfig,
-    gait: GaitReference,
-    t: float,
-    scratch: mujoco.MjData | None = None,
-) -> tuple[FloatArray, FloatArray]:
-    """The state on the reference gait at time ``t`` (s since right heel strike).
-
-    Both legs at the reference (the left half a cycle later), ankles neutral and still. In
-    treadmill and overground mode the pelvis is lowered until the lowest foot point touches the
-    floor (z = 0), and its velocity is set so that this point is at rest vertically (and, in
-    overground mode, fore-aft): the stance foot neither sinks nor slides at the start.
-    Suspended: the pelvis is fixed (no pelvis joints). The treadmill's belt is the floor's
-    surface velocity, a model constant, so there is no belt state to set.
-
-    Args:
-        model: the compiled model.
-        index: its index.
-        cfg: the config the model was built from (its support mode is checked).
-        gait: the reference gait.
-        t: time since right heel strike, s.
-        scratch: optional MjData of ``model`` to compute in (its state is overwritten).
-
-    Returns:
-        (qpos, qvel), shapes (nq,) and (nv,).
-
-    Raises:
-        ValueError: if the model was built for another support mode.
-    """
-    if cfg.support.mode != index.mode:
-        raise ValueError(
-            f"the model was built for {index.mode!r}, the config says {cfg.support.mode!r}"
-        )
-    qpos, qvel = model.qpos0.copy(), np.zeros(model.nv)
-    q, qd = reference_angles(gait, t)
-    qpos[index.qpos.ravel()], qvel[index.dof.ravel()] = q.ravel(), qd.ravel()
-    if index.pelvis_tz_qpos is None or index.pelvis_tz_dof is None:
-        return qpos, qvel
-    data = scratch if scratch is not None else mujoco.MjData(model)
-    data.qpos[:], data.qvel[:] = qpos, qvel
-    mujoco.mj_kinematics(model, data)
-    bottom, geom = lowest_foot_point(model, data, index)
-    qpos[index.pelvis_tz_qpos] -= bottom
-    data.qpos[:] = qpos
-    mujoco.mj_kinematics(model, data)
-    mujoco.mj_comPos(model, data)
-    point = data.geom_xpos[geom] - np.array([0.0, 0.0, model.geom_size[geom, 0]])
-    jacp = np.zeros((3, model.nv))
-    mujoco.mj_jac(model, data, jacp, None, point, int(model.geom_bodyid[geom]))
-    velocity = jacp @ qvel
-    qvel[index.pelvis_tz_dof] = -velocity[2]
-    if index.pelvis_tx_dof is not None:
-        qvel[index.pelvis_tx_dof] = -velocity[0]
-    return qpos, qvel

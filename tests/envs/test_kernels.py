@@ -273,7 +273,7 @@ def test_a_collapse_ends_the_episode_only_where_the_pelvis_can_fall():
     strict = {"collapse_height_fraction": 0.97}  # above the walking pelvis's lowest point
     env, terminated, _, info = _first_failure(EnvConfig(termination=strict))
     assert terminated and info["failure"] == "collapse"
-    assert env.physics.pelvis_height() < 0.97 * env.physics.index.standing_hip_height_m
+    assert env.physics.pelvis_height() < 0.97 * env.physics.quantities.standing_hip_height_m
     suspended = EnvConfig(termination=strict, support={"mode": "suspended"})
     _, terminated, _, _ = _first_failure(suspended, n_steps=100)
     assert not terminated

@@ -21,17 +21,8 @@ from exo_rl.config.env import (
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
 from exo_rl.robot.legs import combined_leg, leg_link_bodies
-from exo_rl.sim.builder import (
-    ModelBuildError,
-    ModelIndex,
-    build_model,
-    build_spec,
-    compile_spec,
-    reference_pose,
-    servo_ctrl,
-    walking_speed_m_s,
-)
-from exo_rl.sim.index import lowest_foot_point, reference_angles
+from exo_rl.sim.builder import ModelBuildError, build_model, build_spec, compile_spec
+from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import (
     EXO_WAIST_FRAME_KG,
     MIN_SERVO_STRENGTH,
@@ -41,7 +32,10 @@ from exo_rl.sim.plan import (
     model_plan,
     reference_gait,
     shifted,
+    walking_speed_m_s,
 )
+from exo_rl.sim.pose import lowest_foot_point, reference_angles, reference_pose
+from exo_rl.sim.quantities import ModelQuantities, servo_ctrl
 
 MODES = ("suspended", "treadmill", "overground")
 DEFAULT = EnvConfig()
@@ -143,7 +137,7 @@ def test_compiled_parameters_equal_config():
     assert model.opt.timestep == 0.001
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_AUTORESET
-    assert index.belt_speed_m_s == 1.1
+    assert ModelQuantities.from_model(model, index).belt_speed_m_s == 1.1
     np.testing.assert_allclose(model.geom_friction[index.floor_geom, 0], 0.8)
     np.testing.assert_allclose(model.geom_friction[index.foot_geom.ravel(), 0], 0.8)
     for s, side in enumerate(names.SIDES):
@@ -217,11 +211,12 @@ def test_random_exo_actions_with_servos_give_no_warning(mode):
     index = ModelIndex.from_model(model)
     data = mujoco.MjData(model)
     gait = reference_gait(cfg)
+    quantities = ModelQuantities.from_model(model, index)
     data.qpos[:], data.qvel[:] = reference_pose(model, index, cfg, gait, 0.3)
     rng = np.random.default_rng(0)
     for _ in range(round(1.5 / cfg.sim.control_dt_s)):
         q, qd = reference_angles(gait, data.time)
-        data.ctrl[index.human_actuator.ravel()] = servo_ctrl(index, q, qd).ravel()
+        data.ctrl[index.human_actuator.ravel()] = servo_ctrl(quantities, q, qd).ravel()
         data.ctrl[index.exo_actuator.ravel()] = rng.uniform(-1, 1, size=4)
         mujoco.mj_step(model, data, nstep=cfg.sim.frame_skip)
     assert [w.number for w in data.warning] == [0] * len(data.warning)
@@ -359,10 +354,9 @@ def test_walking_speed_is_the_gait_s_own_unless_configured():
     assert walking_speed_m_s(slower) == pytest.approx(
         speed * reference_gait(DEFAULT).period_s / 2.0
     )
-    index = ModelIndex.from_model(build_model(DEFAULT, WEAK))
-    assert index.belt_speed_m_s == pytest.approx(speed)
+    assert _belt_speed_m_s(build_model(DEFAULT, WEAK)) == pytest.approx(speed)
     for mode in ("suspended", "overground"):
-        assert ModelIndex.from_model(_model(mode)[1]).belt_speed_m_s == 0.0
+        assert _belt_speed_m_s(_model(mode)[1]) == 0.0
 
 
 def test_treadmill_belt_carries_a_planted_foot_backward():
@@ -370,18 +364,23 @@ def test_treadmill_belt_carries_a_planted_foot_backward():
     index = ModelIndex.from_model(model)
     data = mujoco.MjData(model)
     gait = reference_gait(cfg)
+    quantities = ModelQuantities.from_model(model, index)
     data.qpos[:], data.qvel[:] = reference_pose(model, index, cfg, gait, 0.25)
     for _ in range(5):
         q, qd = reference_angles(gait, data.time + 0.25)
-        data.ctrl[index.human_actuator.ravel()] = servo_ctrl(index, q, qd).ravel()
+        data.ctrl[index.human_actuator.ravel()] = servo_ctrl(quantities, q, qd).ravel()
         mujoco.mj_step(model, data, nstep=cfg.sim.frame_skip)
     right = names.SIDES.index("right")
     velocity = np.zeros(6)
     foot = index.foot_body[right]
     mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, foot, velocity, 0)
-    assert velocity[3] == pytest.approx(-index.belt_speed_m_s, abs=0.15)
+    assert velocity[3] == pytest.approx(-_belt_speed_m_s(model), abs=0.15)
     stopped = build_model(_cfg("overground", body_weight_support=0.5), healthy())
-    assert ModelIndex.from_model(stopped).belt_speed_m_s == 0.0
+    assert _belt_speed_m_s(stopped) == 0.0
+
+
+def _belt_speed_m_s(model):
+    return ModelQuantities.from_model(model, ModelIndex.from_model(model)).belt_speed_m_s
 
 
 def test_sampled_impairment_builds():
@@ -399,5 +398,6 @@ def test_qpos0_stands_on_the_soles(mode):
     soles = index.site[:, names.LEG_SITES.index("sole")]
     np.testing.assert_allclose(data.site_xpos[soles, 2], 0.0, atol=1e-12)
     hips = index.site[:, names.LEG_SITES.index("hip")]
-    np.testing.assert_allclose(data.site_xpos[hips, 2], index.standing_hip_height_m, atol=1e-12)
+    standing_m = ModelQuantities.from_model(model, index).standing_hip_height_m
+    np.testing.assert_allclose(data.site_xpos[hips, 2], standing_m, atol=1e-12)
     assert abs(lowest_foot_point(model, data, index)[0]) < 1e-12

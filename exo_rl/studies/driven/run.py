@@ -24,8 +24,10 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
-from exo_rl.sim.index import ModelIndex, reference_pose
+from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import reference_gait
+from exo_rl.sim.pose import reference_pose
+from exo_rl.sim.quantities import ModelQuantities
 from exo_rl.studies.driven.model import DriveSettings, build_driven_model
 
 FloatArray = NDArray[np.float64]
@@ -141,7 +143,7 @@ def _prepare(case: DrivenCase) -> tuple[mujoco.MjModel, FloatArray, FloatArray, 
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, state, STATE_SPEC)
     ctrl = np.zeros((nstep, model.nu))
-    lead = index.servo_lead_s
+    lead = ModelQuantities.from_model(model, index).servo_lead_s
     ctrl[:, index.human_actuator.ravel()] = (q_ref[:-1] + lead * qd_ref[:-1]).reshape(nstep, -1)
     return model, state, ctrl, q_ref
 
