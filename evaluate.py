@@ -55,22 +55,22 @@ def main(argv: list[str] | None = None) -> int:
             config = folder / CONFIG_FILE
         else:
             config = DEFAULT_CONFIG
-        evaluation = load_run_config(config, overrides)
+        run = load_run_config(config, overrides)
         baselines = (
             []
             if args.no_baselines
-            else list(evaluation.evaluation.baselines if args.baselines is None else args.baselines)
+            else list(run.evaluation.baselines if args.baselines is None else args.baselines)
         )
-        policies = resolve_policies(evaluation, args.run, baselines)
+        policies = resolve_policies(run, args.run, baselines)
         start = time.perf_counter()
-        records = run_policies(evaluation, policies.policies)
-        out = Path(args.out) if args.out else Path("reports") / evaluation.name
+        records = run_policies(run, policies.policies)
+        out = Path(args.out) if args.out else Path("reports") / run.name
         command = shlex.join(["python", "evaluate.py", *(sys.argv[1:] if argv is None else argv)])
         context = ReportContext(
-            title=f"exo_rl evaluation: config '{evaluation.name}'",
+            title=f"exo_rl evaluation: config '{run.name}'",
             command=command,
-            config_yaml=dump_run_config(evaluation),
-            seeds=evaluation_seeds(evaluation),
+            config_yaml=dump_run_config(run),
+            seeds=evaluation_seeds(run),
             notes=policies.notes,
         )
         files = write_report(records, out, context)

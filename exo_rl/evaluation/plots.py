@@ -1,6 +1,6 @@
 """Gait-cycle figures of recorded episodes (matplotlib's Agg canvas: no display, no pyplot).
 
-The cycles come from :func:`exo_rl.evaluation.metrics.cycle_profiles` with
+The cycles come from :func:`exo_rl.evaluation.cycles.cycle_profiles` with
 ``cycles="reference"``: each leg's cycle runs between the heel strikes of its reference, so that
 every policy is drawn over the same stretches of time as the reference it tracks (the tracking
 error compares them in time). Cycles between each policy's own detected heel strikes would
@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from numpy.typing import NDArray
 
-from exo_rl.evaluation.metrics import SETTLE_S, LegCycles, cycle_profiles
+from exo_rl.evaluation.cycles import SETTLE_S, LegCycles, cycle_profiles
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.names import MOTORISED_JOINTS, SIDES, Side
 

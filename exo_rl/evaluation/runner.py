@@ -3,9 +3,9 @@
 A policy is a trained run (a folder written by :func:`exo_rl.training.trainer.train`, optionally
 ``DIR:best``, ``DIR:final`` or ``DIR:latest``) or an analytic baseline by name
 (:func:`exo_rl.control.baselines.build_baseline`). All of them act in one evaluation env, built
-from the evaluation's run config, which may describe another wearer, impairment or support than the
-runs were trained on; every policy is recorded on the same seeds
-(``evaluation.seed``, ``evaluation.seed + 1``, ...).
+from the evaluation's run config ``run``, which may describe another wearer, impairment or support
+than the runs were trained on; every policy is recorded on the same seeds
+(``run.evaluation.seed``, ``run.evaluation.seed + 1``, ...).
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.evaluation.record import EpisodeRecord, record_episodes
+from exo_rl.evaluation.record import EpisodeRecord
+from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.training.trainer import TrainingError, load_policy, training_summary
 
 MODEL_CHOICES = ("best", "final", "latest")
@@ -40,24 +41,22 @@ def parse_run(spec: str) -> tuple[Path, str]:
     return Path(spec), "best"
 
 
-def resolve_policies(
-    evaluation: RunConfig, runs: Sequence[str], baselines: Sequence[str]
-) -> PolicySet:
-    """Loads the runs and builds the baselines for the evaluation env of ``evaluation``.
+def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[str]) -> PolicySet:
+    """Loads the runs and builds the baselines for the evaluation env of the run config ``run``.
 
     Raises:
         TrainingError: a run folder that is missing, incomplete, or whose model does not fit
             the evaluation env (observation or action space).
         ValueError: an unknown baseline, or one that cannot act in that env.
     """
-    env = ExoAssistEnv(evaluation.env)
+    env = ExoAssistEnv(run.env)
     policies: dict[str, Predictor] = {}
     notes = []
     for spec in runs:
         folder, which = parse_run(spec)
         if not folder.is_dir():
             raise TrainingError(f"{folder}: no such run folder")
-        policy, run = load_policy(folder, which, env_cfg=evaluation.env)
+        policy, trained_on = load_policy(folder, which, env_cfg=run.env)
         name = f"PPO {folder.name}" + ("" if which == "best" else f" ({which})")
         policies[name] = policy
         summary = training_summary(folder)
@@ -66,28 +65,27 @@ def resolve_policies(
             if summary is None
             else f"{summary['steps']:,} steps in {summary['wall_time_s'] / 60.0:.1f} min"
         )
-        residual = ", residual on the Lagrange feedforward" if run.train.residual else ""
-        notes.append(f"{name}: trained on config '{run.name}', {trained}{residual}")
+        residual = ", residual on the Lagrange feedforward" if trained_on.train.residual else ""
+        notes.append(f"{name}: trained on config '{trained_on.name}', {trained}{residual}")
     for name in baselines:
-        policies[name] = build_baseline(name, evaluation.env, env.layout, evaluation.baselines)
+        policies[name] = build_baseline(name, run.env, env.layout, run.baselines)
     if not policies:
         raise ValueError("nothing to evaluate: give --run and/or baselines")
     return PolicySet(policies, tuple(notes))
 
 
-def evaluation_seeds(evaluation: RunConfig) -> tuple[int, ...]:
-    """The evaluation's seeds: ``evaluation.seed`` onwards, one per episode."""
-    first = evaluation.evaluation.seed
-    return tuple(range(first, first + evaluation.evaluation.episodes))
+def evaluation_seeds(run: RunConfig) -> tuple[int, ...]:
+    """The evaluation's seeds: ``run.evaluation.seed`` onwards, one per episode."""
+    first = run.evaluation.seed
+    return tuple(range(first, first + run.evaluation.episodes))
 
 
 def run_policies(
-    evaluation: RunConfig, policies: Mapping[str, Predictor]
+    run: RunConfig, policies: Mapping[str, Predictor]
 ) -> dict[str, list[EpisodeRecord]]:
-    """Records every policy on the evaluation's seeds (each in a fresh env of its config)."""
-    seeds = evaluation_seeds(evaluation)
-    duration = evaluation.evaluation.episode_duration_s
+    """Records every policy on the evaluation's seeds (each in a fresh env of ``run.env``)."""
+    seeds = evaluation_seeds(run)
+    duration = run.evaluation.episode_duration_s
     return {
-        name: record_episodes(evaluation.env, policy, seeds, duration)
-        for name, policy in policies.items()
+        name: record_episodes(run.env, policy, seeds, duration) for name, policy in policies.items()
     }

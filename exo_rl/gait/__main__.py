@@ -16,6 +16,9 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
+from exo_rl.evaluation.document import Align, Table
 from exo_rl.gait.fitting import KINDS
 from exo_rl.gait.refit import (
     GRF_FILE,
@@ -26,11 +29,45 @@ from exo_rl.gait.refit import (
     write_refit,
 )
 from exo_rl.gait.storage import read_table
-from exo_rl.gait.table4 import DEFAULT_ORDER, fit_rows, format_table
+from exo_rl.gait.table4 import DEFAULT_ORDER, TableRow, fit_rows
 
 PROG = "python -m exo_rl.gait"
 # Exit status for bad input, as argparse uses for usage errors.
 EXIT_BAD_INPUT = 2
+# The console table: (header, width, alignment) of each column.
+TABLE_COLUMNS: tuple[tuple[str, int, Align], ...] = (
+    ("column", 18, "left"),
+    ("kind", 8, "left"),
+    ("N", 2, "right"),
+    ("adj. R²", 9, "right"),
+    ("RMSE", 9, "right"),
+    ("unit", 4, "left"),
+    ("ω rad/s", 9, "right"),
+    ("period s", 9, "right"),
+    ("paper adj. R²", 15, "right"),  # 2 more than its numbers: sets the paper's values apart
+    ("paper RMSE", 10, "right"),
+)
+
+
+def format_table(rows: Sequence[TableRow]) -> str:
+    """The rows as a fixed-width text table, one line per row under a header line."""
+    body = [
+        [
+            r.column,
+            r.kind,
+            r.order,
+            f"{r.adjusted_r2:.6f}",
+            f"{r.rmse:.4f}",
+            r.unit,
+            "" if r.omega is None else f"{r.omega:.4f}",
+            "" if r.omega is None else f"{2.0 * np.pi / r.omega:.4f}",
+            "" if r.paper is None else f"{r.paper[0]:.4f}",
+            "" if r.paper is None else f"{r.paper[1]:.4f}",
+        ]
+        for r in rows
+    ]
+    header, widths, align = zip(*TABLE_COLUMNS, strict=True)
+    return Table.of(header, body, align).text(widths)
 
 
 def _parser() -> argparse.ArgumentParser:

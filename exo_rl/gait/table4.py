@@ -1,6 +1,7 @@
-"""The Table 4 comparison: fits of gait columns beside the paper's values.
+"""The Table 4 comparison: fits of gait columns beside the paper's values (one row per fit).
 
-Shared by ``python -m exo_rl.gait fit`` and the paper analysis (:mod:`exo_rl.studies.paper`).
+Shared by ``python -m exo_rl.gait fit`` and the paper analysis (:mod:`exo_rl.studies.paper`),
+each of which lays the rows out where it shows them (a console table, a Markdown table).
 """
 
 from __future__ import annotations
@@ -109,22 +110,3 @@ def _fit_all(
                 except ValueError as exc:
                     raise ValueError(f"column {name!r}: {exc}") from exc
     return results
-
-
-def format_table(rows: Sequence[TableRow]) -> str:
-    """The rows as a fixed-width text table, one line per row under a header line."""
-    head = (
-        f"{'column':<18} {'kind':<8} {'N':>2} {'adj. R²':>9} {'RMSE':>9} {'unit':<4} "
-        f"{'ω rad/s':>9} {'period s':>9}   {'paper adj. R²':>13} {'paper RMSE':>10}"
-    )
-    lines = [head]
-    for r in rows:
-        fourier = (
-            f"{r.omega:9.4f} {2.0 * np.pi / r.omega:9.4f}" if r.omega is not None else " " * 19
-        )
-        paper = f"{r.paper[0]:13.4f} {r.paper[1]:10.4f}" if r.paper is not None else ""
-        lines.append(
-            f"{r.column:<18} {r.kind:<8} {r.order:>2} {r.adjusted_r2:9.6f} {r.rmse:9.4f} "
-            f"{r.unit:<4} {fourier}   {paper}".rstrip()
-        )
-    return "\n".join(lines)

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from exo_rl.gait.__main__ import main
-from exo_rl.gait.table4 import TableRow, format_table
+from exo_rl.gait.__main__ import format_table, main
+from exo_rl.gait.table4 import TableRow
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -1,6 +1,7 @@
 """Numbers of the paper analysis, computed (none typed in except the paper's own).
 
-Each function returns plain data for :mod:`exo_rl.studies.paper.report` to print and plot.
+Each function returns plain data for the report's sections (:mod:`exo_rl.studies.paper.report`) to
+print and plot.
 """
 
 from __future__ import annotations

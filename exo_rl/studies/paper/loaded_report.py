@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.evaluation.document import md_table
+from exo_rl.evaluation.document import Table
 from exo_rl.gait.reference import PRESETS
 from exo_rl.names import SEGMENTS, SIDES
 from exo_rl.sim.plan import reference_gait
@@ -231,7 +231,7 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             na,
         ],
     ]
-    table = md_table(
+    table = Table.of(
         [
             "",
             "paper (Adams)",
@@ -242,7 +242,8 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             "OpenSim trial (measured GRF)",
         ],
         rows,
-    )
+        markup="markdown",
+    ).markdown()
     method_rows: list[list[object]] = [
         [
             f"contact walk, wearer servos at {s.bandwidth_hz:g} Hz",
@@ -263,10 +264,11 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
         ]
         for k, f in drives
     ]
-    method = md_table(
+    method = Table.of(
         ["method (refit gait)", "swing peak hip / knee", "stance hip", "stance knee", "RMS (°)"],
         method_rows,
-    )
+        markup="markdown",
+    ).markdown()
     walk_hips = [s.torques.stance_range_nm[HIP] for s in sensitivity]
     drive_hips = [f.stance_range_nm[HIP] for _, f in drives]
     w_ref = walks[ref]

@@ -30,7 +30,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.env import EnvConfig, GaitConfig, NeuralConfig, SupportConfig
-from exo_rl.evaluation.metrics import contact_edges, debounced_contact, phase_lag_cycles
+from exo_rl.evaluation.cycles import contact_edges, debounced_contact
+from exo_rl.evaluation.metrics import phase_lag_cycles
 from exo_rl.gait.refit import IK_FILE
 from exo_rl.gait.storage import read_storage
 from exo_rl.names import SEGMENTS, SIDES

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from exo_rl.body.anthropometry import PAPER_WEARER, exo_only_leg
 from exo_rl.config.env import EnvConfig, GaitConfig, SupportConfig, WearerConfig
-from exo_rl.evaluation.document import md_table
+from exo_rl.evaluation.document import Table
 from exo_rl.gait.reference import PRESETS
 from exo_rl.names import SIDES
 from exo_rl.robot.dynamics import inverse_dynamics, paper_inverse_dynamics
@@ -167,7 +167,7 @@ def unloaded_section(figures: Path) -> str:
     rows = unloaded_rows()
     _plot_unloaded(rows, figures / "unloaded_run.png")
     d = UNLOADED_DRIVE
-    table = md_table(
+    table = Table.of(
         [
             "gait",
             "Lagrange peak",
@@ -191,7 +191,8 @@ def unloaded_section(figures: Path) -> str:
             ]
             for r in rows
         ],
-    )
+        markup="markdown",
+    ).markdown()
     return "\n\n".join(
         [
             "## 5. MuJoCo: the unloaded run (section 3.2.1, Fig. 12)",

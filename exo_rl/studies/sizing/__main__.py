@@ -32,7 +32,7 @@ EXIT_BAD_INPUT = 2
 
 def policy_demand(spec: str, run: RunConfig) -> PolicyDemand:
     """Records a trained run on the config's evaluation episodes: its exo torque and speeds."""
-    from exo_rl.evaluation.record import record_episodes
+    from exo_rl.evaluation.rollout import record_episodes
     from exo_rl.evaluation.runner import evaluation_seeds, parse_run
     from exo_rl.training.trainer import load_policy
 

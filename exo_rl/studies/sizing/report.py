@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import SizingConfig
-from exo_rl.evaluation.document import md_table
+from exo_rl.evaluation.document import Table
 from exo_rl.names import MOTORISED_JOINTS
 from exo_rl.studies.sizing.compute import PHASES, SIZED_SIDE, CaseResult
 
@@ -238,25 +238,27 @@ def markdown(
         "The wearer gives up to strength x its healthy peak (hip "
         f"{env.neural.hip_peak_nm_per_kg:g}, knee {env.neural.knee_peak_nm_per_kg:g} N·m/kg); "
         "the exoskeleton the rest. Largest peak over the grid, N·m (cases over the limit):",
-        md_table(
+        Table.of(
             ["strength", "hip swing", "hip stance", "knee swing", "knee stance"],
             _strength_rows(results, env, sizing.strength),
-        ),
+            markup="markdown",
+        ).markdown(),
         f"## Where the design limits are not enough in swing (strength {s0:g})",
     ]
     over = _over_limit_rows(results, env, s0)
     parts.append(
-        md_table(
+        Table.of(
             ["stature (m)", "mass (kg)", "cadence", "supports", "joint", "swing peak", "limit"],
             over,
-        )
+            markup="markdown",
+        ).markdown()
         if over
         else "None: the limits cover every case of the grid in swing."
     )
     parts += [
         f"## Every case (strength {s0:g})",
         "Torque peak / RMS in N·m; swing: peak speed (rpm) / peak power (W).",
-        md_table(
+        Table.of(
             [
                 "stature (m)",
                 "mass (kg)",
@@ -270,7 +272,8 @@ def markdown(
                 "knee swing rpm / W",
             ],
             _case_rows(results, s0),
-        ),
+            markup="markdown",
+        ).markdown(),
         *[f"![{name}](figures/{name})" for name in figures],
     ]
     return "\n\n".join(parts) + "\n"
