@@ -137,28 +137,25 @@ class Table:
         )
 
     def _markdown_text(self, text: str) -> str:
+        """``text`` in a Markdown cell: plain text escaped, Markdown source as it is."""
         return text if self.markup == "markdown" else escape_markdown(text, cell=True)
 
     def markdown(self) -> str:
         """The table in GitHub-flavoured Markdown (best values bold)."""
 
-        def line(cells: Sequence[str]) -> str:
-            return "| " + " | ".join(cells) + " |"
+        def line(texts: Sequence[str]) -> str:
+            return "| " + " | ".join(texts) + " |"
+
+        def cell(c: Cell) -> str:
+            text = self._markdown_text(c.text)
+            return f"**{text}**" if c.bold else text
 
         if self.align is None:
             delimiter = "|" + "---|" * len(self.header)
         else:
             delimiter = line([_MD_ALIGN[a] for a in self.align])
-        body = [
-            line(
-                [
-                    f"**{self._markdown_text(c.text)}**" if c.bold else self._markdown_text(c.text)
-                    for c in row
-                ]
-            )
-            for row in self.rows
-        ]
-        return "\n".join([line([self._markdown_text(h) for h in self.header]), delimiter, *body])
+        header = line([self._markdown_text(h) for h in self.header])
+        return "\n".join([header, delimiter, *(line([cell(c) for c in row]) for row in self.rows)])
 
     def html(self) -> str:
         """The table as an HTML table (best values in <strong>, numbers ``class="num"``).
