@@ -12,18 +12,12 @@ from pathlib import Path
 
 import matplotlib
 
+from exo_rl.body.anthropometry import PAPER_WEARER, TABLES, WearerBody, segment_parameters
+from exo_rl.body.exo import DEFAULT_EXO, ExoskeletonFitError, check_fits_exoskeleton
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from exo_rl.body.anthropometry import (
-    DEFAULT_EXO,
-    PAPER_WEARER,
-    TABLES,
-    ExoskeletonFitError,
-    Wearer,
-    check_fits_exoskeleton,
-    segment_parameters,
-)
 from exo_rl.evaluation.document import Table
 from exo_rl.gait.reference import load_gait
 from exo_rl.robot.dynamics import gait_torques
@@ -45,7 +39,7 @@ FIGURE_DPI = 120
 PERCENT = 100.0
 
 
-def _leg_markdown(wearer: Wearer) -> str:
+def _leg_markdown(wearer: WearerBody) -> str:
     legs = {"human": paper_model_leg(wearer, None), "human+exo": paper_model_leg(wearer)}
     fields = ("m1", "l1", "lc1", "i1", "m2", "lc2", "i2")
     units = ("kg", "m", "m", "kg·m²", "kg", "m", "kg·m²")
@@ -91,7 +85,7 @@ def _table_sensitivity_markdown() -> str:
     gait = load_gait()
     body = []
     for table in TABLES:
-        wearer = Wearer(PAPER_WEARER.height_m, PAPER_WEARER.mass_kg, PAPER_WEARER.sex, table)
+        wearer = WearerBody(PAPER_WEARER.height_m, PAPER_WEARER.mass_kg, PAPER_WEARER.sex, table)
         try:
             check_fits_exoskeleton(wearer)
             fits = "yes"
@@ -150,7 +144,7 @@ def torque_section(figures: Path, data_dir: Path | None) -> str:
             "## 3. Dynamics: the two-link swing leg along the gait (section 3.1, Fig. 12)",
             f"The paper's wearer: {w.mass_kg} kg, {w.height_m} m, segments from the "
             f"`{w.table}` table (GB/T 17245-2004, the paper's source, is not public); the "
-            "exoskeleton links are exo_rl's defaults (`exo_rl.body.anthropometry.ExoLinks`).",
+            "exoskeleton links are exo_rl's defaults (`exo_rl.body.exo.ExoLinks`).",
             _leg_markdown(w),
             "Peak |torque| over swing and over stance of one cycle. The two-link model is the "
             "free swing leg: its stance values are the torque the leg would need with the "
