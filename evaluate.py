@@ -23,7 +23,7 @@ from pathlib import Path
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.evaluation.report import ReportContext, write_report
 from exo_rl.evaluation.runner import evaluation_seeds, parse_run, resolve_policies, run_policies
-from exo_rl.training.trainer import CONFIG_FILE, TrainingError
+from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "base.yaml"
 

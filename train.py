@@ -3,7 +3,7 @@
     python train.py --config configs/base.yaml [--set ppo.learning_rate=1e-4 ...]
                     [--out runs/NAME] [--resume]
 
-Writes the run folder described in :mod:`exo_rl.training.trainer` (default ``runs/<name>``, the
+Writes the run folder described in :mod:`exo_rl.training.run_folder` (default ``runs/<name>``, the
 config's ``name``). ``--resume`` continues the run in ``--out`` from its newest checkpoint
 with the remaining steps. A bad config or run folder prints what is wrong and exits with
 status 2.
@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, load_run_config
-from exo_rl.training.trainer import TrainingError, train
+from exo_rl.training.run_folder import TrainingError
+from exo_rl.training.trainer import train
 
 
 def main(argv: list[str] | None = None) -> int:

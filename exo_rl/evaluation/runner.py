@@ -19,7 +19,8 @@ from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import EpisodeRecord, record_episodes
-from exo_rl.training.trainer import TrainingError, load_policy, training_summary
+from exo_rl.training.policy import load_policy
+from exo_rl.training.run_folder import TrainingError, training_summary
 
 MODEL_CHOICES = ("best", "final", "latest")
 

@@ -18,7 +18,9 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from exo_rl.config.loader import dump_run_config, load_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.training.trainer import TrainingError, load_policy, train
+from exo_rl.training.policy import load_policy
+from exo_rl.training.run_folder import TrainingError
+from exo_rl.training.trainer import train
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"

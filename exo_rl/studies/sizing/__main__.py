@@ -34,7 +34,7 @@ def policy_demand(spec: str, run: RunConfig) -> PolicyDemand:
     """Records a trained run on the config's evaluation episodes: its exo torque and speeds."""
     from exo_rl.evaluation.record import record_episodes
     from exo_rl.evaluation.runner import evaluation_seeds, parse_run
-    from exo_rl.training.trainer import load_policy
+    from exo_rl.training.policy import load_policy
 
     folder, which = parse_run(spec)
     policy, _ = load_policy(folder, which, env_cfg=run.env)
@@ -62,7 +62,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     policies = []
     if args.run:
-        from exo_rl.training.trainer import TrainingError  # torch: only when a run is asked for
+        from exo_rl.training.run_folder import TrainingError  # torch: only when a run is asked for
 
         try:
             policies = [policy_demand(spec, run) for spec in args.run]

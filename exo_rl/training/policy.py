@@ -1,0 +1,116 @@
+"""A trained policy loaded from its run folder, as a predictor for evaluation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.loader import load_run_config
+from exo_rl.config.run import RunConfig
+from exo_rl.control.baselines import LagrangeFeedforward
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.training.residual import feedforward_for, with_feedforward
+from exo_rl.training.run_folder import CONFIG_FILE, TrainingError, latest_checkpoint, saved_pair
+
+
+class TrainedPolicy:
+    """A saved PPO agent with its normalisation statistics, as a predictor.
+
+    Observations are normalised with the saved statistics (frozen); with a residual run the
+    Lagrange feedforward is added to the agent's action, as in training.
+    """
+
+    def __init__(
+        self, agent: PPO, stats: VecNormalize | None, feedforward: LagrangeFeedforward | None
+    ) -> None:
+        """Wraps an agent.
+
+        Args:
+            agent: the PPO agent.
+            stats: its normalisation statistics (None: observations as they are).
+            feedforward: the feedforward its action adds to (None: the agent's action alone).
+        """
+        self.agent, self.stats, self.feedforward = agent, stats, feedforward
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """The agent's action for raw (unnormalised) observations."""
+        obs = np.asarray(observation, dtype=np.float32)
+        seen = (
+            obs if self.stats is None or not self.stats.norm_obs else self.stats.normalize_obs(obs)
+        )
+        action, state = self.agent.predict(seen, state, episode_start, deterministic)
+        action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
+        if self.feedforward is not None:
+            action = with_feedforward(action, self.feedforward, obs)
+        return action, state
+
+
+def _saved_files(run_dir: Path, which: str) -> tuple[Path, Path]:
+    """The agent and statistics files of ``which`` (see :func:`load_policy`)."""
+    if which == "latest":
+        checkpoint = latest_checkpoint(run_dir)
+        if checkpoint is None:
+            raise TrainingError(f"{run_dir}: no checkpoint yet")
+        return checkpoint.agent, checkpoint.stats
+    names = ["best", "final"] if which == "best" else [which]
+    found = [
+        pair for pair in (saved_pair(run_dir, n) for n in names) if all(p.exists() for p in pair)
+    ]
+    if not found:
+        raise TrainingError(f"{run_dir}: no {which} agent (with its normalisation) found")
+    return found[0]
+
+
+def load_policy(
+    run_dir: Path, which: str = "best", env_cfg: EnvConfig | None = None
+) -> tuple[TrainedPolicy, RunConfig]:
+    """The trained policy of a run folder and the run's config.
+
+    Args:
+        run_dir: a folder written by :func:`exo_rl.training.trainer.train`.
+        which: ``"best"`` (falls back to final when there is no best agent), ``"final"``, or
+            ``"latest"`` (the newest checkpoint).
+        env_cfg: the env the policy will act in (default: the run's own); its observation and
+            action spaces must be the agent's, and a residual policy's feedforward is
+            computed for it (for its wearer).
+
+    Raises:
+        TrainingError: a folder without a run or without that agent, or spaces that differ.
+    """
+    run_dir = Path(run_dir)
+    config_path = run_dir / CONFIG_FILE
+    if not config_path.exists():
+        raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
+    run = load_run_config(config_path)
+    agent_path, stats_path = _saved_files(run_dir, which)
+    agent = PPO.load(agent_path, device="cpu")
+    target = run.env if env_cfg is None else env_cfg
+    env = ExoAssistEnv(target)
+    for what, ours, theirs in (
+        ("observes", agent.observation_space.shape, env.observation_space.shape),
+        ("acts with", agent.action_space.shape, env.action_space.shape),
+    ):
+        if ours != theirs:
+            raise TrainingError(
+                f"{agent_path}: the agent {what} shape {ours}, the env it is evaluated on "
+                f"has {theirs}"
+            )
+    stats = VecNormalize.load(str(stats_path), DummyVecEnv([lambda: env]))
+    stats.training, stats.norm_reward = False, False
+    feedforward = feedforward_for(run, env) if run.train.residual else None
+    return TrainedPolicy(agent, stats, feedforward), run
+
+
+__all__ = ["TrainedPolicy", "load_policy"]

@@ -1,0 +1,70 @@
+"""The vectorised envs of a run and their normalisation statistics (``VecNormalize``).
+
+Each env is ``run.env``, residual-wrapped if configured (:mod:`exo_rl.training.residual`) and
+monitored (SB3 ``Monitor``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
+
+from exo_rl.config.run import RunConfig
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.training.residual import ResidualAction, feedforward_for
+
+
+def _env_factory(
+    run: RunConfig, monitor_dir: Path | None, rank: int
+) -> Callable[[], gym.Env[Any, Any]]:
+    def make() -> gym.Env[Any, Any]:
+        env: gym.Env[Any, Any] = ExoAssistEnv(run.env)
+        if run.train.residual:
+            env = ResidualAction(env, feedforward_for(run, env))  # type: ignore[arg-type]
+        filename = None if monitor_dir is None else str(monitor_dir / f"env_{rank}")
+        return Monitor(env, filename=filename)
+
+    return make
+
+
+def vec_env_for(run: RunConfig, n_envs: int, seed: int, monitor_dir: Path | None = None) -> VecEnv:
+    """``n_envs`` envs of ``run.env`` (residual-wrapped if configured), seeded seed + i.
+
+    Args:
+        run: the run config (``train.vec_env`` picks SB3's ``DummyVecEnv`` or
+            ``SubprocVecEnv``).
+        n_envs: how many envs.
+        seed: the seed of the first env.
+        monitor_dir: where SB3's Monitor writes ``env_<i>`` episode logs (None: nowhere).
+    """
+    fns = [_env_factory(run, monitor_dir, rank) for rank in range(n_envs)]
+    venv: VecEnv = DummyVecEnv(fns) if run.train.vec_env == "dummy" else SubprocVecEnv(fns)
+    venv.seed(seed)
+    return venv
+
+
+def normalized(run: RunConfig, venv: VecEnv, training: bool) -> VecNormalize:
+    """``venv`` with fresh normalisation statistics as ``run.train`` asks.
+
+    Args:
+        run: the run config (which of observation and reward to normalise; the discount).
+        venv: the envs to wrap.
+        training: update the statistics and normalise the reward (False for evaluation envs,
+            whose rewards are reported as they are).
+    """
+    t = run.train
+    return VecNormalize(
+        venv,
+        training=training,
+        norm_obs=t.normalize_observation,
+        norm_reward=t.normalize_reward and training,
+        gamma=run.ppo.gamma,
+    )
+
+
+__all__ = ["normalized", "vec_env_for"]
