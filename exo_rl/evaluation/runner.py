@@ -20,7 +20,8 @@ from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.rollout import record_episodes
-from exo_rl.training.trainer import TrainingError, load_policy, training_summary
+from exo_rl.training.policy import load_policy
+from exo_rl.training.run_folder import TrainingError, training_summary
 
 MODEL_CHOICES = ("best", "final", "latest")
 
