@@ -203,7 +203,7 @@ class SupportConfig(Section):
 
 
 class GaitConfig(Section):
-    """The reference gait (:func:`exo_rl.gait.load_gait`)."""
+    """The reference gait (:func:`exo_rl.gait.reference.load_gait`)."""
 
     preset: Literal["opensim_refit", "paper"] = "opensim_refit"
     stride_time_s: float | None = Field(None, gt=0.0, description="None: the preset's stride")

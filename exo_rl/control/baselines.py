@@ -141,7 +141,7 @@ class LagrangeFeedforward(Controller):
 
     The torque of the right leg over one cycle is tabulated once from
     :func:`exo_rl.robot.dynamics.gait_torques` for the combined leg of
-    :func:`exo_rl.body.anthropometry.combined_leg` (the wearer's segments plus the exoskeleton's
+    :func:`exo_rl.robot.legs.combined_leg` (the wearer's segments plus the exoskeleton's
     links, as the model builds them); the left leg reads it half a cycle later.
     """
 

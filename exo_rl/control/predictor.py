@@ -1,6 +1,6 @@
 """The policy protocol: anything evaluated like a stable-baselines3 policy.
 
-Trained PPO models (:class:`exo_rl.training.trainer.TrainedPolicy`) and the analytic baselines
+Trained PPO agents (:class:`exo_rl.training.policy.TrainedPolicy`) and the analytic baselines
 (:mod:`exo_rl.control.baselines`) both answer SB3's ``predict``, so one evaluation path
 (:mod:`exo_rl.evaluation`) serves them all.
 """

@@ -261,7 +261,7 @@ def gait_torques(
     shows too.
 
     Args:
-        leg: two-link parameters (e.g. :func:`exo_rl.body.anthropometry.combined_leg`).
+        leg: two-link parameters (e.g. :func:`exo_rl.robot.legs.combined_leg`).
         gait: reference gait (clinical angles).
         n_samples: samples over one cycle (phase 0 to 1, end excluded).
         equations: ``"corrected"`` (:func:`inverse_dynamics`) or ``"paper"`` (eqs. 19-20).

@@ -8,7 +8,7 @@ link from its proximal joint, distal positive; y anterior), each in the frame of
 
 Per leg (all from :func:`exo_rl.body.anthropometry.segment_parameters` and the config's
 :class:`~exo_rl.body.anthropometry.ExoLinks`, so that with the ankle held at 0 thigh + shank + foot
-equal :func:`~exo_rl.body.anthropometry.combined_leg` exactly):
+equal :func:`~exo_rl.robot.legs.combined_leg` exactly):
 
 * thigh body = human thigh + exo thigh link + knee motor (its housing, a point mass at the knee);
 * shank body = human shank + exo shank link;
@@ -197,7 +197,7 @@ def exo_leg_bodies(seg: LegSegments, exo: ExoLinks) -> tuple[PlanarBody, PlanarB
 
     Thigh link + knee motor (hip frame), shank link (knee frame), foot plate (ankle frame): with
     the ankle at 0 the shank and the foot together are link 2 of
-    :func:`exo_rl.body.anthropometry.exo_only_leg` (the paper's unloaded run).
+    :func:`exo_rl.robot.legs.exo_only_leg` (the paper's unloaded run).
     """
     l1, l2, ankle_m = seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m
     thigh_parts, shank_parts = exo_link_parts(exo, l1, l2, ankle_m)

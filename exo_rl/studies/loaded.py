@@ -15,7 +15,7 @@ applied to the foot, and the waist held upright (the paper's waist constraint).
   from the trailing to the leading leg over each double support (phases 0 to toe-off - 0.5 and
   0.5 to toe-off of the leg's cycle), none in swing;
 * it points from the centre of pressure to the hip joint centre, as the environment's support
-  synergy does (:meth:`exo_rl.envs.physics.Physics.support_torques`): the ground reaction of
+  synergy does (:func:`exo_rl.envs.support.support_torques`): the ground reaction of
   walking points roughly at the body's centre of mass, over the hips;
 * its centre of pressure rolls over stance, linearly in time, from the back of the heel to the
   tip of the toes (:class:`exo_rl.sim.plan.FootGeometry`'s ``heel_x_m`` and ``toe_x_m``) at

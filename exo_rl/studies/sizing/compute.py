@@ -185,7 +185,7 @@ def run_grid(
 
     Raises:
         ExoskeletonFitError: if no stature of ``base.wearer``'s table and sex fits Table 1
-            (de Leva's women: :func:`exo_rl.body.anthropometry.fitting_height_range`).
+            (de Leva's women: :func:`exo_rl.body.exo.fitting_height_range`).
     """
     jobs = [(base, sizing, case) for case in grid_cases(base, sizing)]
     out: list[CaseResult] = []
