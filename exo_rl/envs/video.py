@@ -1,7 +1,7 @@
 """A short video of an episode (offscreen rendering; MP4 through imageio-ffmpeg, or GIF).
 
 ``python -m exo_rl.envs.video OUT.mp4 --seconds 5`` records the default config without
-exoskeleton torque; :func:`record_episode` takes any config and policy.
+exoskeleton torque; :func:`record_video` takes any config and policy.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ VIDEO_SUFFIXES = (".mp4", ".gif")
 MS_PER_S = 1000.0
 
 
-def record_episode(
+def record_video(
     path: str | Path,
     config: EnvConfig | None = None,
     policy: Policy | None = None,
@@ -90,7 +90,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     config = EnvConfig() if args.mode is None else EnvConfig(support={"mode": args.mode})
     try:
-        n = record_episode(args.out, config, seconds=args.seconds, seed=args.seed)
+        n = record_video(args.out, config, seconds=args.seconds, seed=args.seed)
     except (OSError, ValueError, RuntimeError) as exc:
         print(f"python -m exo_rl.envs.video: error: {exc}", file=sys.stderr)
         return 2

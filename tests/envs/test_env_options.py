@@ -70,17 +70,17 @@ def test_sb3_vector_env_runs_the_env():
 @pytest.mark.skipif(os.environ.get("MUJOCO_GL", "egl") not in ("egl", "osmesa"), reason="offscreen")
 def test_rgb_array_render_and_a_short_video(tmp_path):
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from exo_rl.envs.video import record_episode
+    from exo_rl.envs.video import record_video
 
     env = ExoAssistEnv(EnvConfig(support=SUSPENDED), render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
     env.close()
     assert frame is not None and frame.shape == (480, 640, 3) and frame.std() > 5.0
-    n = record_episode(tmp_path / "episode.gif", EnvConfig(support=SUSPENDED), seconds=0.3)
+    n = record_video(tmp_path / "episode.gif", EnvConfig(support=SUSPENDED), seconds=0.3)
     assert n == 10 and (tmp_path / "episode.gif").stat().st_size > 10_000
     with pytest.raises(ValueError, match=r"\.mp4 or \.gif"):
-        record_episode(tmp_path / "episode.avi", seconds=0.1)
+        record_video(tmp_path / "episode.avi", seconds=0.1)
 
 
 HUMAN_RENDER_SCRIPT = """
