@@ -36,7 +36,7 @@ _Z = 2  # component of a world position: superior
 class Physics:
     """A compiled model for one configuration and impairment, with its data.
 
-    Accessors give arrays shaped [side, joint] (``joint_angles``, ``exo_torques``, ...) of the
+    Accessors give arrays shaped [side, joint] (``joint_angles``, ``foot_contacts``, ...) of the
     current state, for analysis and tests (the environment's compiled step reads MjData
     itself, :mod:`exo_rl.envs.kernels`). Everything they address is resolved to indices in
     ``__init__``.
@@ -63,7 +63,6 @@ class Physics:
         self.joint_range = (lo.reshape(2, 3), hi.reshape(2, 3))
         self.sole_sites = index.site[:, LEG_SITES.index("sole")]  # [left, right]
         self.hip_sites = index.site[:, LEG_SITES.index("hip")]
-        self._exo_gear = model.actuator_gear[index.exo_actuator, 0]
 
     def reset(self, t: float) -> None:
         """Puts the state on the reference at time ``t`` (s since right heel strike)."""
@@ -96,12 +95,6 @@ class Physics:
         touching = np.zeros(len(SIDES))
         foot_contacts(self.data.sensordata, self.index.foot_floor_sensor, touching)
         return touching
-
-    def exo_torques(self) -> FloatArray:
-        """Torques the exoskeleton motors deliver, N·m, shape (2, 2) [side, (hip, knee)]."""
-        # A motor's actuator_force is gain · ctrl in actuator space; its joint torque is
-        # gear · actuator_force (the exo motors' gear is their hardware peak, N·m).
-        return np.asarray(self.data.actuator_force[self.index.exo_actuator] * self._exo_gear)
 
 
 @compiled

@@ -187,3 +187,13 @@ def support_by_applyft(physics: Physics, contacts: FloatArray) -> FloatArray:
         body = int(model.site_bodyid[physics.sole_sites[side]])
         mujoco.mj_applyFT(model, d, force, np.zeros(3), sole, body, qfrc)
     return np.asarray(tau - qfrc[dof])
+
+
+def exo_torques(physics: Physics) -> NDArray[np.float64]:
+    """Torques the exoskeleton motors deliver, N·m, shape (2, 2) [side, (hip, knee)].
+
+    A motor's actuator_force is gain · ctrl in actuator space; its joint torque is gear ·
+    actuator_force (the exo motors' gear is their hardware peak, N·m).
+    """
+    motors = physics.index.exo_actuator
+    return np.asarray(physics.data.actuator_force[motors] * physics.model.actuator_gear[motors, 0])

@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import oracles
 import pytest
 
 from exo_rl.config.env import EnvConfig
@@ -21,7 +22,7 @@ def test_torque_rate_limit_slews_the_motor_command():
     hip = env.physics.index.exo_actuator[0, 0]
     expected = rate * cfg.sim.control_dt_s / cfg.exo.hip_peak_torque_nm
     assert env.data.ctrl[hip] == pytest.approx(expected)
-    assert env.physics.exo_torques()[0, 0] == pytest.approx(rate * cfg.sim.control_dt_s)
+    assert oracles.exo_torques(env.physics)[0, 0] == pytest.approx(rate * cfg.sim.control_dt_s)
 
 
 def test_impaired_leg_only_drives_two_motors_on_the_impaired_side():

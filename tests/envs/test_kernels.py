@@ -154,7 +154,7 @@ def _reward_by_definition(env, motors, action, previous_action):
         q_ref=env.wearer.reference(env._t)[0][:, :2].ravel(),
         joint_weights=weights.ravel(),
         tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
-        exo_torque_nm=p.exo_torques().ravel()[motors],
+        exo_torque_nm=oracles.exo_torques(p).ravel()[motors],
         design_limit_nm=np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * 2)[motors],
         peak_torque_nm=np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * 2)[motors],
         action=action,
@@ -235,7 +235,7 @@ def test_steps_equal_the_definitions(case):
         assert reward == pytest.approx(total, rel=RTOL)
         for name in TERM_NAMES:
             assert info[f"reward_{name}"] == pytest.approx(weighted[name], rel=RTOL, abs=ATOL)
-        np.testing.assert_allclose(info["exo_torque_nm"], p.exo_torques().ravel(), rtol=RTOL)
+        np.testing.assert_allclose(info["exo_torque_nm"], oracles.exo_torques(p).ravel(), rtol=RTOL)
         over_limit_steps += info["raw_design_limit_l1"] > 0.0
         previous = clipped
     assert stance_steps > 0 or env.physics.index.mode == "suspended"
