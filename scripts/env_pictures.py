@@ -48,7 +48,10 @@ def unassisted_episode(out: Path) -> None:
     for _ in range(env.cfg.sim.max_episode_steps):
         _, _, terminated, truncated, _ = env.step(np.zeros(env.action_space.shape, np.float32))
         if env._t >= SETTLE_S:
-            q, q_ref = env.physics.joint_angles()[:, :2], env.wearer.reference(env._t)[0][:, :2]
+            q, q_ref = (
+                env.physics.joint_angles()[:, :2],
+                env.wearer_controller.reference(env._t)[0][:, :2],
+            )
             rows.append((float(env.gait.phase(env._t)), q.ravel(), q_ref.ravel()))
         if terminated or truncated:
             break

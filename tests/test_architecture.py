@@ -43,6 +43,7 @@ def _modules() -> dict[str, Path]:
 
 
 MODULES = _modules()
+assert len(MODULES) > 50 and "exo_rl.envs.kernels" in MODULES, f"package not found at {PACKAGE}"
 
 
 def _imports(path: Path, top_level_only: bool = False) -> set[str]:
@@ -51,7 +52,9 @@ def _imports(path: Path, top_level_only: bool = False) -> set[str]:
     nodes = tree.body if top_level_only else list(ast.walk(tree))
     found: set[str] = set()
     for node in nodes:
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+        if isinstance(node, ast.ImportFrom) and node.level:
+            raise AssertionError(f"{path}: relative import (line {node.lineno}); write it absolute")
+        if isinstance(node, ast.ImportFrom) and node.module:
             for alias in node.names:
                 candidate = f"{node.module}.{alias.name}"
                 found.add(candidate if candidate in MODULES else node.module)
@@ -135,3 +138,29 @@ def test_package_faces_re_export_nothing():
         tree = ast.parse(path.read_text())
         statements = [n for n in tree.body if not isinstance(n, ast.Expr)]  # the docstring
         assert not statements, f"{module}/__init__.py has code: {ast.unparse(statements[0])}"
+
+
+def _module_level_imports(path: Path) -> dict[str, tuple[str, str]]:
+    """Names a module binds by ``from exo_rl... import name``: name -> (module, original)."""
+    bound = {}
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("exo_rl"):
+            for alias in node.names:
+                bound[alias.asname or alias.name] = (node.module, alias.name)
+    return bound
+
+
+def test_every_name_is_imported_from_where_it_is_defined():
+    """No module serves as a second import path for a name it imports itself."""
+    bound = {module: _module_level_imports(path) for module, path in MODULES.items()}
+    paths = [*MODULES.values(), *sorted(PACKAGE.parent.glob("tests/**/*.py"))]
+    paths += [PACKAGE.parent / "train.py", PACKAGE.parent / "evaluate.py"]
+    second_paths = []
+    for path in paths:
+        for module, original in _module_level_imports(path).values():
+            if f"{module}.{original}" in MODULES:
+                continue  # a submodule
+            if original in bound.get(module, {}):
+                origin = bound[module][original][0]
+                second_paths.append(f"{path.name}: {original} from {module} (defined in {origin})")
+    assert not second_paths, second_paths

@@ -1,7 +1,7 @@
 <!--
   Wearer + hip-knee exoskeleton, sagittal plane (exo_rl). See README.md beside this file.
 
-  A TEMPLATE: exo_rl.model.build_spec writes every physical parameter (segment lengths, masses,
+  A TEMPLATE: exo_rl.sim.builder.build_spec writes every physical parameter (segment lengths, masses,
   centres of mass, inertias, joint ranges, ankle spring-damper, actuator gains and limits) from
   the configuration before compiling. The numbers below are placeholders for a 1.70 m wearer,
   kept only so that the file loads and shows the structure; geometry radii are for looks.

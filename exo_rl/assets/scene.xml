@@ -1,6 +1,6 @@
 <!--
   Scene of the exo_rl model: the wearer + exoskeleton (exo_leg.xml), a floor, a light and a
-  camera. exo_rl.model.build_spec writes the physics options, the contact parameters and, in
+  camera. exo_rl.sim.builder.build_spec writes the physics options, the contact parameters and, in
   treadmill mode, the floor's surface velocity (the belt) from the configuration.
 -->
 <mujoco model="exo_rl_scene">

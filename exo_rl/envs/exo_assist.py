@@ -188,7 +188,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def _start_episode(self) -> None:
         """Per-episode constants of the kernels from the current physics and impairment."""
         p, cfg = self.physics, self.cfg
-        self.wearer = WearerController(
+        self.wearer_controller = WearerController(
             self.gait, p.impairment, p.quantities.servo_lead_s, p.servo_kp
         )
         impaired = SIDES.index(p.impairment.side)
@@ -222,7 +222,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["dt_s"], c["period_s"] = self._dt, self.gait.period_s
         c["lead_s"], c["healthy_kp"] = (
             p.quantities.servo_lead_s.ravel(),
-            self.wearer.healthy_kp.ravel(),
+            self.wearer_controller.healthy_kp.ravel(),
         )
         c["carries_weight"] = int(index.mode != "suspended")
         c["supported_weight_n"] = p.supported_weight_n

@@ -55,14 +55,15 @@ from exo_rl.envs.support import support_torques
 from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
-MAX_WARNINGS = 8  # room for the instability warnings watched (model.INSTABILITY_WARNINGS)
-# Layout of the terms output of observe(): the reward, the weighted terms, the raw terms (both
-# in TERM_NAMES order), the torque of each exo motor (N·m).
-# The terms observe() computes, in its order (the functions of rewards.TERMS; checked here).
+MAX_WARNINGS = 8  # room for the instability warnings watched (sim.builder.INSTABILITY_WARNINGS)
+# The terms observe() computes, in its order (the functions of rewards.TERMS), checked against
+# the config's TERM_NAMES.
 KERNEL_TERMS = ("tracking_exp", "design_limit_l1", "design_limit_l2", "effort_l2", "action_rate_l2")
 if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")
 N_TERMS = len(KERNEL_TERMS)
+# Layout of the terms output of observe(): the reward, the weighted terms, the raw terms (both
+# in TERM_NAMES order), the torque of each exo motor (N·m).
 TOTAL, WEIGHTED, RAW, TORQUE = 0, 1, 1 + N_TERMS, 1 + 2 * N_TERMS
 TERMS_SIZE = TORQUE + N_MOTOR
 # Status of a step (observe's return value; the detail is in STATE's "detail").

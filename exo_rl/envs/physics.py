@@ -2,8 +2,8 @@
 
 This is the physics side of the environment (dm_control's split): it owns the MuJoCo model
 built by :mod:`exo_rl.sim.builder`, reads its state by name through :class:`ModelIndex`, applies
-steps, and reports MuJoCo's instabilities. The task (observation, reward,
-termination) lives in :mod:`exo_rl.envs.exo_assist`.
+steps, and reports MuJoCo's instabilities. The task is :mod:`exo_rl.envs.exo_assist`, its
+compiled step :mod:`exo_rl.envs.kernels` (observation, reward, termination).
 
 The feet's contact with the floor has one source, each foot's contact sensor, read by
 :func:`foot_contacts` both in the environment's compiled step and in

@@ -54,7 +54,7 @@ class _Buffers:
         rows["time_s"].append(t)
         rows["q"].append(physics.joint_angles().copy())
         rows["qd"].append(physics.joint_velocities().copy())
-        rows["q_ref"].append(env.wearer.reference(t)[0])
+        rows["q_ref"].append(env.wearer_controller.reference(t)[0])
         rows["exo_torque_nm"].append(np.reshape(info["exo_torque_nm"], (N_SIDES, N_MOTORS)))
         rows["contact"].append(physics.foot_contacts())
         rows["com_height_m"].append(env.data.xipos[self._com_bodies, 2].copy())

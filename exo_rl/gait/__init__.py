@@ -13,5 +13,6 @@
 - :mod:`exo_rl.gait.events`: heel strikes and toe-offs from a vertical ground reaction.
 - :mod:`exo_rl.gait.refit`: the refit of the OpenSim trial; ``python -m exo_rl.gait`` runs it.
 
-Pure numpy (and scipy for the fits); nothing here imports another exo_rl package.
+Pure numpy (and scipy for the fits); the modules import only :mod:`exo_rl.names` of exo_rl (the
+command line, ``__main__``, also the evaluation's table writer).
 """

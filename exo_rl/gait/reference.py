@@ -26,16 +26,16 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from importlib import resources
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exo_rl.gait.series import FourierSeries
 from exo_rl.gait.storage import OPENSIM_HIP_SIGN, OPENSIM_KNEE_SIGN
+from exo_rl.names import Side
 
 FloatArray = NDArray[np.float64]
-Side = Literal["right", "left"]
 
 DEFAULT_PRESET = "opensim_refit"
 PRESETS = ("opensim_refit", "paper")

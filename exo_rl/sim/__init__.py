@@ -1,1 +1,8 @@
-"""The MuJoCo model: its plan from the config, the MjSpec builder, the name-to-id index."""
+"""The MuJoCo model of the wearer and the exoskeleton.
+
+- :mod:`exo_rl.sim.plan`: every number the model holds, from the config (no simulator).
+- :mod:`exo_rl.sim.builder`: the MjSpec built from ``exo_rl/assets/`` and the plan, compiled.
+- :mod:`exo_rl.sim.index`: the ids and addresses of a compiled model, by name.
+- :mod:`exo_rl.sim.quantities`: the physical values read off a compiled model.
+- :mod:`exo_rl.sim.pose`: the state on the reference gait (resets).
+"""

@@ -7,7 +7,7 @@ arithmetic of its own. Planar bodies use :mod:`exo_rl.body.anthropometry`'s link
 link from its proximal joint, distal positive; y anterior), each in the frame of its own joint.
 
 Per leg (all from :func:`exo_rl.body.anthropometry.segment_parameters` and the config's
-:class:`~exo_rl.body.anthropometry.ExoLinks`, so that with the ankle held at 0 thigh + shank + foot
+:class:`~exo_rl.body.exo.ExoLinks`, so that with the ankle held at 0 thigh + shank + foot
 equal :func:`~exo_rl.robot.legs.combined_leg` exactly):
 
 * thigh body = human thigh + exo thigh link + knee motor (its housing, a point mass at the knee);

@@ -53,11 +53,11 @@ def reference_pose(
 ) -> tuple[FloatArray, FloatArray]:
     """The state on the reference gait at time ``t`` (s since right heel strike).
 
-    Both legs at the reference (the left half a cycle later), ankles neutral and still. In
-    treadmill and overground mode the pelvis is lowered until the lowest foot point touches the
-    floor (z = 0), and its velocity is set so that this point is at rest vertically (and, in
-    overground mode, fore-aft): the stance foot neither sinks nor slides at the start.
-    Suspended: the pelvis is fixed (no pelvis joints). The treadmill's belt is the floor's
+    Both legs at the reference (the left half a cycle later; the ankles on the gait's ankle curve,
+    or neutral without one). In treadmill and overground mode the pelvis is lowered until the lowest
+    foot point touches the floor (z = 0), and its velocity is set so that this point is at rest
+    vertically (and, in overground mode, fore-aft): the stance foot neither sinks nor slides at the
+    start. Suspended: the pelvis is fixed (no pelvis joints). The treadmill's belt is the floor's
     surface velocity, a model constant, so there is no belt state to set.
 
     Args:

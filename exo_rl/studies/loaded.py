@@ -8,7 +8,7 @@ of its own contacts (:mod:`exo_rl.studies.walking`). This module computes the to
 gait analysis does: inverse dynamics of the model along the reference, with the ground reaction
 applied to the foot, and the waist held upright (the paper's waist constraint).
 
-**The ground reaction** (:func:`ground_reaction`), per leg, at phase φ of the leg's own cycle:
+**The ground reaction** (in :func:`loaded_cycle`), per leg, at phase φ of the leg's own cycle:
 
 * its vertical part carries the leg's share of the supported weight, (1 - body-weight support)
   × the model's weight (wearer + exoskeleton): all of it in single stance, passed linearly

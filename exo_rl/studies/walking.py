@@ -111,7 +111,7 @@ def _record(env: ExoAssistEnv, cfg: EnvConfig, start_s: float) -> DrivenRun:
     t = start_s
     for k in range(n):
         rows["q"][k] = data.qpos[index.qpos]
-        rows["q_ref"][k] = env.wearer.reference(t)[0]
+        rows["q_ref"][k] = env.wearer_controller.reference(t)[0]
         rows["time"][k] = t
         pelvis_z = model.body_pos[index.pelvis_body, 2]
         rows["pelvis"][k] = (
@@ -129,7 +129,7 @@ def _record(env: ExoAssistEnv, cfg: EnvConfig, start_s: float) -> DrivenRun:
             )
         # mj_step leaves the forward quantities of the state before the step in data
         force[k] = data.qfrc_actuator[hip_knee]
-        rows["contact"][k] = data.sensordata[index.foot_floor_sensor] > 0.0
+        rows["contact"][k] = env.physics.foot_contacts() > 0.0
         rows["com"][k] = data.xipos[com_bodies][..., [0, 2]]
         qvel[k + 1] = data.qvel
         t = start_s + (k + 1) * cfg.sim.timestep_s  # the env's own clock wraps at a period

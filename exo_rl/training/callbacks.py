@@ -74,6 +74,3 @@ class RewardTermLogger(BaseCallback):
                 self.logger.record(f"reward_terms/{name}", total / self._n)
         self._sums = dict.fromkeys(TERM_NAMES, 0.0)
         self._n = 0
-
-
-__all__ = ["CheckpointEvery", "RewardTermLogger", "SaveBestStatistics"]

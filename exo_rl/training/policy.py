@@ -111,6 +111,3 @@ def load_policy(
     stats.training, stats.norm_reward = False, False
     feedforward = feedforward_for(run, env) if run.train.residual else None
     return TrainedPolicy(agent, stats, feedforward), run
-
-
-__all__ = ["TrainedPolicy", "load_policy"]

@@ -60,6 +60,3 @@ class ResidualAction(gym.ActionWrapper[Any, Any, Any]):
         if self._obs is None:
             raise RuntimeError("ResidualAction.step() before reset()")
         return with_feedforward(action, self.feedforward, self._obs)
-
-
-__all__ = ["ResidualAction", "feedforward_for", "with_feedforward"]

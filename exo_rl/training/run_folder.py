@@ -194,28 +194,3 @@ def training_summary(run_dir: Path) -> dict[str, Any] | None:
     """``training.json`` of a finished run (steps, wall time in s over all sessions), or None."""
     path = Path(run_dir) / TRAINING_FILE
     return dict(json.loads(path.read_text())) if path.exists() else None
-
-
-__all__ = [
-    "CHECKPOINTS",
-    "COMMAND_FILE",
-    "CONFIG_FILE",
-    "LATEST",
-    "LOGS",
-    "MONITOR",
-    "TRAINING_FILE",
-    "VERSIONED_PACKAGES",
-    "VERSIONS_FILE",
-    "Checkpoint",
-    "TrainingError",
-    "atomic_write",
-    "latest_checkpoint",
-    "open_for_training",
-    "record_training_time",
-    "save_checkpoint",
-    "save_pair",
-    "saved_pair",
-    "training_summary",
-    "versions",
-    "write_text",
-]

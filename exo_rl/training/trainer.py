@@ -139,6 +139,3 @@ def train(
     train_venv.close()
     eval_venv.close()
     return TrainResult(run_dir, agent.num_timesteps, final, best if best.exists() else None)
-
-
-__all__ = ["EVAL_SEED_OFFSET", "TrainResult", "train"]

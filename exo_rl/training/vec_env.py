@@ -65,6 +65,3 @@ def normalized(run: RunConfig, venv: VecEnv, training: bool) -> VecNormalize:
         norm_reward=t.normalize_reward and training,
         gamma=run.ppo.gamma,
     )
-
-
-__all__ = ["normalized", "vec_env_for"]

@@ -155,7 +155,7 @@ def _tracking_rms_deg(cfg, seconds=4.0, settle_s=1.0):
         _, _, terminated, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
         assert not terminated, info["failure"]
         if k * env.dt >= settle_s:
-            q_ref = env.wearer.reference(env._t)[0]
+            q_ref = env.wearer_controller.reference(env._t)[0]
             errors.append(env.physics.joint_angles()[:, :2] - q_ref[:, :2])
     return np.rad2deg(np.sqrt(np.mean(np.square(errors), axis=0)))  # [side, (hip, knee)]
 

@@ -135,7 +135,7 @@ def _observation_by_definition(env, action):
             "pelvis_velocity_m_s": p.pelvis_velocity(),
             "gait_phase_sin_cos": np.array([np.sin(phase), np.cos(phase)]),
             "reference_angle_rad": np.concatenate(
-                [env.wearer.reference(ti)[0][:, :2].ravel() for ti in times]
+                [env.wearer_controller.reference(ti)[0][:, :2].ravel() for ti in times]
             ),
             "foot_contact": _contacts_by_loop(env),
             "previous_action": action,
@@ -151,7 +151,7 @@ def _reward_by_definition(env, motors, action, previous_action):
     exo = cfg.exo
     x = oracles.RewardInputs(
         q=p.joint_angles()[:, :2].ravel(),
-        q_ref=env.wearer.reference(env._t)[0][:, :2].ravel(),
+        q_ref=env.wearer_controller.reference(env._t)[0][:, :2].ravel(),
         joint_weights=weights.ravel(),
         tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
         exo_torque_nm=oracles.exo_torques(p).ravel()[motors],
@@ -211,7 +211,11 @@ def test_steps_equal_the_definitions(case):
         np.testing.assert_allclose(compiled_support, support, rtol=RTOL, atol=1e-9)
         stance_steps += contacts.any()
         servo_target, reflex_torque = oracles.wearer_command(
-            env.wearer, env._t + env.dt / 2, p.joint_angles(), p.joint_velocities(), support
+            env.wearer_controller,
+            env._t + env.dt / 2,
+            p.joint_angles(),
+            p.joint_velocities(),
+            support,
         )
         action = rng.uniform(-1.3, 1.3, n_act).astype(np.float32)
         clipped = np.clip(action, -1.0, 1.0).astype(np.float64)

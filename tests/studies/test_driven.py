@@ -61,7 +61,7 @@ def test_inverse_dynamics_along_the_reference_equals_lagrange(preset: str, load:
     """mj_inverse of the MuJoCo legs = the two-link Lagrange torques of the same links.
 
     Exo links only is the paper's unloaded run (exo_only_leg); wearer + exo with the ankle
-    locked is combined_leg (COM offsets kept), the model_parts promise.
+    locked is combined_leg (COM offsets kept), the sim.plan promise.
     """
     drive_settings = DriveSettings(load=load, ankle="locked", fixed_side="left")  # type: ignore[arg-type]
     case = DrivenCase(_suspended(preset), drive_settings)

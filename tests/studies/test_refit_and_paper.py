@@ -14,7 +14,7 @@ from exo_rl.robot.dynamics import GaitTorques, gait_torques, inverse_dynamics
 from exo_rl.robot.kinematics import dh_from_clinical
 from exo_rl.robot.legs import combined_leg
 from exo_rl.studies.paper.analysis import torque_rows, trial_id_rows
-from exo_rl.studies.paper.report import write_report
+from exo_rl.studies.paper.report import write_paper_report
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -124,7 +124,7 @@ def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
 
 
 def test_report_without_the_trial_says_so(tmp_path):
-    report = write_report(tmp_path, data_dir=None)
+    report = write_paper_report(tmp_path, data_dir=None)
     assert "trial folder was not found" in report.markdown
     assert "| hip_flexion_r | fourier8" not in report.markdown  # no fits without the trial
     assert "swing hip" in report.markdown

@@ -21,13 +21,14 @@ from numpy.typing import NDArray
 
 from exo_rl import names
 from exo_rl.config.env import EnvConfig
+from exo_rl.envs.physics import foot_contacts
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import reference_gait
 from exo_rl.sim.pose import reference_pose
-from exo_rl.sim.quantities import ModelQuantities
+from exo_rl.sim.quantities import ModelQuantities, servo_ctrl
 from exo_rl.studies.driven.model import DriveSettings, build_driven_model
 
 FloatArray = NDArray[np.float64]
@@ -143,9 +144,18 @@ def _prepare(case: DrivenCase) -> tuple[mujoco.MjModel, FloatArray, FloatArray, 
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, state, STATE_SPEC)
     ctrl = np.zeros((nstep, model.nu))
-    lead = ModelQuantities.from_model(model, index).servo_lead_s
-    ctrl[:, index.human_actuator.ravel()] = (q_ref[:-1] + lead * qd_ref[:-1]).reshape(nstep, -1)
+    quantities = ModelQuantities.from_model(model, index)
+    servo = servo_ctrl(quantities, q_ref[:-1], qd_ref[:-1])
+    ctrl[:, index.human_actuator.ravel()] = servo.reshape(nstep, -1)
     return model, state, ctrl, q_ref
+
+
+def _foot_contacts(sensordata: FloatArray, index: ModelIndex) -> NDArray[np.bool_]:
+    """Each foot on the floor at each sample of a rollout's sensordata, shape (n, 2)."""
+    contacts = np.zeros((len(sensordata), len(SIDES)))
+    for row, out in zip(sensordata, contacts, strict=True):
+        foot_contacts(row, index.foot_floor_sensor, out)
+    return contacts > 0.0
 
 
 def _sensor_columns(model: mujoco.MjModel, sensor_names: list[str], width: int) -> list[int]:
@@ -235,7 +245,7 @@ def _unpack(
         qdd=qacc[:, index.dof],
         q_ref=q_ref[:-1],
         torque_nm=applied_torque(model, index, sensors[:, drive_cols], qvel),
-        in_contact=np.asarray(sensors[:, index.foot_floor_sensor] > 0.0),
+        in_contact=_foot_contacts(sensors, index),
         com_m=np.asarray(com, np.float64),
         pelvis_m=pelvis,
         period_s=case.reference().period_s,

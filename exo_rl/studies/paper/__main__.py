@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from exo_rl.gait.refit import GRF_FILE, IK_FILE, find_trial_dir
-from exo_rl.studies.paper.report import write_report
+from exo_rl.studies.paper.report import write_paper_report
 
 PROG = "python -m exo_rl.studies.paper"
 EXIT_BAD_INPUT = 2  # as argparse uses for usage errors
@@ -28,7 +28,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return EXIT_BAD_INPUT
     try:
-        report = write_report(Path(args.out), data_dir)
+        report = write_paper_report(Path(args.out), data_dir)
     except (OSError, ValueError) as exc:
         print(f"{PROG}: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT

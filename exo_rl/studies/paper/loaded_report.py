@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.evaluation.document import Table
+from exo_rl.evaluation.metrics import PAPER_COM_EXCURSION_MM
 from exo_rl.gait.reference import PRESETS
 from exo_rl.names import SEGMENTS, SIDES
 from exo_rl.sim.plan import reference_gait
@@ -28,7 +29,6 @@ from exo_rl.studies.paper.loaded_run import (
     KINEMATIC_STIFFNESS,
     KNEE,
     M_TO_MM,
-    PAPER_COM_EXCURSION_MM,
     PAPER_CONTACT_SPIKE_S,
     PAPER_RUN_S,
     PAPER_TOE_OFF_SPIKE_S,

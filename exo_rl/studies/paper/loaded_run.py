@@ -45,8 +45,8 @@ from exo_rl.studies.walking import record_walk
 
 FloatArray = NDArray[np.float64]
 
-# The paper's numbers (section 3.2.2): COM excursions (mm), spike times (s), run length (s).
-PAPER_COM_EXCURSION_MM = {"thigh": 41.1, "shank": 116.9, "foot": 213.6}
+# The paper's numbers (section 3.2.2): spike times (s), run length (s); its COM excursions are
+# evaluation.metrics.PAPER_COM_EXCURSION_MM.
 PAPER_RUN_S = 2.5
 PAPER_CONTACT_SPIKE_S = 0.58  # right foot strikes the floor
 PAPER_TOE_OFF_SPIKE_S = 0.73  # stance to swing

@@ -44,7 +44,7 @@ class Report:
     path: Path
 
 
-def write_report(out_dir: Path, data_dir: Path | None) -> Report:
+def write_paper_report(out_dir: Path, data_dir: Path | None) -> Report:
     """Computes every section, writes ``report.md`` and ``figures/*.png`` under ``out_dir``."""
     figures = out_dir / "figures"
     figures.mkdir(parents=True, exist_ok=True)
