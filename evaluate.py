@@ -9,7 +9,7 @@ The evaluation env, the baselines' options and the episodes come from ``--config
 the first run's own config, else ``configs/base.yaml``) and ``--set``; they may describe another
 wearer or impairment than the runs were trained on. Writes ``metrics.json``, ``episodes.csv``,
 ``report.md``, ``report.html`` and ``figures/`` (:mod:`exo_rl.evaluation.report`). A bad
-config, a missing run or a model that does not fit the env prints the reason and exits 2.
+config, a missing run or an agent that does not fit the env prints the reason and exits 2.
 """
 
 from __future__ import annotations

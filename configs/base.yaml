@@ -76,7 +76,7 @@ env:
     integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
     floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
   reward:
-    weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0)
+    weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0; 0: off)
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking
       design_limit_l1: -10.0        # torque beyond the design limits, linear (no free margin)
       design_limit_l2: -1.0         # torque beyond the design limits, quadratic

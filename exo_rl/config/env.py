@@ -243,7 +243,9 @@ class RewardWeights(Section):
     """Weight of each reward term (:mod:`exo_rl.envs.rewards`), one field per term.
 
     The reward is Σ weight · term over these fields, in this order; the terms are >= 0, so
-    penalties take negative weights and 0 switches a term off.
+    penalties take negative weights and 0 switches a term off. A term a config leaves out keeps
+    its default weight, like any other key (before these were typed fields, an omitted term
+    weighed 0).
     """
 
     tracking_exp: float = Field(1.0, description="exp(-(error / sigma)²) joint tracking")

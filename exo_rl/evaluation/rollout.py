@@ -1,7 +1,7 @@
 """Rollouts: running any policy in the environment and recording its episodes.
 
 A policy is anything with stable-baselines3's ``predict`` (:class:`Predictor`): a trained PPO
-model, an analytic baseline, or None for no exoskeleton torque. :func:`record_episode` runs one
+agent, an analytic baseline, or None for no exoskeleton torque. :func:`record_episode` runs one
 episode and fills an :class:`~exo_rl.evaluation.record.EpisodeRecord` after every step;
 :func:`record_episodes` runs one episode per seed on an environment built from a config.
 """

@@ -23,7 +23,7 @@ from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.training.policy import load_policy
 from exo_rl.training.run_folder import TrainingError, training_summary
 
-MODEL_CHOICES = ("best", "final", "latest")
+SAVED_AGENTS = ("best", "final", "latest")
 
 
 @dataclass(frozen=True)
@@ -35,9 +35,9 @@ class PolicySet:
 
 
 def parse_run(spec: str) -> tuple[Path, str]:
-    """``DIR`` or ``DIR:best|final|latest`` -> (folder, which model; default "best")."""
+    """``DIR`` or ``DIR:best|final|latest`` -> (folder, which saved agent; default "best")."""
     folder, sep, which = spec.rpartition(":")
-    if sep and which in MODEL_CHOICES:
+    if sep and which in SAVED_AGENTS:
         return Path(folder), which
     return Path(spec), "best"
 
