@@ -37,6 +37,7 @@ import difflib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import get_args
 
 import numpy as np
 
@@ -45,10 +46,11 @@ from exo_rl.config.env import WearerConfig
 
 HEIGHT_RANGE_M = (1.2, 2.2)  # plausible adult statures accepted by WearerBody
 MASS_RANGE_KG = (30.0, 200.0)  # plausible adult body masses accepted by WearerBody
-SEXES = ("male", "female")
-TABLES = ("de_leva_1996", "winter_2009", "opensim_gait2354")
-DEFAULT_TABLE = "de_leva_1996"
-DEFAULT_SEX = "male"
+# The choices and defaults are the config's (WearerConfig's fields).
+SEXES: tuple[str, ...] = get_args(WearerConfig.model_fields["sex"].annotation)
+TABLES: tuple[str, ...] = get_args(WearerConfig.model_fields["table"].annotation)
+DEFAULT_TABLE: str = WearerConfig().table
+DEFAULT_SEX: str = WearerConfig().sex
 SLENDER_ROD_RG = 1.0 / math.sqrt(12.0)  # radius of gyration / length of a uniform slender rod
 _Point = tuple[float, float]  # planar (x, y), m
 

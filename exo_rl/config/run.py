@@ -301,14 +301,3 @@ class RunConfig(Section):
     def rollout_steps(self) -> int:
         """Steps per PPO rollout over all environments (``ppo.n_steps * train.n_envs``)."""
         return self.ppo.n_steps * self.train.n_envs
-
-    @property
-    def evaluation_duration_s(self) -> float:
-        """Evaluation episode length, s (``evaluation.episode_duration_s`` or the env's)."""
-        duration = self.evaluation.episode_duration_s
-        return self.env.sim.episode_duration_s if duration is None else duration
-
-    @property
-    def evaluation_max_steps(self) -> int:
-        """Policy steps per evaluation episode."""
-        return round(self.evaluation_duration_s / self.env.sim.control_dt_s)

@@ -35,12 +35,11 @@ from exo_rl.control.predictor import Predictor
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import MOTOR_JOINT, N_MOTOR, SIDES, actuated_motors
-from exo_rl.robot.dynamics import gait_torques
+from exo_rl.robot.dynamics import Equations, gait_torques
 from exo_rl.robot.legs import combined_leg
 from exo_rl.sim.plan import reference_gait
 
 FloatArray = NDArray[np.float64]
-Equations = Literal["corrected", "paper"]
 Phases = Literal["all", "swing"]
 TABLE_SAMPLES = 2000  # samples of the feedforward over one gait cycle (linear interpolation)
 HALF_CYCLE = 0.5  # the left leg runs half a cycle after the right

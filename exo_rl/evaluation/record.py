@@ -23,7 +23,7 @@ from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 
 FloatArray = NDArray[np.float64]
 N_SIDES, N_JOINTS, N_SEGMENTS = len(SIDES), len(names.JOINTS), len(SEGMENTS)
-N_MOTORS = len(MOTORISED_JOINTS)  # exo_torque_nm's last axis: (hip, knee)
+MOTORS_PER_SIDE = len(MOTORISED_JOINTS)  # exo_torque_nm's last axis: (hip, knee)
 
 # Shape of one step's value of each per-step field of EpisodeRecord (terms aside).
 STEP_SHAPES: dict[str, tuple[int, ...]] = {
@@ -31,7 +31,7 @@ STEP_SHAPES: dict[str, tuple[int, ...]] = {
     "q": (N_SIDES, N_JOINTS),
     "qd": (N_SIDES, N_JOINTS),
     "q_ref": (N_SIDES, N_JOINTS),
-    "exo_torque_nm": (N_SIDES, N_MOTORS),
+    "exo_torque_nm": (N_SIDES, MOTORS_PER_SIDE),
     "contact": (N_SIDES,),
     "com_height_m": (N_SIDES, N_SEGMENTS),
     "reward": (),
@@ -100,7 +100,7 @@ class EpisodeRecord:
     def __post_init__(self) -> None:
         n = self.n_steps
         shapes = {name: (n, *shape) for name, shape in STEP_SHAPES.items()}
-        shapes |= {"design_limit_nm": (N_MOTORS,), "peak_torque_nm": (N_MOTORS,)}
+        shapes |= {"design_limit_nm": (MOTORS_PER_SIDE,), "peak_torque_nm": (MOTORS_PER_SIDE,)}
         for name, shape in shapes.items():
             got = np.shape(getattr(self, name))
             if got != shape:

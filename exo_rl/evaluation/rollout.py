@@ -18,7 +18,7 @@ from exo_rl import names
 from exo_rl.config.env import TERM_NAMES, EnvConfig, SimConfig
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.evaluation.record import N_MOTORS, N_SIDES, STEP_SHAPES, EpisodeRecord
+from exo_rl.evaluation.record import MOTORS_PER_SIDE, N_SIDES, STEP_SHAPES, EpisodeRecord
 from exo_rl.names import SEGMENTS, SIDES
 
 
@@ -55,7 +55,7 @@ class _Buffers:
         rows["q"].append(physics.joint_angles().copy())
         rows["qd"].append(physics.joint_velocities().copy())
         rows["q_ref"].append(env.wearer_controller.reference(t)[0])
-        rows["exo_torque_nm"].append(np.reshape(info["exo_torque_nm"], (N_SIDES, N_MOTORS)))
+        rows["exo_torque_nm"].append(np.reshape(info["exo_torque_nm"], (N_SIDES, MOTORS_PER_SIDE)))
         rows["contact"].append(physics.foot_contacts())
         rows["com_height_m"].append(env.data.xipos[self._com_bodies, 2].copy())
         rows["reward"].append(float(reward))

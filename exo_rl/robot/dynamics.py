@@ -25,6 +25,8 @@ from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
 FloatArray = NDArray[np.float64]
 
 STANDARD_GRAVITY = 9.81  # m/s², the paper's g
+# Which Lagrange torques: exo_rl's derivation ("corrected") or eqs. 19-20 as printed ("paper").
+Equations = Literal["corrected", "paper"]
 
 
 @dataclass(frozen=True)
@@ -252,7 +254,7 @@ def gait_torques(
     leg: TwoLinkLeg,
     gait: GaitReference,
     n_samples: int = 1001,
-    equations: Literal["corrected", "paper"] = "corrected",
+    equations: Equations = "corrected",
 ) -> GaitTorques:
     """Hip and knee torque of the free two-link leg driven along the gait (paper's Fig. 12).
 

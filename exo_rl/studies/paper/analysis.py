@@ -19,7 +19,7 @@ from exo_rl.body.exo import DEFAULT_EXO, ExoLinks
 from exo_rl.gait.reference import GaitReference, gait_from_refit, load_gait, load_refit_data
 from exo_rl.gait.refit import HIP_COLUMN, IK_FILE, KNEE_COLUMN, refit_opensim_trial
 from exo_rl.gait.storage import clinical_from_opensim, read_storage
-from exo_rl.robot.dynamics import GaitTorques, TwoLinkLeg, gait_torques, inverse_dynamics
+from exo_rl.robot.dynamics import Equations, GaitTorques, TwoLinkLeg, gait_torques, inverse_dynamics
 from exo_rl.robot.kinematics import (
     clinical_from_dh,
     dh_from_clinical,
@@ -147,7 +147,6 @@ def gait_fit_rows(trial: TrialCurves | None) -> list[GaitFitRow]:
 
 
 Load = Literal["human", "human+exo"]
-Equations = Literal["paper", "corrected"]
 
 
 @dataclass(frozen=True)
