@@ -189,7 +189,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Per-episode constants of the kernels from the current physics and impairment."""
         p, cfg = self.physics, self.cfg
         self.wearer_controller = WearerController(
-            self.gait, p.impairment, p.quantities.servo_lead_s, p.servo_kp
+            self.gait, p.impairment, p.quantities.servo_lead_s, p.quantities.servo_kp
         )
         impaired = SIDES.index(p.impairment.side)
         motor_of_action = list(actuated_motors(cfg.exo.actuated, p.impairment.side))

@@ -56,8 +56,8 @@ from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 MAX_WARNINGS = 8  # room for the instability warnings watched (sim.builder.INSTABILITY_WARNINGS)
-# The terms observe() computes, in its order (the functions of rewards.TERMS), checked against
-# the config's TERM_NAMES.
+# The terms observe() computes (the functions of rewards.TERMS), in the order _reward
+# writes them, checked against the config's TERM_NAMES.
 KERNEL_TERMS = ("tracking_exp", "design_limit_l1", "design_limit_l2", "effort_l2", "action_rate_l2")
 if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")

@@ -52,7 +52,6 @@ class Physics:
         self.index = ModelIndex.from_model(self.model)
         self.quantities = ModelQuantities.from_model(self.model, self.index)
         index, model = self.index, self.model
-        self.servo_kp = np.asarray(model.actuator_gainprm[index.human_actuator, 0])
         total_mass = float(np.sum(model.body_mass))
         support = cfg.support.body_weight_support if index.mode != "suspended" else 1.0
         self.supported_weight_n = total_mass * float(-model.opt.gravity[2]) * (1.0 - support)

@@ -18,13 +18,16 @@ class ModelQuantities:
     """Values of a compiled model that the environment and the studies read, SI units.
 
     Attributes:
-        servo_lead_s: kv / kp of each of the wearer's servos, s, shape (2, 3) [side, joint]:
-            ctrl = q_ref + lead · qd_ref (:func:`servo_ctrl`).
+        servo_kp: kp of each of the wearer's servos, N·m/rad, shape (2, 3) [side, joint] (the
+            impairment's strength included).
+        servo_lead_s: kv / kp of each servo, s, shape (2, 3): ctrl = q_ref + lead · qd_ref
+            (:func:`servo_ctrl`).
         belt_speed_m_s: speed of the belt (backward), m/s; 0 unless treadmill.
         standing_hip_height_m: height of the hip joint centres with the pelvis slides at 0:
             standing (sole on the floor, neutral posture), or the fixed height when suspended, m.
     """
 
+    servo_kp: FloatArray
     servo_lead_s: FloatArray
     belt_speed_m_s: float
     standing_hip_height_m: float
@@ -33,9 +36,11 @@ class ModelQuantities:
     def from_model(cls, model: mujoco.MjModel, index: ModelIndex) -> ModelQuantities:
         """Reads the values off ``model`` (``index`` is its :class:`ModelIndex`)."""
         human = index.human_actuator
-        lead = -model.actuator_biasprm[human, 2] / model.actuator_gainprm[human, 0]
-        lead.flags.writeable = False
+        kp = np.asarray(model.actuator_gainprm[human, 0])
+        lead = -model.actuator_biasprm[human, 2] / kp
+        kp.flags.writeable = lead.flags.writeable = False
         return cls(
+            servo_kp=kp,
             servo_lead_s=lead,
             belt_speed_m_s=float(-model.geom_surfacevel[index.floor_geom, 0]),
             standing_hip_height_m=float(model.body_pos[index.pelvis_body, 2]),

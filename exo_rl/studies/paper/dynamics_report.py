@@ -12,12 +12,11 @@ from pathlib import Path
 
 import matplotlib
 
-from exo_rl.body.anthropometry import PAPER_WEARER, TABLES, WearerBody, segment_parameters
-from exo_rl.body.exo import DEFAULT_EXO, ExoskeletonFitError, check_fits_exoskeleton
-
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from exo_rl.body.anthropometry import PAPER_WEARER, TABLES, WearerBody, segment_parameters
+from exo_rl.body.exo import DEFAULT_EXO, ExoskeletonFitError, check_fits_exoskeleton
 from exo_rl.evaluation.document import Table
 from exo_rl.gait.reference import load_gait
 from exo_rl.robot.dynamics import gait_torques

@@ -13,21 +13,20 @@ from pathlib import Path
 
 import matplotlib
 
-from exo_rl.body.anthropometry import PAPER_WEARER
-from exo_rl.body.exo import exo_links
-from exo_rl.robot.legs import exo_only_leg
-
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.body.anthropometry import PAPER_WEARER
+from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig, GaitConfig, SupportConfig, WearerConfig
 from exo_rl.evaluation.document import Table
 from exo_rl.gait.reference import PRESETS
 from exo_rl.names import SIDES
 from exo_rl.robot.dynamics import inverse_dynamics, paper_inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
+from exo_rl.robot.legs import exo_only_leg
 from exo_rl.studies.driven.model import DriveSettings
 from exo_rl.studies.driven.run import DrivenCase, drive, inverse_along_reference
 
