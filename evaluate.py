@@ -9,7 +9,8 @@ The evaluation env, the baselines' options and the episodes come from ``--config
 the first run's own config, else ``configs/base.yaml``) and ``--set``; they may describe another
 wearer or impairment than the runs were trained on. Writes ``metrics.json``, ``episodes.csv``,
 ``report.md``, ``report.html`` and ``figures/`` (:mod:`exo_rl.evaluation.report`). A bad
-config, a missing run or an agent that does not fit the env prints the reason and exits 2.
+config, a missing or damaged run, an agent that does not fit the env or an unwritable ``--out``
+prints one line saying what is wrong and exits 2, before anything is evaluated.
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ import time
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
-from exo_rl.evaluation.report import ReportContext, write_report
+from exo_rl.evaluation.report import ReportContext, prepare_folder, write_report
 from exo_rl.evaluation.runner import evaluation_seeds, parse_run, resolve_policies, run_policies
+from exo_rl.sim.checks import check_env
 from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "base.yaml"
@@ -56,6 +58,12 @@ def main(argv: list[str] | None = None) -> int:
         else:
             config = DEFAULT_CONFIG
         run = load_run_config(config, overrides)
+        check_env(run.env, str(config))
+        out = Path(args.out) if args.out else Path("reports") / run.name
+        try:
+            prepare_folder(out)
+        except OSError as error:
+            raise ValueError(f"--out {out}: cannot write the report there ({error})") from error
         baselines = (
             []
             if args.no_baselines
@@ -64,7 +72,6 @@ def main(argv: list[str] | None = None) -> int:
         policies = resolve_policies(run, args.run, baselines)
         start = time.perf_counter()
         records = run_policies(run, policies.policies)
-        out = Path(args.out) if args.out else Path("reports") / run.name
         command = shlex.join(["python", "evaluate.py", *(sys.argv[1:] if argv is None else argv)])
         context = ReportContext(
             title=f"exo_rl evaluation: config '{run.name}'",

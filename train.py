@@ -5,18 +5,21 @@
 
 Writes the run folder described in :mod:`exo_rl.training.run_folder` (default ``runs/<name>``, the
 config's ``name``). ``--resume`` continues the run in ``--out`` from its newest checkpoint
-with the remaining steps. A bad config or run folder prints what is wrong and exits with
-status 2.
+with the remaining steps (a run whose checkpoint reached the budget is finished without
+training). Every problem with the config, the folder or a file in it prints one line saying
+what is wrong and exits with status 2; a folder another session is training in is refused.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, load_run_config
+from exo_rl.sim.checks import check_env
 from exo_rl.training.run_folder import TrainingError
 from exo_rl.training.trainer import train
 
@@ -31,8 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default=None, help="run folder (default runs/<name>)")
     parser.add_argument("--resume", action="store_true", help="continue the run in --out")
     args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="train.py: %(message)s")
     try:
         run = load_run_config(args.config, args.set)
+        check_env(run.env, args.config)
         out = Path(args.out) if args.out else Path("runs") / run.name
         start = time.perf_counter()
         result = train(run, out, resume=args.resume, argv=sys.argv if argv is None else argv)

@@ -42,10 +42,8 @@ from typing import get_args
 import numpy as np
 
 from exo_rl.body.planar import PlanarBody, composite
-from exo_rl.config.env import WearerConfig
+from exo_rl.config.env import HEIGHT_RANGE_M, MASS_RANGE_KG, WearerConfig
 
-HEIGHT_RANGE_M = (1.2, 2.2)  # plausible adult statures accepted by WearerBody
-MASS_RANGE_KG = (30.0, 200.0)  # plausible adult body masses accepted by WearerBody
 # The choices and defaults are the config's (WearerConfig's fields).
 SEXES: tuple[str, ...] = get_args(WearerConfig.model_fields["sex"].annotation)
 TABLES: tuple[str, ...] = get_args(WearerConfig.model_fields["table"].annotation)

@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from exo_rl.body.anthropometry import (
     DEFAULT_SEX,
     DEFAULT_TABLE,
-    HEIGHT_RANGE_M,
     OPENSIM_STATURE_M,
     SLENDER_ROD_RG,
     LegSegments,
@@ -29,7 +28,7 @@ from exo_rl.body.anthropometry import (
     segment_parameters,
 )
 from exo_rl.body.planar import PlanarBody
-from exo_rl.config.env import ExoConfig
+from exo_rl.config.env import HEIGHT_RANGE_M, ExoConfig
 
 _FIT_TOLERANCE_M = 1e-9  # so that heights at the fitting_height_range endpoints fit
 _CONFIG_DEFAULTS = ExoConfig()  # the link masses' defaults are the config's

@@ -1,6 +1,8 @@
 """The configuration at the ground of exo_rl: typed, frozen, validated; imports only names.
 
+- :mod:`exo_rl.config.section`: the base of every section (strict keys, frozen, finite numbers).
 - :mod:`exo_rl.config.env`: the environment's sections (:class:`~exo_rl.config.env.EnvConfig`).
+- :mod:`exo_rl.config.reward`: the reward's weights per term and its parameters.
 - :mod:`exo_rl.config.run`: a run's sections (:class:`~exo_rl.config.run.RunConfig`: env,
   PPO, training, baselines, evaluation, sizing).
 - :mod:`exo_rl.config.loader`: YAML files with ``extends`` and ``--set`` overrides, read into a

@@ -2,48 +2,49 @@
 
 Every section is a pydantic model with ``extra="forbid"`` (unknown keys are errors) and
 ``frozen=True``; values are coerced to their declared types and checked at construction, so an
-environment never starts from a bad configuration. Units are in the key names (``_m``, ``_kg``,
-``_s``, ``_nm``, ``_deg``); degrees appear only here, at the edge, and the ``*_rad``
-properties give radians to the code below. The YAML loader (:mod:`exo_rl.config.loader`)
+environment never starts from a bad configuration. No number may be infinite or NaN, and every
+physical quantity has a range that means something physically (a body a person could have, a
+step MuJoCo can take, a size a machine can allocate); the rules that need the body's or the
+model's numbers (the wearer fits the exoskeleton, the timestep holds the model) are checked
+where those numbers are computed (:mod:`exo_rl.sim.checks`). Units are in the key names
+(``_m``, ``_kg``, ``_s``, ``_nm``, ``_deg``); degrees appear only here, at the edge, and the
+``*_rad`` properties give radians to the code below. The YAML loader (:mod:`exo_rl.config.loader`)
 builds these same objects.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
-Range = tuple[float, float]
+from exo_rl.config.reward import RewardConfig
+from exo_rl.config.section import Range, Section, check_range, whole_multiple
 
-
-def _check_range(name: str, value: Range, low: float, high: float) -> None:
-    lo, hi = value
-    if not (math.isfinite(lo) and math.isfinite(hi)) or not low <= lo <= hi <= high:
-        raise ValueError(f"{name} must satisfy {low} <= low <= high <= {high}, got {value}")
-
-
-def whole_multiple(value: float, base: float) -> bool:
-    """Whether ``value`` is a whole multiple (at least 1) of ``base``, to rounding (1e-9)."""
-    ratio = value / base
-    return ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
-
-
-class Section(BaseModel):
-    """Base of every config section: strict keys, immutable, validated on assignment."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+# Plausible adult statures and body masses (the wearer models scale to these; WearerBody checks).
+HEIGHT_RANGE_M = (1.2, 2.2)
+MASS_RANGE_KG = (30.0, 200.0)
 
 
 class WearerConfig(Section):
     """The wearer's body (:func:`exo_rl.body.anthropometry.wearer_body` scales its segments)."""
 
-    height_m: float = Field(1.70, gt=0.0, description="stature, m")
-    mass_kg: float = Field(70.0, gt=0.0, description="body mass, kg")
+    height_m: float = Field(
+        1.70, ge=HEIGHT_RANGE_M[0], le=HEIGHT_RANGE_M[1], description="stature, m"
+    )
+    mass_kg: float = Field(
+        70.0, ge=MASS_RANGE_KG[0], le=MASS_RANGE_KG[1], description="body mass, kg"
+    )
     sex: Literal["male", "female"] = "male"
     table: Literal["de_leva_1996", "winter_2009", "opensim_gait2354"] = "de_leva_1996"
+
+
+# Bounds of the exoskeleton's numbers: motors of rehabilitation exoskeletons give tens of N·m
+# (the paper sizes 60 / 40 N·m); 500 N·m is beyond any wearable joint. Parts weigh kilograms.
+_MAX_TORQUE_NM = 500.0
+_MIN_LINK_KG = 0.05
+_MAX_PART_KG = 50.0
 
 
 class ExoConfig(Section):
@@ -57,19 +58,36 @@ class ExoConfig(Section):
     actuated: Literal["both", "impaired"] = Field(
         "both", description="motors on both legs, or on the impaired leg only"
     )
-    hip_peak_torque_nm: float = Field(80.0, gt=0.0, description="hip motor hardware peak, N·m")
-    knee_peak_torque_nm: float = Field(60.0, gt=0.0, description="knee motor hardware peak, N·m")
-    hip_design_limit_nm: float = Field(60.0, gt=0.0, description="paper's hip sizing, N·m")
-    knee_design_limit_nm: float = Field(40.0, gt=0.0, description="paper's knee sizing, N·m")
-    torque_rate_limit_nm_per_s: float | None = Field(
-        None, gt=0.0, description="optional slew-rate limit of each motor, N·m/s"
+    hip_peak_torque_nm: float = Field(
+        80.0, gt=0.0, le=_MAX_TORQUE_NM, description="hip motor hardware peak, N·m"
     )
-    thigh_link_kg: float = Field(1.5, ge=0.0, description="thigh link with cuff and straps, kg")
-    shank_link_kg: float = Field(1.5, ge=0.0, description="shank link with cuff and adjuster, kg")
-    foot_kg: float = Field(0.5, ge=0.0, description="foot plate and ankle strut, kg")
-    hip_motor_kg: float = Field(1.2, ge=0.0, description="hip actuator (on the waist frame), kg")
+    knee_peak_torque_nm: float = Field(
+        60.0, gt=0.0, le=_MAX_TORQUE_NM, description="knee motor hardware peak, N·m"
+    )
+    hip_design_limit_nm: float = Field(
+        60.0, gt=0.0, le=_MAX_TORQUE_NM, description="paper's hip sizing, N·m"
+    )
+    knee_design_limit_nm: float = Field(
+        40.0, gt=0.0, le=_MAX_TORQUE_NM, description="paper's knee sizing, N·m"
+    )
+    torque_rate_limit_nm_per_s: float | None = Field(
+        None, gt=0.0, le=1e6, description="optional slew-rate limit of each motor, N·m/s"
+    )
+    # A link is a body of its own: it needs a mass (MuJoCo cannot move a massless body).
+    thigh_link_kg: float = Field(
+        1.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="thigh link with cuff and straps, kg"
+    )
+    shank_link_kg: float = Field(
+        1.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="shank link with cuff and adjuster, kg"
+    )
+    foot_kg: float = Field(
+        0.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="foot plate and ankle strut, kg"
+    )
+    hip_motor_kg: float = Field(
+        1.2, ge=0.0, le=_MAX_PART_KG, description="hip actuator (on the waist frame), kg"
+    )
     knee_motor_kg: float = Field(
-        1.0, ge=0.0, description="knee actuator (a point mass at the knee), kg"
+        1.0, ge=0.0, le=_MAX_PART_KG, description="knee actuator (a point mass at the knee), kg"
     )
 
     @model_validator(mode="after")
@@ -98,13 +116,17 @@ class ExoConfig(Section):
 class AnkleConfig(Section):
     """The passive ankle of the exoskeleton (no motor): a spring-damper about neutral."""
 
-    stiffness_nm_per_rad: float = Field(20.0, ge=0.0, description="spring about 0°, N·m/rad")
-    damping_nm_s_per_rad: float = Field(1.0, ge=0.0, description="viscous damping, N·m·s/rad")
+    stiffness_nm_per_rad: float = Field(
+        20.0, ge=0.0, le=2000.0, description="spring about 0°, N·m/rad"
+    )
+    damping_nm_s_per_rad: float = Field(
+        1.0, ge=0.0, le=200.0, description="viscous damping, N·m·s/rad"
+    )
     range_deg: Range = Field((-20.0, 45.0), description="dorsiflexion stops, deg (Table 3)")
 
     @model_validator(mode="after")
     def _valid_range(self) -> AnkleConfig:
-        _check_range("ankle.range_deg", self.range_deg, -90.0, 90.0)
+        check_range("ankle.range_deg", self.range_deg, -90.0, 90.0)
         return self
 
     @property
@@ -126,7 +148,10 @@ class JointImpairmentConfig(Section):
         (0.0, 0.0), description="velocity-dependent resistance above the threshold, N·m·s/rad"
     )
     spasticity_threshold_deg_s: float = Field(
-        60.0, ge=0.0, description="stretch velocity above which spasticity resists, deg/s"
+        60.0,
+        ge=0.0,
+        le=2000.0,
+        description="stretch velocity above which spasticity resists, deg/s",
     )
     spasticity_direction: Literal["both", "flexion", "extension"] = Field(
         "both",
@@ -138,10 +163,10 @@ class JointImpairmentConfig(Section):
 
     @model_validator(mode="after")
     def _valid(self) -> JointImpairmentConfig:
-        _check_range("strength", self.strength, 0.0, 1.0)
-        _check_range("spasticity_nm_s_per_rad", self.spasticity_nm_s_per_rad, 0.0, 1e3)
+        check_range("strength", self.strength, 0.0, 1.0)
+        check_range("spasticity_nm_s_per_rad", self.spasticity_nm_s_per_rad, 0.0, 1e3)
         if self.rom_deg is not None:
-            _check_range("rom_deg", self.rom_deg, -180.0, 180.0)
+            check_range("rom_deg", self.rom_deg, -180.0, 180.0)
         return self
 
 
@@ -166,22 +191,26 @@ class NeuralConfig(Section):
     8(3):e59935; the defaults are assumptions of that order). Damping k_v = 2ζ √(k_p I).
     """
 
-    hip_peak_nm_per_kg: float = Field(1.8, gt=0.0, description="healthy hip peak, N·m/kg")
-    knee_peak_nm_per_kg: float = Field(2.0, gt=0.0, description="healthy knee peak, N·m/kg")
-    ankle_peak_nm_per_kg: float = Field(2.0, gt=0.0, description="healthy ankle peak, N·m/kg")
+    hip_peak_nm_per_kg: float = Field(1.8, gt=0.0, le=10.0, description="healthy hip peak, N·m/kg")
+    knee_peak_nm_per_kg: float = Field(
+        2.0, gt=0.0, le=10.0, description="healthy knee peak, N·m/kg"
+    )
+    ankle_peak_nm_per_kg: float = Field(
+        2.0, gt=0.0, le=10.0, description="healthy ankle peak, N·m/kg"
+    )
     natural_frequency_hz: float = Field(
-        4.0, gt=0.0, description="bandwidth of the wearer's joint tracking, Hz"
+        4.0, gt=0.0, le=20.0, description="bandwidth of the wearer's joint tracking, Hz"
     )
     hip_stiffness_nm_per_rad_per_kg: float = Field(
-        3.0, ge=0.0, description="least hip servo stiffness (stance), N·m/rad per kg"
+        3.0, ge=0.0, le=50.0, description="least hip servo stiffness (stance), N·m/rad per kg"
     )
     knee_stiffness_nm_per_rad_per_kg: float = Field(
-        3.0, ge=0.0, description="least knee servo stiffness (stance), N·m/rad per kg"
+        3.0, ge=0.0, le=50.0, description="least knee servo stiffness (stance), N·m/rad per kg"
     )
     ankle_stiffness_nm_per_rad_per_kg: float = Field(
-        5.0, ge=0.0, description="least ankle servo stiffness (stance), N·m/rad per kg"
+        5.0, ge=0.0, le=50.0, description="least ankle servo stiffness (stance), N·m/rad per kg"
     )
-    damping_ratio: float = Field(1.0, gt=0.0, description="of the wearer's joint tracking")
+    damping_ratio: float = Field(1.0, gt=0.0, le=10.0, description="of the wearer's joint tracking")
 
 
 class SupportConfig(Section):
@@ -198,7 +227,9 @@ class SupportConfig(Section):
     walking_speed_m_s: float | None = Field(
         None,
         gt=0.0,
-        description="belt / walking speed, m/s; None: the gait's own (stride length / T)",
+        le=2.5,
+        description="belt / walking speed, m/s (walking ends near 2.5); None: the gait's own "
+        "(stride length / T)",
     )
 
 
@@ -206,19 +237,36 @@ class GaitConfig(Section):
     """The reference gait (:func:`exo_rl.gait.reference.load_gait`)."""
 
     preset: Literal["opensim_refit", "paper"] = "opensim_refit"
-    stride_time_s: float | None = Field(None, gt=0.0, description="None: the preset's stride")
+    stride_time_s: float | None = Field(
+        None,
+        ge=0.5,
+        le=3.0,
+        description="s; None: the preset's stride (adults walk 0.9-1.6 s strides, slower after "
+        "stroke)",
+    )
 
 
 class SimConfig(Section):
     """Simulation timing and solver (see ``exo_rl/assets/README.md`` for the choices)."""
 
-    timestep_s: float = Field(0.002, gt=0.0, description="physics step, s")
-    control_dt_s: float = Field(
-        0.02, gt=0.0, description="policy step, s (50 Hz; exo_rl/assets/README.md says why)"
+    timestep_s: float = Field(
+        0.002,
+        ge=1e-5,
+        le=0.05,
+        description="physics step, s (whether it holds the model is checked on the built model)",
     )
-    episode_duration_s: float = Field(10.0, gt=0.0, description="time limit, s")
+    control_dt_s: float = Field(
+        0.02,
+        gt=0.0,
+        le=0.1,
+        description="policy step, s (50 Hz; exo_rl/assets/README.md says why; a loop slower "
+        "than 10 Hz cannot follow a gait cycle)",
+    )
+    episode_duration_s: float = Field(10.0, gt=0.0, le=3600.0, description="time limit, s")
     integrator: Literal["implicitfast", "Euler", "RK4", "implicit"] = "implicitfast"
-    floor_friction: float = Field(1.0, gt=0.0, description="sliding friction of the floor/belt")
+    floor_friction: float = Field(
+        1.0, gt=0.0, le=10.0, description="sliding friction of the floor/belt"
+    )
 
     @model_validator(mode="after")
     def _integral_ratios(self) -> SimConfig:
@@ -239,71 +287,16 @@ class SimConfig(Section):
         return round(self.episode_duration_s / self.control_dt_s)
 
 
-class RewardWeights(Section):
-    """Weight of each reward term (:mod:`exo_rl.envs.rewards`), one field per term.
-
-    The reward is Σ weight · term over these fields, in this order; the terms are >= 0, so
-    penalties take negative weights and 0 switches a term off. A term a config leaves out keeps
-    its default weight, like any other key (before these were typed fields, an omitted term
-    weighed 0).
-    """
-
-    tracking_exp: float = Field(1.0, description="exp(-(error / sigma)²) joint tracking")
-    design_limit_l1: float = Field(-10.0, description="Σ relative excess over the design limits")
-    design_limit_l2: float = Field(-1.0, description="Σ squared relative excess over the limits")
-    effort_l2: float = Field(-0.05, description="mean squared torque / hardware peak")
-    action_rate_l2: float = Field(-0.05, description="mean squared change of the action")
-
-    @model_validator(mode="before")
-    @classmethod
-    def _known_terms(cls, data: object) -> object:
-        if isinstance(data, dict):
-            known = tuple(cls.model_fields)
-            unknown = sorted(str(name) for name in set(data) - set(known))
-            if unknown:
-                hints = []
-                for name in unknown:
-                    close = difflib.get_close_matches(name, known, n=1)
-                    hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-                raise ValueError(
-                    f"unknown reward term(s) {', '.join(hints)}; known: {', '.join(known)}"
-                )
-        return data
-
-
-# The reward terms, in the order the reward sums them (the fields of RewardWeights).
-TERM_NAMES: tuple[str, ...] = tuple(RewardWeights.model_fields)
-
-
-class RewardConfig(Section):
-    """Reward weights by term name and the terms' parameters (:mod:`exo_rl.envs.rewards`)."""
-
-    weights: RewardWeights = RewardWeights()
-    tracking_sigma_deg: float = Field(
-        10.0, gt=0.0, description="tracking error at which tracking_exp falls to 1/e, deg"
-    )
-    impaired_leg_weight: float = Field(
-        3.0, ge=0.0, description="weight of the impaired leg's error against the healthy leg's 1"
-    )
-
-    @property
-    def tracking_sigma_rad(self) -> float:
-        """Tracking kernel width, rad."""
-        return math.radians(self.tracking_sigma_deg)
-
-    def term_weights(self) -> tuple[float, ...]:
-        """The weights in :data:`TERM_NAMES` order."""
-        return tuple(getattr(self.weights, name) for name in TERM_NAMES)
-
-
 class ObservationConfig(Section):
     """What the policy sees besides the current state (layout: :mod:`exo_rl.envs.observations`)."""
 
     lookahead_s: tuple[float, ...] = Field(
-        (0.05, 0.1, 0.2), description="times ahead at which the reference is also shown, s"
+        (0.05, 0.1, 0.2),
+        max_length=16,
+        description="times ahead at which the reference is also shown, s",
     )
     velocity_clip_deg_s: float = Field(
-        1500.0, gt=0.0, description="joint velocities are clipped to ± this, deg/s"
+        1500.0, gt=0.0, le=1e5, description="joint velocities are clipped to ± this, deg/s"
     )
 
     @model_validator(mode="after")
@@ -317,7 +310,10 @@ class TerminationConfig(Section):
     """When an episode ends on physical failure (the time limit truncates; see ``sim``)."""
 
     joint_stop_tolerance_deg: float = Field(
-        10.0, gt=0.0, description="a joint this far beyond its mechanical stop ends the episode"
+        10.0,
+        gt=0.0,
+        le=90.0,
+        description="a joint this far beyond its mechanical stop ends the episode",
     )
     collapse_height_fraction: float = Field(
         0.6,
@@ -346,3 +342,12 @@ class EnvConfig(Section):
     reward: RewardConfig = RewardConfig()
     observation: ObservationConfig = ObservationConfig()
     termination: TerminationConfig = TerminationConfig()
+
+    @model_validator(mode="after")
+    def _motors_follow_a_side(self) -> EnvConfig:
+        if self.exo.actuated == "impaired" and self.impairment.side == "random":
+            raise ValueError(
+                "env.exo.actuated: 'impaired' needs a fixed env.impairment.side (left or "
+                "right), got 'random': the motors are fitted to one leg"
+            )
+        return self

@@ -8,7 +8,12 @@ Overrides ``dotted.key=value`` (``train.py --set ppo.learning_rate=1e-4``) are m
 same way; their values are YAML (``true``, ``[64, 64]``, ``1e-4``).
 
 Files are read as ``yaml.safe_load`` reads them (plain data, no tags), except that a key given
-twice in one mapping is an error rather than silently the last. Every problem is reported as one
+twice in one mapping is an error rather than silently the last, and that a file must hold a
+setting (an empty file is refused rather than read as every default). A section left empty
+(``ppo:`` with its keys commented out) changes nothing; a section set to ``null`` is an error.
+A file is read only if it is a plain configuration: at most :data:`MAX_DEPTH` levels of
+nesting, at most :data:`MAX_VALUES` values with every alias expanded (no "billion laughs"), and
+no alias inside the value it names. Every problem is reported as one
 :class:`ConfigError` naming the file, with one line per problem giving the dotted key, the value
 given and what was expected, e.g.::
 
@@ -37,12 +42,16 @@ from exo_rl.config.problems import (
     Sources,
     bool_problems,
     in_schema_order,
+    is_section,
     show,
     type_name,
     valid_keys,
     validation_problems,
 )
 from exo_rl.config.run import RunConfig
+
+MAX_DEPTH = 32  # nesting levels a file may have (the schema needs 5)
+MAX_VALUES = 100_000  # values a file may expand to, each alias counted as what it names
 
 
 class ConfigError(ValueError):
@@ -164,7 +173,13 @@ def _read_mapping(path: Path) -> dict[str, Any]:
     except yaml.YAMLError as error:
         raise ConfigError(str(path), [_yaml_problem(error)]) from error
     if data is None:
-        return {}
+        raise ConfigError(
+            str(path),
+            [
+                "the file holds no settings; to train with every default, extend the base "
+                "config ('extends: base.yaml' in configs/) or give at least a 'name'"
+            ],
+        )
     if not isinstance(data, dict):
         keys = ", ".join(valid_keys(()))
         raise ConfigError(
@@ -174,11 +189,83 @@ def _read_mapping(path: Path) -> dict[str, Any]:
                 f"got {type_name(data)} {show(data)}"
             ],
         )
-    return data
+    kept: dict[str, Any] = _without_empty(data, ())
+    return kept
+
+
+class _Empty:
+    """A value left empty in a file (``key:`` with nothing after it), as opposed to ``null``."""
+
+
+_EMPTY = _Empty()
+
+
+def _without_empty(data: Any, at: KeyPath) -> Any:
+    """``data`` with empty sections dropped and every other empty value None (YAML's null)."""
+    if isinstance(data, dict):
+        return {
+            key: _without_empty(value, (*at, key))
+            for key, value in data.items()
+            if not (value is _EMPTY and is_section((*at, key)))
+        }
+    if isinstance(data, list):
+        return [_without_empty(item, (*at, i)) for i, item in enumerate(data)]
+    return None if data is _EMPTY else data
 
 
 class _Loader(yaml.SafeLoader):
-    """``yaml.safe_load``'s loader, refusing duplicate keys (PyYAML keeps the last silently)."""
+    """``yaml.safe_load``'s loader for configs: no duplicate keys, bounded, empty kept apart.
+
+    PyYAML keeps the last of duplicate keys silently; it follows a recursive alias into an
+    endless structure and nests as deep as Python's stack; and it reads ``key:`` and
+    ``key: null`` alike. This loader refuses the first three with a mark (file, line) and reads
+    an empty value as :data:`_EMPTY`.
+    """
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._open_anchors: list[str] = []
+
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+        """Composes a node, refusing deep nesting and an alias to a value still open."""
+        event = self.peek_event()  # type: ignore[no-untyped-call]
+        mark: Any = event.start_mark
+        if isinstance(event, yaml.AliasEvent):
+            if event.anchor in self._open_anchors:
+                raise yaml.composer.ComposerError(
+                    None,
+                    None,
+                    f"the alias *{event.anchor} lies inside the value it names (a recursive alias)",
+                    mark,
+                )
+            return super().compose_node(parent, index)
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise yaml.composer.ComposerError(
+                None, None, f"values nested more than {MAX_DEPTH} levels deep", mark
+            )
+        anchor = getattr(event, "anchor", None)
+        if anchor is not None:
+            self._open_anchors.append(anchor)
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+            if anchor is not None:
+                self._open_anchors.pop()
+
+    def construct_document(self, node: yaml.Node) -> Any:
+        """The document's data, once its size with every alias expanded is known to be sane."""
+        size = _expanded_size(node, {})
+        if size > MAX_VALUES:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"the file expands to {size:,} values with its aliases, more than {MAX_VALUES:,}",
+                node.start_mark,
+            )
+        return super().construct_document(node)
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         """The mapping of ``node``; raises ConstructorError on a key given twice."""
@@ -197,6 +284,27 @@ class _Loader(yaml.SafeLoader):
                 )
             first[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep)
+
+
+def _construct_null(loader: _Loader, node: yaml.ScalarNode) -> object:
+    return _EMPTY if node.value == "" else None
+
+
+_Loader.add_constructor("tag:yaml.org,2002:null", _construct_null)
+
+
+def _expanded_size(node: yaml.Node, memo: dict[int, int]) -> int:
+    """Values under ``node`` counting an aliased node once per use (memoised by identity)."""
+    key = id(node)
+    if key not in memo:
+        memo[key] = 1
+        if isinstance(node, yaml.SequenceNode):
+            memo[key] += sum(_expanded_size(item, memo) for item in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            memo[key] += sum(
+                _expanded_size(k, memo) + _expanded_size(v, memo) for k, v in node.value
+            )
+    return memo[key]
 
 
 def _yaml_problem(error: yaml.YAMLError) -> str:
@@ -218,13 +326,9 @@ def _merge(
     out = dict(base)
     for key, value in over.items():
         path = (*at, key)
-        if isinstance(out.get(key), dict):
-            if value is None:
-                # An empty section (`ppo:` with every key commented out) changes nothing.
-                continue
-            if isinstance(value, dict):
-                out[key] = _merge(out[key], value, label, sources, path)
-                continue
+        if isinstance(out.get(key), dict) and isinstance(value, dict):
+            out[key] = _merge(out[key], value, label, sources, path)
+            continue
         for known in [p for p in sources if p[: len(path)] == path]:
             del sources[known]
         out[key] = value
@@ -258,7 +362,7 @@ def _apply_overrides(
             problems.append(f"--set {text!r}: '{EXTENDS_KEY}' can only be given in a file")
             continue
         try:
-            value = yaml.safe_load(raw)
+            value = _without_empty(yaml.load(raw, Loader=_Loader), tuple(parts))
         except yaml.YAMLError as error:
             problems.append(f"--set {text!r}: the value is not valid YAML: {_yaml_problem(error)}")
             continue

@@ -54,14 +54,15 @@ _EXPECTED = {
     "tuple_type": "a list",
     "list_type": "a list",
     "dict_type": "a mapping of keys",
-    "model_type": "a mapping of keys (a section)",
-    "model_attributes_type": "a mapping of keys (a section)",
+    "model_type": "a mapping of keys (a section; leave it out for its defaults)",
+    "model_attributes_type": "a mapping of keys (a section; leave it out for its defaults)",
     "greater_than": "a number > {gt}",
     "greater_than_equal": "a number >= {ge}",
     "less_than": "a number < {lt}",
     "less_than_equal": "a number <= {le}",
     "literal_error": "one of {expected}",
     "string_pattern_mismatch": "a string matching {pattern}",
+    "string_too_long": "at most {max_length} characters",
     "too_short": "at least {min_length} item(s)",
     "too_long": "at most {max_length} item(s)",
 }
@@ -90,9 +91,15 @@ def validation_problems(error: ValidationError, source: str, sources: Sources) -
     Returns:
         The problems, one or more lines per error, in pydantic's order.
     """
+    details = error.errors(include_url=False)
+    item_errors = {
+        tuple(d["loc"][:-1]) for d in details if d["loc"] and isinstance(d["loc"][-1], int)
+    }
     return [
         (tuple(detail["loc"]), line)
-        for detail in error.errors(include_url=False)
+        for detail in details
+        # pydantic adds "too short" to a list whose items failed (it counts only valid ones).
+        if not (detail["type"] == "too_short" and tuple(detail["loc"]) in item_errors)
         for line in _describe(detail, source, sources)
     ]
 
@@ -106,6 +113,11 @@ def valid_keys(at: KeyPath) -> list[str]:
     """The keys a file may give at ``at`` (the top level: ``extends`` and the sections)."""
     model = _model_at(at)
     return [*([] if at else [EXTENDS_KEY]), *(model.model_fields if model else ())]
+
+
+def is_section(at: KeyPath) -> bool:
+    """Whether the key path ``at`` names a section of :class:`RunConfig` (``env.wearer``)."""
+    return bool(at) and _model_at(at) is not None
 
 
 def _bool_problems(data: Mapping[Any, Any], model: type[BaseModel], at: KeyPath) -> list[Problem]:

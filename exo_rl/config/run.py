@@ -13,17 +13,30 @@ over the vectorised environments, as stable-baselines3 counts ``num_timesteps``.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, model_validator
 
-from exo_rl.config.env import EnvConfig, Section, whole_multiple
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import Section, whole_multiple
 
 BaselineName = Literal["zero", "lagrange", "lagrange_pd"]
 BASELINE_NAMES: tuple[BaselineName, ...] = ("zero", "lagrange", "lagrange_pd")
 
 # Largest seed numpy accepts (np.random.seed takes 32-bit unsigned integers).
 _MAX_SEED = 2**32 - 1
+
+# The seeds of training besides its envs' (train.seed + i): the periodic evaluations' env, and
+# the envs of a resumed session, placed apart so that no two roles share a seed.
+EVAL_SEED_OFFSET = 10_000
+RESUME_SEED_OFFSET = 20_000
+
+# Sizes a laptop can allocate: the rollout buffer holds this many steps at most, a network
+# this many units per layer and layers.
+_MAX_ROLLOUT_STEPS = 2**20
+_MAX_WIDTH = 4096
+_MAX_LAYERS = 16
 
 
 def _whole_number(value: object) -> object:
@@ -53,37 +66,38 @@ Count = Annotated[int, BeforeValidator(_whole_number)]
 class PPOConfig(Section):
     """Hyperparameters of stable-baselines3's PPO (names as its keyword arguments)."""
 
-    learning_rate: float = Field(
-        3e-4, gt=0.0, le=1.0, allow_inf_nan=False, description="Adam step size"
-    )
+    learning_rate: float = Field(3e-4, gt=0.0, le=1.0, description="Adam step size")
     n_steps: Count = Field(
-        1024, ge=1, description="steps collected per environment and rollout (per env)"
+        1024,
+        ge=1,
+        le=_MAX_ROLLOUT_STEPS,
+        description="steps collected per environment and rollout (per env)",
     )
     batch_size: Count = Field(
-        256, ge=2, description="minibatch size, steps (SB3 requires > 1 to normalise advantages)"
+        256,
+        ge=2,
+        le=_MAX_ROLLOUT_STEPS,
+        description="minibatch size, steps (SB3 requires > 1 to normalise advantages)",
     )
-    n_epochs: Count = Field(10, ge=1, description="passes over each rollout")
-    gamma: float = Field(0.99, ge=0.0, le=1.0, allow_inf_nan=False, description="discount")
-    gae_lambda: float = Field(
-        0.95, ge=0.0, le=1.0, allow_inf_nan=False, description="GAE bias/variance trade-off"
-    )
-    clip_range: float = Field(
-        0.2, gt=0.0, le=1.0, allow_inf_nan=False, description="PPO ratio clip, dimensionless"
-    )
-    ent_coef: float = Field(0.0, ge=0.0, allow_inf_nan=False, description="entropy bonus weight")
-    vf_coef: float = Field(0.5, ge=0.0, allow_inf_nan=False, description="value loss weight")
+    n_epochs: Count = Field(10, ge=1, le=1000, description="passes over each rollout")
+    gamma: float = Field(0.99, ge=0.0, le=1.0, description="discount")
+    gae_lambda: float = Field(0.95, ge=0.0, le=1.0, description="GAE bias/variance trade-off")
+    clip_range: float = Field(0.2, gt=0.0, le=1.0, description="PPO ratio clip, dimensionless")
+    ent_coef: float = Field(0.0, ge=0.0, le=1.0, description="entropy bonus weight")
+    vf_coef: float = Field(0.5, ge=0.0, le=100.0, description="value loss weight")
     max_grad_norm: float = Field(
-        0.5, gt=0.0, allow_inf_nan=False, description="gradient clipping, global L2 norm"
+        0.5, gt=0.0, le=1e3, description="gradient clipping, global L2 norm"
     )
     target_kl: float | None = Field(
         None,
         gt=0.0,
-        allow_inf_nan=False,
+        le=10.0,
         description="stop an update's epochs early above this KL divergence; None: never",
     )
-    net_arch: tuple[Annotated[Count, Field(ge=1)], ...] = Field(
+    net_arch: tuple[Annotated[Count, Field(ge=1, le=_MAX_WIDTH)], ...] = Field(
         (128, 128),
         min_length=1,
+        max_length=_MAX_LAYERS,
         description="hidden layer widths of the policy and of the value network",
     )
     activation: Literal["tanh", "relu"] = Field("tanh", description="hidden layer activation")
@@ -91,7 +105,6 @@ class PPOConfig(Section):
         -1.0,
         ge=-10.0,
         le=2.0,
-        allow_inf_nan=False,
         description="initial log standard deviation of the Gaussian policy, in normalised "
         "action units (actions lie in [-1, 1]; -1 gives a std of 0.37)",
     )
@@ -102,9 +115,9 @@ class TrainConfig(Section):
     """How training runs (budget, vectorisation, normalisation, checkpoints)."""
 
     total_timesteps: Count = Field(
-        1_000_000, ge=1, description="training budget, environment steps over all envs"
+        1_000_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
     )
-    n_envs: Count = Field(8, ge=1, description="parallel environments")
+    n_envs: Count = Field(8, ge=1, le=256, description="parallel environments")
     vec_env: Literal["dummy", "subproc"] = Field(
         "dummy", description="dummy: environments in this process; subproc: one process each"
     )
@@ -112,7 +125,8 @@ class TrainConfig(Section):
         0,
         ge=0,
         le=_MAX_SEED,
-        description="seed of PPO and of the training environments (env i gets seed + i)",
+        description="seed of PPO and of the training environments (env i gets seed + i; "
+        "the seeds training uses: TrainConfig.seed_ranges)",
     )
     normalize_observation: bool = Field(True, description="running mean/std of observations")
     normalize_reward: bool = Field(True, description="scale rewards by the return's running std")
@@ -122,13 +136,47 @@ class TrainConfig(Section):
     eval_every_steps: Count = Field(
         100_000, ge=1, description="evaluate during training every this many steps (all envs)"
     )
-    eval_episodes: Count = Field(4, ge=1, description="episodes per evaluation during training")
+    eval_episodes: Count = Field(
+        4, ge=1, le=1000, description="episodes per evaluation during training"
+    )
     residual: bool = Field(
         True,
         description="True: the policy's action adds to the Lagrange feedforward baseline "
         "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
     )
     progress_bar: bool = Field(True, description="show a progress bar while training")
+
+    def session_seed(self, resumed_from_steps: int | None = None) -> int:
+        """The first seed of a session's training envs (env i gets it + i).
+
+        A fresh run uses ``seed``; a session resumed from the k-th checkpoint (its steps
+        rounded up to a whole number of checkpoint intervals) uses fresh seeds of its own,
+        ``seed + RESUME_SEED_OFFSET + n_envs * k``, so that it does not replay the first
+        session's episodes.
+        """
+        if resumed_from_steps is None:
+            return self.seed
+        k = max(1, math.ceil(resumed_from_steps / self.checkpoint_every_steps))
+        return self.seed + RESUME_SEED_OFFSET + self.n_envs * k
+
+    @property
+    def periodic_eval_seed(self) -> int:
+        """The seed of the env of the evaluations during training."""
+        return self.seed + EVAL_SEED_OFFSET
+
+    def seed_ranges(self) -> tuple[tuple[int, int, str], ...]:
+        """Every seed training may use: (first, last, what), inclusive ranges."""
+        checkpoints = math.ceil(self.total_timesteps / self.checkpoint_every_steps)
+        first_resume = self.session_seed(1)
+        return (
+            (self.seed, self.seed + self.n_envs - 1, "the training envs"),
+            (self.periodic_eval_seed, self.periodic_eval_seed, "the evaluations during training"),
+            (
+                first_resume,
+                first_resume + self.n_envs * checkpoints - 1,
+                "the envs of resumed sessions",
+            ),
+        )
 
 
 class LagrangeConfig(Section):
@@ -141,7 +189,6 @@ class LagrangeConfig(Section):
         1.0,
         ge=0.0,
         le=1.0,
-        allow_inf_nan=False,
         description="fraction of the Lagrange torque the exoskeleton supplies, 0-1",
     )
     phases: Literal["all", "swing"] = Field(
@@ -152,18 +199,10 @@ class LagrangeConfig(Section):
 class PDConfig(Section):
     """Gains of the PD feedback on the reference gait (the ``lagrange_pd`` baseline)."""
 
-    hip_kp_nm_per_rad: float = Field(
-        100.0, ge=0.0, allow_inf_nan=False, description="hip stiffness, N·m/rad"
-    )
-    knee_kp_nm_per_rad: float = Field(
-        60.0, ge=0.0, allow_inf_nan=False, description="knee stiffness, N·m/rad"
-    )
-    hip_kd_nm_s_per_rad: float = Field(
-        5.0, ge=0.0, allow_inf_nan=False, description="hip damping, N·m·s/rad"
-    )
-    knee_kd_nm_s_per_rad: float = Field(
-        3.0, ge=0.0, allow_inf_nan=False, description="knee damping, N·m·s/rad"
-    )
+    hip_kp_nm_per_rad: float = Field(100.0, ge=0.0, description="hip stiffness, N·m/rad")
+    knee_kp_nm_per_rad: float = Field(60.0, ge=0.0, description="knee stiffness, N·m/rad")
+    hip_kd_nm_s_per_rad: float = Field(5.0, ge=0.0, description="hip damping, N·m·s/rad")
+    knee_kd_nm_s_per_rad: float = Field(3.0, ge=0.0, description="knee damping, N·m·s/rad")
 
 
 class BaselinesConfig(Section):
@@ -176,19 +215,19 @@ class BaselinesConfig(Section):
 class EvaluationConfig(Section):
     """Evaluation after training, on held-out seeds."""
 
-    episodes: Count = Field(8, ge=1, description="episodes per controller")
+    episodes: Count = Field(8, ge=1, le=10_000, description="episodes per controller")
     seed: Count = Field(
         1000,
         ge=0,
         le=_MAX_SEED,
-        description="first evaluation seed (episode k uses seed + k); must not overlap the "
-        "training environments' seeds",
+        description="first evaluation seed (episode k uses seed + k); must not overlap any "
+        "seed training uses (TrainConfig.seed_ranges)",
     )
     baselines: tuple[BaselineName, ...] = Field(
         BASELINE_NAMES, description="analytic controllers evaluated beside the policy"
     )
     episode_duration_s: float | None = Field(
-        None, gt=0.0, allow_inf_nan=False, description="episode length, s; None: env.sim's"
+        None, gt=0.0, le=3600.0, description="episode length, s; None: env.sim's"
     )
 
     @model_validator(mode="after")
@@ -246,6 +285,7 @@ class RunConfig(Section):
     name: str = Field(
         "default",
         pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$",
+        max_length=64,
         description="run name (part of the run folder name): letters, digits, '_', '-', '.'",
     )
     env: EnvConfig = EnvConfig()
@@ -271,6 +311,11 @@ class RunConfig(Section):
                 f"ppo.n_steps * train.n_envs ({n_steps} * {n_envs} = {rollout}) must be > 1 "
                 "(PPO normalises advantages over the rollout)"
             ]
+        if rollout > _MAX_ROLLOUT_STEPS:
+            return [
+                f"ppo.n_steps * train.n_envs ({n_steps} * {n_envs} = {rollout}) must be <= "
+                f"{_MAX_ROLLOUT_STEPS} (the rollout buffer must fit in memory)"
+            ]
         if rollout % batch:
             return [
                 f"ppo.batch_size ({batch}) must divide ppo.n_steps * train.n_envs "
@@ -287,13 +332,27 @@ class RunConfig(Section):
                 f"evaluation.episode_duration_s ({duration}) must be a whole multiple of "
                 f"env.sim.control_dt_s ({control_dt})"
             )
-        train_lo, train_hi = self.train.seed, self.train.seed + self.train.n_envs - 1
+        ranges = self.train.seed_ranges()
         eval_lo, eval_hi = self.evaluation.seed, self.evaluation.seed + self.evaluation.episodes - 1
-        if eval_lo <= train_hi and train_lo <= eval_hi:
+        for lo, hi, what in ranges:
+            if eval_lo <= hi and lo <= eval_hi:
+                problems.append(
+                    f"evaluation seeds {eval_lo}..{eval_hi} (evaluation.seed, "
+                    f"evaluation.episodes) overlap the seeds of {what}, {lo}..{hi} (from "
+                    "train.seed, train.n_envs, train.total_timesteps, "
+                    "train.checkpoint_every_steps): evaluation must use held-out seeds"
+                )
+        highest = max(hi for _, hi, _ in ranges)
+        if highest > _MAX_SEED:
             problems.append(
-                f"evaluation seeds {eval_lo}..{eval_hi} (evaluation.seed, evaluation.episodes) "
-                f"overlap the training environments' seeds {train_lo}..{train_hi} (train.seed, "
-                "train.n_envs): evaluation must use held-out seeds"
+                f"train.seed ({self.train.seed}) leaves training seeds up to {highest}, above "
+                f"{_MAX_SEED} (the largest seed numpy takes): lower train.seed, or fewer "
+                "checkpoints (train.checkpoint_every_steps)"
+            )
+        if eval_hi > _MAX_SEED:
+            problems.append(
+                f"evaluation seeds reach {eval_hi} (evaluation.seed + evaluation.episodes - 1), "
+                f"above {_MAX_SEED} (the largest seed numpy takes)"
             )
         return problems
 

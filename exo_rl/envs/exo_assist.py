@@ -54,7 +54,8 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
-from exo_rl.config.env import TERM_NAMES, EnvConfig
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics

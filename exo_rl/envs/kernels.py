@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config.env import TERM_NAMES
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.observations import write_observation
 from exo_rl.envs.physics import foot_contacts

@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config.env import TERM_NAMES
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs.compiled import compiled
 
 FloatArray = NDArray[np.float64]

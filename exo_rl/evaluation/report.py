@@ -234,6 +234,19 @@ def _metrics_json(
     return json.dumps(to_jsonable(document, strict=True), indent=2, allow_nan=False) + "\n"
 
 
+def prepare_folder(out_dir: Path) -> None:
+    """Creates the report's folder and checks that it can be written, before anything is run.
+
+    Raises:
+        OSError: the folder cannot be created or written (a file in the way, no permission).
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    probe = out_dir / ".write-test"
+    probe.write_text("")
+    probe.unlink()
+
+
 def write_report(
     records: Mapping[str, Sequence[EpisodeRecord]],
     out_dir: Path,

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl import names
-from exo_rl.config.env import TERM_NAMES, EnvConfig, SimConfig
+from exo_rl.config.env import EnvConfig, SimConfig
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import MOTORS_PER_SIDE, N_SIDES, STEP_SHAPES, EpisodeRecord

@@ -57,9 +57,10 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
         folder, which = parse_run(spec)
         if not folder.is_dir():
             raise TrainingError(f"{folder}: no such run folder")
-        policy, trained_on = load_policy(folder, which, env_cfg=run.env)
-        name = f"PPO {folder.name}" + ("" if which == "best" else f" ({which})")
-        policies[name] = policy
+        loaded = load_policy(folder, which, env_cfg=run.env)
+        trained_on = loaded.run
+        name = f"PPO {folder.name}" + ("" if loaded.which == "best" else f" ({loaded.which})")
+        policies[name] = loaded.policy
         summary = training_summary(folder)
         trained = (
             "not finished"
@@ -67,7 +68,10 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
             else f"{summary['steps']:,} steps in {summary['wall_time_s'] / 60.0:.1f} min"
         )
         residual = ", residual on the Lagrange feedforward" if trained_on.train.residual else ""
-        notes.append(f"{name}: trained on config '{trained_on.name}', {trained}{residual}")
+        fallback = f"; {loaded.note}" if loaded.note else ""
+        notes.append(
+            f"{name}: trained on config '{trained_on.name}', {trained}{residual}{fallback}"
+        )
     for name in baselines:
         policies[name] = build_baseline(name, run.env, env.layout, run.baselines)
     if not policies:

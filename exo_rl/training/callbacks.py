@@ -1,4 +1,4 @@
-"""The SB3 callbacks of a training run: checkpoints, the best agent's statistics, reward terms.
+"""The SB3 callbacks of a training run: checkpoints and reward terms (evaluations: logs.py).
 
 Inside a callback, ``self.model`` is SB3's name for the agent being trained.
 """
@@ -10,12 +10,16 @@ from pathlib import Path
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
-from exo_rl.config.env import TERM_NAMES
-from exo_rl.training.run_folder import atomic_write, save_checkpoint
+from exo_rl.config.reward import TERM_NAMES
+from exo_rl.training.run_folder import save_checkpoint
 
 
 class CheckpointEvery(BaseCallback):
-    """Saves agent + normalisation every ``every`` steps and points ``latest.json`` at them."""
+    """Saves agent + normalisation every ``every`` steps and points ``latest.json`` at them.
+
+    Checkpoints fall at the first step count at or past each multiple of ``every``, counted
+    from step 0 over all sessions: a resumed session saves its first one at the next multiple.
+    """
 
     def __init__(self, folder: Path, every: int) -> None:
         super().__init__()
@@ -23,8 +27,8 @@ class CheckpointEvery(BaseCallback):
         self._next = every
 
     def _init_callback(self) -> None:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        self._next = (self.num_timesteps // self.every + 1) * self.every
+        # The callback's own num_timesteps is 0 until its first step; the agent's is current.
+        self._next = (self.model.num_timesteps // self.every + 1) * self.every
 
     def _on_step(self) -> bool:
         if self.num_timesteps >= self._next:
@@ -37,20 +41,6 @@ class CheckpointEvery(BaseCallback):
         stats = self.model.get_env()
         assert isinstance(stats, VecNormalize)
         save_checkpoint(self.folder, self.model, stats, self.num_timesteps)  # type: ignore[arg-type]
-
-
-class SaveBestStatistics(BaseCallback):
-    """With EvalCallback's new best agent, saves the training env's normalisation too."""
-
-    def __init__(self, path: Path) -> None:
-        super().__init__()
-        self.path = path
-
-    def _on_step(self) -> bool:
-        stats = self.model.get_env()
-        assert isinstance(stats, VecNormalize)
-        atomic_write(self.path, lambda p: stats.save(str(p)))
-        return True
 
 
 class RewardTermLogger(BaseCallback):

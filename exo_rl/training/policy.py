@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -11,12 +12,20 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.loader import load_run_config
+from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import LagrangeFeedforward
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.residual import feedforward_for, with_feedforward
-from exo_rl.training.run_folder import CONFIG_FILE, TrainingError, latest_checkpoint, saved_pair
+from exo_rl.training.run_folder import (
+    CONFIG_FILE,
+    DamagedArtefact,
+    TrainingError,
+    latest_checkpoint,
+    load_agent,
+    load_stats,
+    saved_pair,
+)
 
 
 class TrainedPolicy:
@@ -57,45 +66,86 @@ class TrainedPolicy:
         return action, state
 
 
-def _saved_files(run_dir: Path, which: str) -> tuple[Path, Path]:
-    """The agent and statistics files of ``which`` (see :func:`load_policy`)."""
+@dataclass(frozen=True)
+class LoadedPolicy:
+    """A run's trained policy as :func:`load_policy` found it.
+
+    Attributes:
+        policy: the predictor.
+        run: the run's own config.
+        which: the saved agent used (``"best"``, ``"final"`` or ``"latest"``).
+        note: why it is not the one asked for (the best agent missing), or empty.
+    """
+
+    policy: TrainedPolicy
+    run: RunConfig
+    which: str
+    note: str
+
+
+def _saved_files(run_dir: Path, which: str) -> tuple[Path, Path, str, str]:
+    """The agent and statistics files of ``which``, the one used, and why (see load_policy)."""
     if which == "latest":
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
-            raise TrainingError(f"{run_dir}: no checkpoint yet")
-        return checkpoint.agent, checkpoint.stats
+            raise TrainingError(f"{run_dir}: no checkpoint yet (checkpoints/latest.json missing)")
+        return checkpoint.agent, checkpoint.stats, which, ""
+    best_agent, best_stats = saved_pair(run_dir, "best")
+    if which == "best" and best_agent.exists() != best_stats.exists():
+        present, absent = (
+            (best_agent, best_stats) if best_agent.exists() else (best_stats, best_agent)
+        )
+        raise DamagedArtefact(
+            absent,
+            f"missing, while {present.name} is there",
+            f"evaluate {run_dir}:final or {run_dir}:latest instead",
+        )
     names = ["best", "final"] if which == "best" else [which]
-    found = [
-        pair for pair in (saved_pair(run_dir, n) for n in names) if all(p.exists() for p in pair)
-    ]
-    if not found:
-        raise TrainingError(f"{run_dir}: no {which} agent (with its normalisation) found")
-    return found[0]
+    for name in names:
+        agent, stats = saved_pair(run_dir, name)
+        if agent.exists() and stats.exists():
+            note = ""
+            if name != which:
+                note = f"no best agent ({best_agent.name} missing): the final agent was evaluated"
+            return agent, stats, name, note
+    raise TrainingError(
+        f"{run_dir}: no {which} agent with its normalisation "
+        f"({' or '.join(f'{n}_model.zip' for n in names)}); training has not finished: "
+        f"evaluate {run_dir}:latest for its newest checkpoint"
+    )
 
 
 def load_policy(
     run_dir: Path, which: str = "best", env_cfg: EnvConfig | None = None
-) -> tuple[TrainedPolicy, RunConfig]:
-    """The trained policy of a run folder and the run's config.
+) -> LoadedPolicy:
+    """The trained policy of a run folder, the run's config and the saved agent used.
 
     Args:
         run_dir: a folder written by :func:`exo_rl.training.trainer.train`.
-        which: ``"best"`` (falls back to final when there is no best agent), ``"final"``, or
-            ``"latest"`` (the newest checkpoint).
+        which: ``"best"`` (falls back to final when there is no best agent, and says so in
+            the note), ``"final"``, or ``"latest"`` (the newest checkpoint).
         env_cfg: the env the policy will act in (default: the run's own); its observation and
             action spaces must be the agent's, and a residual policy's feedforward is
             computed for it (for its wearer).
 
     Raises:
         TrainingError: a folder without a run or without that agent, or spaces that differ.
+        DamagedArtefact: a saved file that is missing or cannot be read back.
     """
     run_dir = Path(run_dir)
     config_path = run_dir / CONFIG_FILE
     if not config_path.exists():
         raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
-    run = load_run_config(config_path)
-    agent_path, stats_path = _saved_files(run_dir, which)
-    agent = PPO.load(agent_path, device="cpu")
+    try:
+        run = load_run_config(config_path)
+    except ConfigError as error:
+        raise DamagedArtefact(
+            config_path, f"not a valid run config ({error})", "train the run again"
+        ) from error
+    agent_path, stats_path, used, note = _saved_files(run_dir, which)
+    others = [w for w in ("best", "final", "latest") if w != used]
+    remedy = f"evaluate {' or '.join(f'{run_dir}:{w}' for w in others)} instead"
+    agent = load_agent(agent_path, None, remedy)
     target = run.env if env_cfg is None else env_cfg
     env = ExoAssistEnv(target)
     for what, ours, theirs in (
@@ -107,7 +157,7 @@ def load_policy(
                 f"{agent_path}: the agent {what} shape {ours}, the env it is evaluated on "
                 f"has {theirs}"
             )
-    stats = VecNormalize.load(str(stats_path), DummyVecEnv([lambda: env]))
+    stats = load_stats(stats_path, DummyVecEnv([lambda: env]), remedy)
     stats.training, stats.norm_reward = False, False
     feedforward = feedforward_for(run, env) if run.train.residual else None
-    return TrainedPolicy(agent, stats, feedforward), run
+    return LoadedPolicy(TrainedPolicy(agent, stats, feedforward), run, used, note)

@@ -15,10 +15,19 @@
       logs/                progress.csv, TensorBoard events, evaluations.npz
       monitor/             per-env episode logs (SB3 Monitor)
 
+      .lock                held by the session writing the folder (:mod:`exo_rl.training.lock`)
+
 Each ``.zip`` is a PPO agent as SB3 saves it (the file names say "model", SB3's word, and stay
 as they are so that every run folder written before still loads). Every file is written to a
 temporary name and renamed, so a run killed at any moment leaves the previous checkpoint
 complete.
+
+A folder is a run once ``config.yaml`` is in it, and ``config.yaml`` is written only when the
+session's envs and agent are built: a start that fails leaves no config. A folder with a config
+but neither a checkpoint nor a final agent (a start killed before its first checkpoint) holds
+no work, and a fresh start or a resume takes it over from step 0. Everything read back is
+checked: a file that is missing or damaged raises :class:`DamagedArtefact`, which says which
+file, what is wrong with it and what to do.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import re
 import shlex
 import sys
 from collections.abc import Callable, Sequence
@@ -35,7 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.loader import dump_run_config
 from exo_rl.config.run import RunConfig
@@ -55,6 +65,20 @@ VERSIONED_PACKAGES = (
 
 class TrainingError(RuntimeError):
     """A run cannot start or resume (a missing or mismatched run folder)."""
+
+
+class DamagedArtefact(TrainingError):
+    """A file of a run folder that is missing or cannot be read back.
+
+    Args:
+        path: the file.
+        problem: what is wrong with it.
+        remedy: what the user can do.
+    """
+
+    def __init__(self, path: Path, problem: str, remedy: str) -> None:
+        self.path, self.problem, self.remedy = path, problem, remedy
+        super().__init__(f"{path}: {problem}; {remedy}")
 
 
 @dataclass(frozen=True)
@@ -117,13 +141,99 @@ def save_checkpoint(folder: Path, agent: PPO, stats: VecNormalize, steps: int) -
 
 
 def latest_checkpoint(run_dir: Path) -> Checkpoint | None:
-    """The newest complete checkpoint of a run (``latest.json``), or None before the first."""
-    latest = run_dir / CHECKPOINTS / LATEST
+    """The newest complete checkpoint of a run (``latest.json``), or None before the first.
+
+    Raises:
+        DamagedArtefact: ``latest.json`` cannot be read, or a file it names is missing.
+    """
+    folder = Path(run_dir) / CHECKPOINTS
+    latest = folder / LATEST
     if not latest.exists():
         return None
-    entry = json.loads(latest.read_text())
-    folder = run_dir / CHECKPOINTS
-    return Checkpoint(folder / entry["model"], folder / entry["vecnormalize"], int(entry["steps"]))
+    try:
+        entry = json.loads(latest.read_text())
+        steps, agent, stats = entry["steps"], entry["model"], entry["vecnormalize"]
+        if not (isinstance(steps, int) and steps >= 0):
+            raise ValueError(f"steps must be a whole number >= 0, got {steps!r}")
+        if not (isinstance(agent, str) and isinstance(stats, str) and agent and stats):
+            raise ValueError("model and vecnormalize must name files")
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+        raise DamagedArtefact(
+            latest,
+            f"damaged ({_reason(error)}; it should read "
+            '{"steps": N, "model": "step_N.zip", "vecnormalize": "step_N_vecnormalize.pkl"})',
+            checkpoint_remedy(folder.parent),
+        ) from error
+    checkpoint = Checkpoint(folder / agent, folder / stats, steps)
+    for path in (checkpoint.agent, checkpoint.stats):
+        if not path.is_file():
+            raise DamagedArtefact(
+                path, f"missing (named by {latest})", checkpoint_remedy(folder.parent)
+            )
+    return checkpoint
+
+
+def complete_checkpoints(run_dir: Path) -> list[int]:
+    """Steps of the checkpoints whose agent and statistics are both in the folder, ascending."""
+    folder = Path(run_dir) / CHECKPOINTS
+    steps = []
+    for path in folder.glob("step_*.zip"):
+        match = re.fullmatch(r"step_(\d+)\.zip", path.name)
+        if match and (folder / f"step_{match[1]}_vecnormalize.pkl").is_file():
+            steps.append(int(match[1]))
+    return sorted(steps)
+
+
+def checkpoint_remedy(run_dir: Path) -> str:
+    """What to do when the checkpoint to resume from cannot be used."""
+    folder = Path(run_dir) / CHECKPOINTS
+    steps = complete_checkpoints(run_dir)
+    restart = "or train again into another --out (or after deleting the folder)"
+    if not steps:
+        return f"no checkpoint in {folder} is complete: {restart}"
+    listed = ", ".join(f"step_{n}" for n in steps[-3:])
+    return (
+        f"to resume from an earlier checkpoint, write its steps and file names into "
+        f"{folder / LATEST} (pairs found: {listed}), {restart}"
+    )
+
+
+def _reason(error: BaseException) -> str:
+    """An exception as a short phrase: its type and its first line."""
+    text = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {text[0]}" if text else type(error).__name__
+
+
+def load_agent(path: Path, env: VecEnv | None, remedy: str) -> PPO:
+    """The PPO agent saved at ``path`` (bound to ``env`` if given).
+
+    Raises:
+        DamagedArtefact: the file is missing or not a complete agent; ``remedy`` says what to do.
+    """
+    if not Path(path).is_file():
+        raise DamagedArtefact(path, "missing", remedy)
+    try:
+        return PPO.load(path, env=env, device="cpu")
+    except Exception as error:  # a damaged zip fails in zipfile, torch or pickle, any way
+        raise DamagedArtefact(
+            path, f"not a complete SB3 agent ({_reason(error)})", remedy
+        ) from error
+
+
+def load_stats(path: Path, venv: VecEnv, remedy: str) -> VecNormalize:
+    """The normalisation statistics saved at ``path``, wrapping ``venv``.
+
+    Raises:
+        DamagedArtefact: the file is missing, damaged, or made for other observations.
+    """
+    if not Path(path).is_file():
+        raise DamagedArtefact(path, "missing", remedy)
+    try:
+        return VecNormalize.load(str(path), venv)
+    except Exception as error:  # a damaged pickle fails in pickle or numpy, any way
+        raise DamagedArtefact(
+            path, f"not complete normalisation statistics ({_reason(error)})", remedy
+        ) from error
 
 
 def versions() -> dict[str, str]:
@@ -137,49 +247,107 @@ def versions() -> dict[str, str]:
     return out
 
 
-def open_for_training(
-    run_dir: Path, run: RunConfig, resume: bool, argv: Sequence[str] | None
-) -> Checkpoint | None:
-    """Checks and prepares ``run_dir`` for a training session; the checkpoint to resume from.
+@dataclass(frozen=True)
+class Session:
+    """What a training session finds in its run folder.
 
-    A fresh run writes its config and versions; every session appends its command line.
+    Attributes:
+        checkpoint: the checkpoint it resumes from (None: it starts at step 0).
+        takes_over: the folder held a run with no work saved (a start that died before its
+            first checkpoint), which this session replaces.
+    """
+
+    checkpoint: Checkpoint | None
+    takes_over: bool
+
+
+def inspect_for_training(run_dir: Path, run: RunConfig, resume: bool) -> Session:
+    """Checks that a session may train in ``run_dir``; reads nothing but what it must.
 
     Args:
-        run_dir: the run folder (created; must not hold a run unless ``resume``).
+        run_dir: the run folder (it may not exist yet).
         run: the validated run config.
         resume: continue the run in ``run_dir``; ``run`` must equal the config saved there.
-        argv: the command line to record (default ``sys.argv``).
-
-    Returns:
-        The newest checkpoint when resuming, None for a fresh run.
 
     Raises:
-        TrainingError: a fresh run into a folder that holds one, a resume without a run or a
-            checkpoint, or a resume with another config.
+        TrainingError: a fresh start into a folder that holds a run with work saved, a resume
+            without a run or with another config.
+        DamagedArtefact: a resume whose config or checkpoint index cannot be read.
     """
     config_path = run_dir / CONFIG_FILE
-    checkpoint = None
-    if resume:
-        if not config_path.exists():
+    if not config_path.exists():
+        if resume:
             raise TrainingError(f"{run_dir}: no run to resume ({CONFIG_FILE} missing)")
-        if config_path.read_text() != dump_run_config(run):
-            raise TrainingError(
-                f"{run_dir}: the config differs from the run's {CONFIG_FILE}; resume with it"
-            )
-        checkpoint = latest_checkpoint(run_dir)
-        if checkpoint is None:
-            raise TrainingError(f"{run_dir}: no checkpoint to resume from yet")
-    elif config_path.exists():
-        raise TrainingError(f"{run_dir} already holds a run; use --resume or another --out")
-    for sub in (CHECKPOINTS, LOGS, MONITOR):
-        (run_dir / sub).mkdir(parents=True, exist_ok=True)
+        return Session(None, takes_over=False)
+    checkpoint = latest_checkpoint(run_dir) if resume else None
+    has_work = (run_dir / CHECKPOINTS / LATEST).exists() or saved_pair(run_dir, "final")[0].exists()
     if not resume:
-        write_text(config_path, dump_run_config(run))
+        if has_work:
+            raise TrainingError(f"{run_dir} already holds a run; use --resume or another --out")
+        return Session(None, takes_over=True)
+    try:
+        saved = config_path.read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise DamagedArtefact(
+            config_path, f"unreadable ({_reason(error)})", "train again into another --out"
+        ) from error
+    if saved != dump_run_config(run):
+        raise TrainingError(
+            f"{run_dir}: the config differs from the run's {CONFIG_FILE}; resume with it "
+            f"(train.py --config {config_path} --out {run_dir} --resume)"
+        )
+    if checkpoint is None and has_work:
+        raise DamagedArtefact(
+            run_dir / CHECKPOINTS / LATEST,
+            "missing, while the folder holds a final agent",
+            checkpoint_remedy(run_dir),
+        )
+    return Session(checkpoint, takes_over=checkpoint is None)
+
+
+def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str) -> None:
+    """Writes what a session starts with: the config and versions of a fresh run; its command.
+
+    Called once the session's envs and agent are built, so that a start that fails before
+    leaves no config behind. A session taking over a folder clears its logs first.
+
+    Args:
+        run_dir: the run folder (it exists, and this session holds its lock).
+        run: the validated run config.
+        session: what :func:`inspect_for_training` found.
+        command: the command line to record.
+    """
+    fresh = session.checkpoint is None
+    if session.takes_over:
+        for sub in (LOGS, MONITOR):
+            for path in (run_dir / sub).glob("*"):
+                if path.is_file():
+                    path.unlink()
+    if fresh:
+        write_text(run_dir / CONFIG_FILE, dump_run_config(run))
         write_text(run_dir / VERSIONS_FILE, json.dumps(versions(), indent=2))
-    command = shlex.join(list(sys.argv if argv is None else argv))
-    with (run_dir / COMMAND_FILE).open("a") as f:
-        f.write(("resume: " if resume else "") + command + "\n")
-    return checkpoint
+    with (run_dir / COMMAND_FILE).open("w" if fresh else "a") as f:
+        f.write(("" if fresh else "resume: ") + command + "\n")
+
+
+def make_run_folder(run_dir: Path) -> None:
+    """Creates the run folder and its sub-folders.
+
+    Raises:
+        TrainingError: the folder cannot be created (a file in the way, no permission).
+    """
+    try:
+        for sub in (CHECKPOINTS, LOGS, MONITOR):
+            (run_dir / sub).mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise TrainingError(
+            f"{run_dir}: cannot create the run folder ({_reason(error)})"
+        ) from error
+
+
+def command_text(argv: Sequence[str] | None) -> str:
+    """The command line to record (``argv``, default ``sys.argv``), shell-quoted."""
+    return shlex.join(list(sys.argv if argv is None else argv))
 
 
 def record_training_time(run_dir: Path, steps: int, seconds: float) -> None:

@@ -12,6 +12,7 @@ With ``train.residual`` the policy's action adds to the Lagrange feedforward
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -19,25 +20,35 @@ from pathlib import Path
 
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CallbackList, EvalCallback
-from stable_baselines3.common.logger import configure
+from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize
 
 from exo_rl.config.run import RunConfig
-from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger, SaveBestStatistics
+from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger
+from exo_rl.training.lock import RunLock
+from exo_rl.training.logs import KeptEvaluations, SaveBest, drop_partial_line, session_logger
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
     LOGS,
     MONITOR,
-    open_for_training,
+    Session,
+    begin_session,
+    checkpoint_remedy,
+    command_text,
+    inspect_for_training,
+    latest_checkpoint,
+    load_agent,
+    load_stats,
+    make_run_folder,
     record_training_time,
+    save_checkpoint,
     save_pair,
     saved_pair,
 )
 from exo_rl.training.vec_env import normalized, vec_env_for
 
-EVAL_SEED_OFFSET = 10_000  # periodic evaluations use seeds apart from the training envs'
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -78,64 +89,94 @@ def _new_agent(run: RunConfig, venv: VecNormalize) -> PPO:
 
 
 def train(
-    run: RunConfig, run_dir: Path, resume: bool = False, argv: Sequence[str] | None = None
+    run: RunConfig,
+    run_dir: Path,
+    resume: bool = False,
+    argv: Sequence[str] | None = None,
 ) -> TrainResult:
     """Trains (or resumes) the run of ``run`` in ``run_dir`` (see the module docstring).
 
+    The session holds the folder's lock throughout (:class:`~exo_rl.training.lock.RunLock`)
+    and writes the config only once its envs and agent are built
+    (:func:`~exo_rl.training.run_folder.begin_session`). A resume whose checkpoint already
+    reaches ``train.total_timesteps`` trains nothing and saves the final agent.
+
     Args:
         run: the validated run config.
-        run_dir: the run folder (created; must not hold a run unless ``resume``).
+        run_dir: the run folder (created; must not hold a run with work saved unless
+            ``resume``).
         resume: continue the run in ``run_dir`` from its newest checkpoint; ``run`` must
             equal the config saved there.
         argv: the command line to record (default ``sys.argv``).
 
     Raises:
-        exo_rl.training.run_folder.TrainingError: a fresh run into a folder that holds one, a
-            resume without a run or a checkpoint, or a resume with another config.
+        exo_rl.training.run_folder.TrainingError: the folder is in use, holds another run,
+            cannot be created, or a file of it is damaged
+            (:class:`~exo_rl.training.run_folder.DamagedArtefact`).
     """
     run_dir = Path(run_dir)
-    checkpoint = open_for_training(run_dir, run, resume, argv)
+    make_run_folder(run_dir)
+    command = command_text(argv)
+    with RunLock(run_dir, command):
+        session = inspect_for_training(run_dir, run, resume)
+        if session.takes_over:
+            log.info("%s holds a start with no checkpoint: training it from step 0", run_dir)
+        return _train_session(run, run_dir, session, command)
 
-    t = run.train
+
+def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str) -> TrainResult:
+    """One session of :func:`train`, in a folder it holds the lock of."""
+    t, checkpoint = run.train, session.checkpoint
+    resumed_at = 0 if checkpoint is None else checkpoint.steps
+    if checkpoint is not None:
+        for path in (run_dir / LOGS / "progress.csv", *(run_dir / MONITOR).glob("*.csv")):
+            drop_partial_line(path)
     set_random_seed(t.seed)
-    seed = t.seed + (0 if checkpoint is None else checkpoint.steps)  # fresh env seeds on resume
-    train_venv = vec_env_for(run, t.n_envs, seed, run_dir / MONITOR)
-    if checkpoint is None:
-        venv = normalized(run, train_venv, training=True)
-        agent = _new_agent(run, venv)
-    else:
-        venv = VecNormalize.load(str(checkpoint.stats), train_venv)
-        venv.training, venv.norm_reward = True, t.normalize_reward
-        agent = PPO.load(checkpoint.agent, env=venv, device="cpu")
-    agent.set_logger(configure(str(run_dir / LOGS), ["csv", "tensorboard"]))
-
-    eval_venv = normalized(run, vec_env_for(run, 1, t.seed + EVAL_SEED_OFFSET), training=False)
-    per_env = max(t.eval_every_steps // t.n_envs, 1)
-    best, best_stats = saved_pair(run_dir, "best")
-    evaluation = EvalCallback(
-        eval_venv,
-        callback_on_new_best=SaveBestStatistics(best_stats),
-        n_eval_episodes=t.eval_episodes,
-        eval_freq=per_env,
-        log_path=str(run_dir / LOGS),
-        best_model_save_path=str(run_dir),  # SB3 names it best_model.zip
-        deterministic=True,
-        verbose=0,
+    seed = t.session_seed(None if checkpoint is None else checkpoint.steps)
+    train_venv = vec_env_for(
+        run, t.n_envs, seed, run_dir / MONITOR, append_monitor=checkpoint is not None
     )
-    checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps)
-    remaining = t.total_timesteps - agent.num_timesteps
-    started = time.perf_counter()
-    if remaining > 0:
-        agent.learn(
-            total_timesteps=remaining,
-            callback=CallbackList([checkpoints, evaluation, RewardTermLogger()]),
-            reset_num_timesteps=checkpoint is None,
-            progress_bar=t.progress_bar,
+    eval_venv = normalized(run, vec_env_for(run, 1, t.periodic_eval_seed), training=False)
+    try:
+        if checkpoint is None:
+            venv = normalized(run, train_venv, training=True)
+            agent = _new_agent(run, venv)
+        else:
+            remedy = checkpoint_remedy(run_dir)
+            venv = load_stats(checkpoint.stats, train_venv, remedy)
+            venv.training, venv.norm_reward = True, t.normalize_reward
+            agent = load_agent(checkpoint.agent, venv, remedy)
+        begin_session(run_dir, run, session, command)
+        agent.set_logger(session_logger(run_dir / LOGS, resume=checkpoint is not None))
+        best, best_stats = saved_pair(run_dir, "best")
+        evaluation = KeptEvaluations(
+            eval_venv,
+            run_dir / LOGS,
+            resumed_at,
+            t.n_envs,
+            callback_on_new_best=SaveBest(best, best_stats),
+            n_eval_episodes=t.eval_episodes,
+            eval_freq=max(t.eval_every_steps // t.n_envs, 1),
+            deterministic=True,
+            verbose=0,
         )
-    checkpoints.save()
-    final, final_stats = saved_pair(run_dir, "final")
-    save_pair(agent, venv, final, final_stats)
-    record_training_time(run_dir, agent.num_timesteps, time.perf_counter() - started)
-    train_venv.close()
-    eval_venv.close()
+        checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps)
+        remaining = t.total_timesteps - agent.num_timesteps
+        started = time.perf_counter()
+        if remaining > 0:
+            agent.learn(
+                total_timesteps=remaining,
+                callback=CallbackList([checkpoints, evaluation, RewardTermLogger()]),
+                reset_num_timesteps=checkpoint is None,
+                progress_bar=t.progress_bar,
+            )
+        latest = latest_checkpoint(run_dir)
+        if latest is None or latest.steps != agent.num_timesteps:
+            save_checkpoint(run_dir / CHECKPOINTS, agent, venv, agent.num_timesteps)
+        final, final_stats = saved_pair(run_dir, "final")
+        save_pair(agent, venv, final, final_stats)
+        record_training_time(run_dir, agent.num_timesteps, time.perf_counter() - started)
+    finally:
+        train_venv.close()
+        eval_venv.close()
     return TrainResult(run_dir, agent.num_timesteps, final, best if best.exists() else None)

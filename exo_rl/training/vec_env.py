@@ -20,19 +20,29 @@ from exo_rl.training.residual import ResidualAction, feedforward_for
 
 
 def _env_factory(
-    run: RunConfig, monitor_dir: Path | None, rank: int
+    run: RunConfig, monitor_dir: Path | None, rank: int, append: bool
 ) -> Callable[[], gym.Env[Any, Any]]:
     def make() -> gym.Env[Any, Any]:
         env: gym.Env[Any, Any] = ExoAssistEnv(run.env)
         if run.train.residual:
             env = ResidualAction(env, feedforward_for(run, env))  # type: ignore[arg-type]
-        filename = None if monitor_dir is None else str(monitor_dir / f"env_{rank}")
-        return Monitor(env, filename=filename)
+        if monitor_dir is None:
+            return Monitor(env)
+        filename = monitor_dir / f"env_{rank}"
+        # SB3 writes the header only when it overrides; an appended file has one already.
+        existing = filename.with_name(f"{filename.name}.{Monitor.EXT}").exists()
+        return Monitor(env, filename=str(filename), override_existing=not (append and existing))
 
     return make
 
 
-def vec_env_for(run: RunConfig, n_envs: int, seed: int, monitor_dir: Path | None = None) -> VecEnv:
+def vec_env_for(
+    run: RunConfig,
+    n_envs: int,
+    seed: int,
+    monitor_dir: Path | None = None,
+    append_monitor: bool = False,
+) -> VecEnv:
     """``n_envs`` envs of ``run.env`` (residual-wrapped if configured), seeded seed + i.
 
     Args:
@@ -41,8 +51,10 @@ def vec_env_for(run: RunConfig, n_envs: int, seed: int, monitor_dir: Path | None
         n_envs: how many envs.
         seed: the seed of the first env.
         monitor_dir: where SB3's Monitor writes ``env_<i>`` episode logs (None: nowhere).
+        append_monitor: append to the episode logs there (a resumed run) instead of
+            starting them anew.
     """
-    fns = [_env_factory(run, monitor_dir, rank) for rank in range(n_envs)]
+    fns = [_env_factory(run, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
     venv: VecEnv = DummyVecEnv(fns) if run.train.vec_env == "dummy" else SubprocVecEnv(fns)
     venv.seed(seed)
     return venv

@@ -1,7 +1,8 @@
 import pytest
 from pydantic import ValidationError
 
-from exo_rl.config.env import EnvConfig, ExoConfig, ImpairmentConfig, RewardConfig, SimConfig
+from exo_rl.config.env import EnvConfig, ExoConfig, ImpairmentConfig, SimConfig
+from exo_rl.config.reward import RewardConfig
 
 
 def test_defaults_are_valid_and_derive_timing():

@@ -131,8 +131,15 @@ def test_an_empty_section_changes_nothing(tmp_path: Path):
     assert config.ppo.n_epochs == 3
 
 
-def test_an_empty_file_is_the_defaults(tmp_path: Path):
-    assert load_text(tmp_path, "") == RunConfig()
+@pytest.mark.parametrize("text", ["", "# only a comment\n"])
+def test_an_empty_file_is_refused(tmp_path: Path, text: str):
+    # A file holding nothing is a mistake more often than a wish for every default.
+    with pytest.raises(ConfigError, match="holds no settings"):
+        load_text(tmp_path, text)
+
+
+def test_a_file_with_only_a_name_is_the_defaults(tmp_path: Path):
+    assert load_text(tmp_path, "name: default\n") == RunConfig()
 
 
 # --- coercion and overrides ----------------------------------------------------------------
@@ -182,7 +189,7 @@ def test_overrides(tmp_path: Path):
 def test_later_overrides_win_and_mappings_merge(tmp_path: Path):
     config = load_text(
         tmp_path,
-        "",
+        "name: run\n",
         ("train.seed=1", "train.seed=2", "env.support={mode: overground}"),
     )
     assert config.train.seed == 2
@@ -230,7 +237,7 @@ def test_unknown_key_without_a_close_match_still_lists_the_valid_keys(tmp_path: 
         ("ppo: {net_arch: []}", "ppo.net_arch: got []; expected at least 1 item(s)"),
         ("ppo: {net_arch: [64, 0]}", "ppo.net_arch[1]: got 0; expected a number >= 1"),
         ("ppo: {learning_rate: .nan}", "ppo.learning_rate: got nan; expected a finite number"),
-        ("ppo: 3", "ppo: got 3; expected a mapping of keys (a section)"),
+        ("ppo: 3", "ppo: got 3; expected a mapping of keys (a section"),
         (
             "env: {support: {body_weight_support: 1.2}}",
             "env.support.body_weight_support: got 1.2; expected a number <= 1.0",
@@ -350,17 +357,17 @@ def test_extends_must_be_a_file_name(tmp_path: Path):
     ],
 )
 def test_malformed_override(tmp_path: Path, override: str, expected: str):
-    assert f"run.yaml: {expected}" in error_of(tmp_path, "", (override,))
+    assert f"run.yaml: {expected}" in error_of(tmp_path, "name: run\n", (override,))
 
 
 def test_override_of_an_unknown_key(tmp_path: Path):
-    message = error_of(tmp_path, "", ("ppo.learnig_rate=1e-4",))
+    message = error_of(tmp_path, "name: run\n", ("ppo.learnig_rate=1e-4",))
     assert "ppo.learnig_rate: unknown key; did you mean 'learning_rate'?" in message
     assert message.endswith("(from --set ppo.learnig_rate=1e-4)")
 
 
 def test_override_below_a_value(tmp_path: Path):
-    message = error_of(tmp_path, "", ("ppo.gamma.x=1",))
+    message = error_of(tmp_path, "name: run\n", ("ppo.gamma.x=1",))
     assert "ppo.gamma: got {'x': 1}; expected a number (from --set ppo.gamma.x=1)" in message
 
 

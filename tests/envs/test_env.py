@@ -7,7 +7,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from exo_rl.config.env import TERM_NAMES, EnvConfig
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import ENV_ID
 from exo_rl.envs.exo_assist import ExoAssistEnv
 

@@ -18,7 +18,8 @@ from numba.core.registry import CPUDispatcher
 
 from exo_rl import names
 from exo_rl.body.impairment import JointImpairment
-from exo_rl.config.env import TERM_NAMES, EnvConfig
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import (
     compiled,
     kernels,

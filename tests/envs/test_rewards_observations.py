@@ -5,7 +5,7 @@ import numpy as np
 import oracles
 import pytest
 
-from exo_rl.config.env import TERM_NAMES
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import rewards
 from exo_rl.envs.observations import make_layout
 

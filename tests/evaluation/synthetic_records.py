@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from exo_rl.config.env import TERM_NAMES
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.evaluation.record import EpisodeRecord
 
 DT = 0.02

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from exo_rl.config.env import TERM_NAMES
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.report import ReportContext
 

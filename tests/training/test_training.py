@@ -44,8 +44,9 @@ def test_smoke_config_trains_and_evaluates_end_to_end_in_subprocesses(tmp_path):
     assert versions["mujoco"] != "not installed" and versions["stable-baselines3"]
     header = (out / "logs" / "progress.csv").read_text().splitlines()[0]
     assert "reward_terms/tracking_exp" in header and "eval/mean_reward" in header
-    policy, loaded = load_policy(out)
-    assert loaded == run
+    loaded = load_policy(out)
+    assert loaded.run == run and loaded.which == "best" and loaded.note == ""
+    policy = loaded.policy
     env = ExoAssistEnv(run.env)
     obs, _ = env.reset(seed=5)
     action, _ = policy.predict(obs, deterministic=True)

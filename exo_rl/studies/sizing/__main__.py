@@ -37,7 +37,7 @@ def policy_demand(spec: str, run: RunConfig) -> PolicyDemand:
     from exo_rl.training.policy import load_policy
 
     folder, which = parse_run(spec)
-    policy, _ = load_policy(folder, which, env_cfg=run.env)
+    policy = load_policy(folder, which, env_cfg=run.env).policy
     records = record_episodes(
         run.env, policy, evaluation_seeds(run), run.evaluation.episode_duration_s
     )
