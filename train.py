@@ -45,7 +45,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"train.py: {error}", file=sys.stderr)
         return 2
     minutes = (time.perf_counter() - start) / 60.0
-    print(f"trained {result.steps} steps in {minutes:.1f} min -> {result.run_dir}")
+    if result.session_steps == 0:
+        print(f"{result.run_dir} had trained its {result.steps} steps: nothing left to train")
+    else:
+        print(f"trained {result.session_steps} steps in {minutes:.1f} min -> {result.run_dir}")
     print(f"  final model: {result.final_model}")
     if result.best_model is not None:
         print(f"  best model:  {result.best_model}")

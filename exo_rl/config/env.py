@@ -181,6 +181,10 @@ class ImpairmentConfig(Section):
     ankle: JointImpairmentConfig = JointImpairmentConfig(strength=(0.3, 0.3))
 
 
+# Healthy peaks are 1-3 N·m/kg; the studies lift them to 100 to take the cap off the servos.
+_MAX_PEAK_NM_PER_KG = 100.0
+
+
 class NeuralConfig(Section):
     """The wearer's own control of its joints (healthy values; impairment scales them).
 
@@ -191,12 +195,14 @@ class NeuralConfig(Section):
     8(3):e59935; the defaults are assumptions of that order). Damping k_v = 2ζ √(k_p I).
     """
 
-    hip_peak_nm_per_kg: float = Field(1.8, gt=0.0, le=10.0, description="healthy hip peak, N·m/kg")
+    hip_peak_nm_per_kg: float = Field(
+        1.8, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy hip peak, N·m/kg"
+    )
     knee_peak_nm_per_kg: float = Field(
-        2.0, gt=0.0, le=10.0, description="healthy knee peak, N·m/kg"
+        2.0, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy knee peak, N·m/kg"
     )
     ankle_peak_nm_per_kg: float = Field(
-        2.0, gt=0.0, le=10.0, description="healthy ankle peak, N·m/kg"
+        2.0, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy ankle peak, N·m/kg"
     )
     natural_frequency_hz: float = Field(
         4.0, gt=0.0, le=20.0, description="bandwidth of the wearer's joint tracking, Hz"

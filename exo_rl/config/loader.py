@@ -311,7 +311,12 @@ def _yaml_problem(error: yaml.YAMLError) -> str:
     """'YAML syntax error at line L, column C: what' (1-based, as editors count)."""
     mark = getattr(error, "problem_mark", None)
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-    what = getattr(error, "problem", None) or str(error)
+    if isinstance(error, yaml.reader.ReaderError):  # a character YAML does not allow
+        where = f" at character {error.position + 1}"
+        code = error.character if isinstance(error.character, int) else ord(error.character)
+        what = f"the character U+{code:04X} is not allowed ({error.reason})"
+    else:
+        what = getattr(error, "problem", None) or str(error).splitlines()[0]
     context = getattr(error, "context", None)
     return f"YAML syntax error{where}: {what}" + (f" ({context})" if context else "")
 

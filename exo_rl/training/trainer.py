@@ -58,6 +58,7 @@ class TrainResult:
     Attributes:
         run_dir: the run folder.
         steps: environment steps trained in total.
+        session_steps: steps this session trained (0 when the run had reached its budget).
         final_model: path of the final agent, ``final_model.zip`` (its statistics beside it).
         best_model: path of the best evaluated agent, ``best_model.zip``, or None without
             evaluations.
@@ -65,6 +66,7 @@ class TrainResult:
 
     run_dir: Path
     steps: int
+    session_steps: int
     final_model: Path
     best_model: Path | None
 
@@ -179,4 +181,5 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
     finally:
         train_venv.close()
         eval_venv.close()
-    return TrainResult(run_dir, agent.num_timesteps, final, best if best.exists() else None)
+    steps = agent.num_timesteps
+    return TrainResult(run_dir, steps, steps - resumed_at, final, best if best.exists() else None)
