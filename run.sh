@@ -3,17 +3,17 @@
 # default config (runs/default/), evaluate it against the analytic baselines on held-out seeds
 # and write the report (reports/default/report.md and report.html), then size the motors over
 # the wearer grid with the trained policy's demand beside it (reports/sizing/).
-# Idempotent: a finished run is evaluated again, an interrupted one resumes from its checkpoint.
+# Idempotent, and safe to kill at any point: run again, it resumes an interrupted training from
+# its newest checkpoint (train.py --resume finishes a run that had trained its budget without
+# training again) and writes the reports anew.
 set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/setup.sh
 py=.venv/bin/python
 "$py" -m exo_rl.studies.paper --out reports/paper
 run=runs/default
-if [ -f "$run/final_model.zip" ]; then
-  echo "[run.sh] $run is trained already: evaluating it (delete the folder to train again)"
-elif [ -f "$run/checkpoints/latest.json" ]; then
-  echo "[run.sh] resuming the interrupted run in $run"
+if [ -f "$run/config.yaml" ]; then
+  echo "[run.sh] $run holds a run: resuming it (delete the folder to train again)"
   "$py" train.py --config configs/base.yaml --out "$run" --resume
 else
   "$py" train.py --config configs/base.yaml --out "$run"

@@ -23,9 +23,10 @@ if command -v dpkg >/dev/null 2>&1 && ! dpkg -s $gl_packages >/dev/null 2>&1; th
     echo "[setup] note: install $gl_packages for rendering and its tests (needs root)" >&2
   fi
 fi
-if [ ! -x .venv/bin/python ]; then
+# A venv whose creation was interrupted has a python but no pip: make it again.
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -m pip --version >/dev/null 2>&1; then
   echo "[setup] creating .venv with $("$py" --version)"
-  "$py" -m venv .venv
+  "$py" -m venv --clear .venv
 fi
 stamp=.venv/.exo_rl-install-stamp
 want="$(sha256sum pyproject.toml | cut -d' ' -f1)"

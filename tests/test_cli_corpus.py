@@ -471,6 +471,13 @@ def test_sizing_refuses_bad_input(overrides, expected, tmp_path, capsys):
     assert expected in one_line(err)
 
 
+def test_sizing_refuses_an_unwritable_out_before_computing(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    argv = ["--config", str(SMOKE), "--out", str(blocker / "s"), "--no-progress"]
+    assert "cannot write the report" in one_line(refused(capsys, SIZING.main, argv))
+
+
 def test_sizing_refuses_a_damaged_run(run_copy, tmp_path, capsys):
     truncate(run_copy / "best_model.zip")
     argv = ["--config", str(SMOKE), "--run", str(run_copy), "--out", str(tmp_path / "s")]

@@ -176,7 +176,8 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
         if latest is None or latest.steps != agent.num_timesteps:
             save_checkpoint(run_dir / CHECKPOINTS, agent, venv, agent.num_timesteps)
         final, final_stats = saved_pair(run_dir, "final")
-        save_pair(agent, venv, final, final_stats)
+        if remaining > 0 or not (final.exists() and final_stats.exists()):
+            save_pair(agent, venv, final, final_stats)
         record_training_time(run_dir, agent.num_timesteps, time.perf_counter() - started)
     finally:
         train_venv.close()

@@ -22,6 +22,7 @@ from tqdm import tqdm
 from exo_rl.body.exo import ExoskeletonFitError
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
+from exo_rl.evaluation.report import prepare_folder
 from exo_rl.studies.sizing.compute import grid_cases, run_grid
 from exo_rl.studies.sizing.report import PolicyDemand, write_sizing_report
 
@@ -59,6 +60,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         run = load_run_config(args.config, args.set)
     except ConfigError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        prepare_folder(Path(args.out))
+    except OSError as error:
+        print(
+            f"{PROG}: error: --out {args.out}: cannot write the report there ({error})",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     policies = []
     if args.run:
