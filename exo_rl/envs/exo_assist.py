@@ -27,11 +27,26 @@ Starting State:
     the floor, the impairment drawn for the episode.
 
 Episode End:
-    Terminated on physical failure only: a MuJoCo instability (``info["physics_error"]``
-    names it; no NaN reaches the learner), a joint driven beyond its mechanical stop by more
-    than ``termination.joint_stop_tolerance_deg``, a collapse of the pelvis (treadmill,
-    overground). Truncated by the time limit ``sim.episode_duration_s``, which the env applies
-    itself (its config sets it; no ``max_episode_steps`` needed at ``make``).
+    Terminated on physical failure only: an instability of the simulation (no NaN reaches the
+    learner), a joint driven beyond its mechanical stop by more than
+    ``termination.joint_stop_tolerance_deg`` (``info["failure"]`` is "joint_stop: <side>
+    <joint>"), a collapse of the pelvis (treadmill, overground; "collapse"). Truncated by the
+    time limit ``sim.episode_duration_s``, which the env applies itself (its config sets it; no
+    ``max_episode_steps`` needed at ``make``).
+
+    An instability ends the step with ``info["failure"] == "instability"``, no reward, the last
+    finite observation, and ``info["physics_error"]`` naming it (else ""): a MuJoCo warning
+    (``"mjWARN_BADQACC"``, ``"mjWARN_BADQVEL"``, ``"mjWARN_BADQPOS"``, ``"mjWARN_CONTACTFULL"``,
+    ``"mjWARN_CNSTRFULL"``), ``"non-finite state"``, or ``"unstable_timestep"``: the physics step
+    cannot hold the model's stiffest modes (``sim.timestep_s`` too long for ``sim.integrator``;
+    MuJoCo does not warn, the state grows step after step), so every episode ends at its first
+    step. ``env.physics.stability`` (:class:`exo_rl.sim.stability.StabilityAssessment`) says
+    why, ``env.physics.stability.message`` in one line; the env warns once when it is built.
+
+Rendering:
+    "rgb_array" renders offscreen. On Linux without a display importing :mod:`exo_rl` selects
+    MuJoCo's EGL backend (``MUJOCO_GL=egl``) unless ``MUJOCO_GL`` is set; a backend that cannot
+    start raises ``RuntimeError`` saying what to set.
 
 Arguments:
     ``config``: :class:`exo_rl.config.env.EnvConfig`; ``render_mode``: None, "human" or
@@ -44,6 +59,7 @@ Version History:
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -76,6 +92,7 @@ _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
 _INFO_KEYS = (*_TERM_KEYS, "exo_torque_nm", "physics_error", "failure", "time_s", "impaired_side")
 _ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end with "instability"
+UNSTABLE_TIMESTEP = "unstable_timestep"  # info["physics_error"] of a step too long for the model
 # Views into MjData, rebound after unpickling (pickled, they would be detached copies).
 _DATA_VIEWS = ("_model_and_data", "_control_data", "_observe_data", "_reset_data")
 # Where each observation part starts, by its field in kernels.CONSTANTS.
@@ -136,6 +153,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._obs_low, self._obs_high = self.layout.low, self.layout.high
         self._start_episode()
         self._renderer: Any = None
+        if not self.physics.stability.stable:
+            gym.logger.warn(
+                f"every episode will end at its first step: {self.physics.stability.message}"
+            )
 
     @property
     def dt(self) -> float:
@@ -249,6 +270,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             c[field] = self.layout.slices[part].start
         self._state[0] = np.zeros((), kernels.STATE)
         self._side = p.impairment.side
+        self._unstable = not p.stability.stable
         self._bind_data()
         self._t = 0.0
         self._steps = 0
@@ -290,6 +312,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             a = a.astype(np.float64)
         if a.shape != self._action_shape:
             raise ValueError(f"action must have shape {self._action_shape}, got {a.shape}")
+        if self._unstable:  # the step cannot hold the model: nothing to simulate
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"action must be finite, got {a.tolist()}")
+            return self._failed_step(UNSTABLE_TIMESTEP)
         c, gait = self._constants, self._gait_rows
         if not kernels.control(c, gait, self._state, a, self._t, *self._control_data):
             raise ValueError(f"action must be finite, got {a.tolist()}")
@@ -353,14 +379,20 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
             return None
         if self._renderer is None:
-            self._renderer = MujocoRenderer(
+            renderer = MujocoRenderer(
                 self.model,
                 self.data,
                 camera_name=SIDE_CAMERA,
                 width=RENDER_WIDTH,
                 height=RENDER_HEIGHT,
             )
-        frame = self._renderer.render(self.render_mode)
+            try:  # the first frame starts the OpenGL backend
+                frame = renderer.render(self.render_mode)
+            except Exception as exc:  # MuJoCo's FatalError, ImportError, OpenGL's errors, ...
+                raise RuntimeError(_backend_help(exc)) from exc
+            self._renderer = renderer
+        else:
+            frame = self._renderer.render(self.render_mode)
         return None if frame is None else np.asarray(frame)
 
     def _close_renderer(self) -> None:
@@ -371,3 +403,15 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def close(self) -> None:
         """Releases the renderer."""
         self._close_renderer()
+
+
+def _backend_help(exc: Exception) -> str:
+    """What to set when MuJoCo's OpenGL backend does not start (``exc``: what it raised)."""
+    backend = os.environ.get("MUJOCO_GL") or "unset (glfw)"
+    return (
+        f"MuJoCo could not start its OpenGL backend (MUJOCO_GL {backend}): "
+        f"{type(exc).__name__}: {exc}. Without a display, set MUJOCO_GL=egl (needs libEGL: "
+        "Debian/Ubuntu package libegl1) or MUJOCO_GL=osmesa (libosmesa6) before mujoco is first "
+        "imported (importing exo_rl first sets egl when no display is set); with a display, "
+        "set DISPLAY (MUJOCO_GL=glfw)"
+    )

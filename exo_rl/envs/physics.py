@@ -2,8 +2,11 @@
 
 This is the physics side of the environment (dm_control's split): it owns the MuJoCo model
 built by :mod:`exo_rl.sim.builder`, reads its state by name through :class:`ModelIndex`, applies
-steps, and reports MuJoCo's instabilities. The task is :mod:`exo_rl.envs.exo_assist`, its
-compiled step :mod:`exo_rl.envs.kernels` (observation, reward, termination).
+steps, reports MuJoCo's instabilities, and says whether the physics step can hold the model at
+all (:attr:`Physics.stability`, from :func:`exo_rl.sim.stability.assess_stability`: MuJoCo
+gives no warning for a step too long for the servos' stiffness). The task is
+:mod:`exo_rl.envs.exo_assist`, its compiled step :mod:`exo_rl.envs.kernels` (observation, reward,
+termination).
 
 The feet's contact with the floor has one source, each foot's contact sensor, read by
 :func:`foot_contacts` both in the environment's compiled step and in
@@ -25,12 +28,16 @@ from exo_rl.gait.reference import GaitReference
 from exo_rl.names import LEG_SITES, SIDES
 from exo_rl.sim.builder import build_model
 from exo_rl.sim.index import ModelIndex
-from exo_rl.sim.pose import reference_pose
+from exo_rl.sim.pose import cycle_poses, reference_pose
 from exo_rl.sim.quantities import ModelQuantities
+from exo_rl.sim.stability import StabilityAssessment, assess_stability
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
 _Z = 2  # component of a world position: superior
+# Poses along the gait cycle at which the step's stability is assessed: the largest stable step
+# is within 0.7 % of that over 400 poses (default model, each integrator).
+STABILITY_POSES = 12
 
 
 class Physics:
@@ -40,6 +47,11 @@ class Physics:
     current state, for analysis and tests (the environment's compiled step reads MjData
     itself, :mod:`exo_rl.envs.kernels`). Everything they address is resolved to indices in
     ``__init__``.
+
+    Attributes:
+        stability: whether ``cfg.sim.timestep_s`` with ``cfg.sim.integrator`` holds the model's
+            stiffest modes, assessed at :data:`STABILITY_POSES` poses of the gait cycle
+            (``stability.stable``; ``stability.message`` says it in one line naming the keys).
     """
 
     def __init__(self, cfg: EnvConfig, gait: GaitReference, impairment: ImpairmentSample):
@@ -52,6 +64,9 @@ class Physics:
         self.index = ModelIndex.from_model(self.model)
         self.quantities = ModelQuantities.from_model(self.model, self.index)
         index, model = self.index, self.model
+        poses = cycle_poses(model, index, gait, STABILITY_POSES)
+        self.stability: StabilityAssessment = assess_stability(model, poses, self.data)
+        mujoco.mj_resetData(model, self.data)  # the assessment computed in it
         total_mass = float(np.sum(model.body_mass))
         support = cfg.support.body_weight_support if index.mode != "suspended" else 1.0
         self.supported_weight_n = total_mass * float(-model.opt.gravity[2]) * (1.0 - support)

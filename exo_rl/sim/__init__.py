@@ -5,4 +5,5 @@
 - :mod:`exo_rl.sim.index`: the ids and addresses of a compiled model, by name.
 - :mod:`exo_rl.sim.quantities`: the physical values read off a compiled model.
 - :mod:`exo_rl.sim.pose`: the state on the reference gait (resets).
+- :mod:`exo_rl.sim.stability`: whether the physics step can hold the model's stiffest modes.
 """

@@ -30,6 +30,27 @@ def reference_angles(gait: GaitReference, t: float) -> tuple[FloatArray, FloatAr
     return q, qd
 
 
+def cycle_poses(
+    model: mujoco.MjModel, index: ModelIndex, gait: GaitReference, count: int
+) -> list[FloatArray]:
+    """Joint poses at ``count`` evenly spaced times of one gait cycle, from right heel strike.
+
+    Both legs on the reference (:func:`reference_angles`); the pelvis stays at ``qpos0``, as the
+    mass matrix does not depend on where the pelvis is (for poses in which only that matters,
+    such as :func:`exo_rl.sim.stability.assess_stability`; a reset uses :func:`reference_pose`).
+
+    Returns:
+        qpos vectors, shape (nq,) each.
+    """
+    poses = []
+    for k in range(count):
+        qpos = model.qpos0.copy()
+        q, _ = reference_angles(gait, k * gait.period_s / count)
+        qpos[index.qpos.ravel()] = q.ravel()
+        poses.append(qpos)
+    return poses
+
+
 def lowest_foot_point(
     model: mujoco.MjModel, data: mujoco.MjData, index: ModelIndex
 ) -> tuple[float, int]:

@@ -128,6 +128,30 @@ def test_injected_instability_ends_the_episode_with_a_flag_and_reset_is_clean():
     assert not terminated and info["physics_error"] == "" and np.all(np.isfinite(obs))
 
 
+def test_a_step_too_long_for_the_model_ends_every_episode_at_its_first_step():
+    cfg = EnvConfig(sim={"integrator": "Euler", "timestep_s": 0.02})
+    with pytest.warns(UserWarning, match="every episode will end at its first step"):
+        env = ExoAssistEnv(cfg)
+    stability = env.physics.stability
+    assert not stability.stable and stability.ratio > 1.0
+    assert "env.sim.timestep_s: 0.02 s with env.sim.integrator Euler" in stability.message
+    for seed in (0, 1):
+        first, _ = env.reset(seed=seed)
+        qpos = env.data.qpos.copy()
+        obs, reward, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+        assert terminated and not truncated and reward == 0.0
+        assert info["physics_error"] == "unstable_timestep" and info["failure"] == "instability"
+        assert all(info[f"reward_{name}"] == 0.0 for name in TERM_NAMES)
+        np.testing.assert_array_equal(obs, first)  # nothing was simulated
+        np.testing.assert_array_equal(env.data.qpos, qpos)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full(4, np.nan, np.float32))
+
+
+def test_the_default_step_holds_the_model(env):
+    assert env.physics.stability.stable and env.physics.stability.ratio < 0.25
+
+
 def test_time_limit_truncates():
     cfg = EnvConfig(support={"mode": "suspended"}, sim={"episode_duration_s": 0.1})
     env = ExoAssistEnv(cfg)
