@@ -14,12 +14,21 @@ import typing
 from typing import Any, Literal, get_args, get_origin
 
 import annotated_types
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 from pydantic import BaseModel
 
 from exo_rl.config.run import RunConfig
 
 KeyPath = tuple[str, ...]
+
+# Settings of the fuzz tests: a config file per example (the tmp_path fixture is reused).
+FUZZ = settings(
+    deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
+)
+# The suite's fuzz draws the same examples every run (a failure reproduces); the deep one, run on
+# demand, draws new ones each time.
+SUITE = settings(FUZZ, derandomize=True)
 
 # Tuple fields whose bounds live in a validator, not in the field: (low, high) of each end.
 _RANGE_BOUNDS = {

@@ -110,6 +110,15 @@ BAD_CONFIGS = {
     "a string for a number": (["ppo.learning_rate=fast"], "ppo.learning_rate: got 'fast'"),
     "true for a number": (["ppo.n_epochs=true"], "ppo.n_epochs: got true"),
     "an unknown key": (["ppo.lerning_rate=1e-4"], "did you mean 'learning_rate'"),
+    "Euler at a 20 ms step": (
+        ["env.sim.integrator=Euler", "env.sim.timestep_s=0.02"],
+        "env.sim.timestep_s: 0.02 s with env.sim.integrator Euler cannot hold",
+    ),
+    "RK4 at a 20 ms step": (
+        ["env.sim.integrator=RK4", "env.sim.timestep_s=0.02"],
+        "env.sim.timestep_s: 0.02 s with env.sim.integrator RK4 cannot hold",
+    ),
+    "implicitfast at a 20 ms step": (["env.sim.timestep_s=0.02"], "cannot hold the stiffness"),
 }
 
 
@@ -185,6 +194,7 @@ def test_a_missing_config_file(tmp_path, capsys):
         (["env.wearer.height_m=1.90"], "env.wearer.height_m: got 1.9"),
         (["env.wearer.sex=female"], "env.wearer.sex"),
         (["evaluation.episodes=0"], "evaluation.episodes"),
+        (["env.sim.integrator=Euler", "env.sim.timestep_s=0.02"], "cannot hold"),
     ],
 )
 def test_evaluate_refuses_a_bad_evaluation_config(overrides, expected, tmp_path, capsys):

@@ -59,19 +59,19 @@ class ExoConfig(Section):
         "both", description="motors on both legs, or on the impaired leg only"
     )
     hip_peak_torque_nm: float = Field(
-        80.0, gt=0.0, le=_MAX_TORQUE_NM, description="hip motor hardware peak, N·m"
+        80.0, ge=1.0, le=_MAX_TORQUE_NM, description="hip motor hardware peak, N·m"
     )
     knee_peak_torque_nm: float = Field(
-        60.0, gt=0.0, le=_MAX_TORQUE_NM, description="knee motor hardware peak, N·m"
+        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="knee motor hardware peak, N·m"
     )
     hip_design_limit_nm: float = Field(
-        60.0, gt=0.0, le=_MAX_TORQUE_NM, description="paper's hip sizing, N·m"
+        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's hip sizing, N·m"
     )
     knee_design_limit_nm: float = Field(
-        40.0, gt=0.0, le=_MAX_TORQUE_NM, description="paper's knee sizing, N·m"
+        40.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's knee sizing, N·m"
     )
     torque_rate_limit_nm_per_s: float | None = Field(
-        None, gt=0.0, le=1e6, description="optional slew-rate limit of each motor, N·m/s"
+        None, ge=1.0, le=1e6, description="optional slew-rate limit of each motor, N·m/s"
     )
     # A link is a body of its own: it needs a mass (MuJoCo cannot move a massless body).
     thigh_link_kg: float = Field(
@@ -196,16 +196,16 @@ class NeuralConfig(Section):
     """
 
     hip_peak_nm_per_kg: float = Field(
-        1.8, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy hip peak, N·m/kg"
+        1.8, ge=0.05, le=_MAX_PEAK_NM_PER_KG, description="healthy hip peak, N·m/kg"
     )
     knee_peak_nm_per_kg: float = Field(
-        2.0, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy knee peak, N·m/kg"
+        2.0, ge=0.05, le=_MAX_PEAK_NM_PER_KG, description="healthy knee peak, N·m/kg"
     )
     ankle_peak_nm_per_kg: float = Field(
-        2.0, gt=0.0, le=_MAX_PEAK_NM_PER_KG, description="healthy ankle peak, N·m/kg"
+        2.0, ge=0.05, le=_MAX_PEAK_NM_PER_KG, description="healthy ankle peak, N·m/kg"
     )
     natural_frequency_hz: float = Field(
-        4.0, gt=0.0, le=20.0, description="bandwidth of the wearer's joint tracking, Hz"
+        4.0, ge=0.1, le=20.0, description="bandwidth of the wearer's joint tracking, Hz"
     )
     hip_stiffness_nm_per_rad_per_kg: float = Field(
         3.0, ge=0.0, le=50.0, description="least hip servo stiffness (stance), N·m/rad per kg"
@@ -216,7 +216,9 @@ class NeuralConfig(Section):
     ankle_stiffness_nm_per_rad_per_kg: float = Field(
         5.0, ge=0.0, le=50.0, description="least ankle servo stiffness (stance), N·m/rad per kg"
     )
-    damping_ratio: float = Field(1.0, gt=0.0, le=10.0, description="of the wearer's joint tracking")
+    damping_ratio: float = Field(
+        1.0, ge=0.01, le=10.0, description="of the wearer's joint tracking"
+    )
 
 
 class SupportConfig(Section):
@@ -232,7 +234,7 @@ class SupportConfig(Section):
     )
     walking_speed_m_s: float | None = Field(
         None,
-        gt=0.0,
+        ge=0.05,
         le=2.5,
         description="belt / walking speed, m/s (walking ends near 2.5); None: the gait's own "
         "(stride length / T)",
@@ -271,7 +273,7 @@ class SimConfig(Section):
     episode_duration_s: float = Field(10.0, gt=0.0, le=3600.0, description="time limit, s")
     integrator: Literal["implicitfast", "Euler", "RK4", "implicit"] = "implicitfast"
     floor_friction: float = Field(
-        1.0, gt=0.0, le=10.0, description="sliding friction of the floor/belt"
+        1.0, ge=0.01, le=10.0, description="sliding friction of the floor/belt"
     )
 
     @model_validator(mode="after")
@@ -302,7 +304,7 @@ class ObservationConfig(Section):
         description="times ahead at which the reference is also shown, s",
     )
     velocity_clip_deg_s: float = Field(
-        1500.0, gt=0.0, le=1e5, description="joint velocities are clipped to ± this, deg/s"
+        1500.0, ge=1.0, le=1e5, description="joint velocities are clipped to ± this, deg/s"
     )
 
     @model_validator(mode="after")
@@ -317,13 +319,13 @@ class TerminationConfig(Section):
 
     joint_stop_tolerance_deg: float = Field(
         10.0,
-        gt=0.0,
+        ge=0.1,
         le=90.0,
         description="a joint this far beyond its mechanical stop ends the episode",
     )
     collapse_height_fraction: float = Field(
         0.6,
-        gt=0.0,
+        ge=0.05,
         lt=1.0,
         description="pelvis below this fraction of the standing hip height is a collapse",
     )

@@ -37,6 +37,7 @@ RESUME_SEED_OFFSET = 20_000
 _MAX_ROLLOUT_STEPS = 2**20
 _MAX_WIDTH = 4096
 _MAX_LAYERS = 16
+_MAX_PROCESSES = 64  # subproc envs: each a Python process with MuJoCo and the compiled step
 
 
 def _whole_number(value: object) -> object:
@@ -315,6 +316,11 @@ class RunConfig(Section):
             return [
                 f"ppo.n_steps * train.n_envs ({n_steps} * {n_envs} = {rollout}) must be <= "
                 f"{_MAX_ROLLOUT_STEPS} (the rollout buffer must fit in memory)"
+            ]
+        if self.train.vec_env == "subproc" and n_envs > _MAX_PROCESSES:
+            return [
+                f"train.n_envs ({n_envs}) must be <= {_MAX_PROCESSES} with train.vec_env "
+                "'subproc' (one process each, a few hundred MB apiece)"
             ]
         if rollout % batch:
             return [

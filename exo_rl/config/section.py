@@ -1,7 +1,9 @@
 """The base of every configuration section, and the checks the sections share.
 
 A section is a frozen pydantic model with strict keys (``extra="forbid"``) in which no number
-may be infinite or NaN (``allow_inf_nan=False``): a physical quantity is never either.
+may be infinite or NaN (``allow_inf_nan=False``): a physical quantity is never either. A
+quantity that must be positive has a least value with a physical meaning (1 N·m of motor
+torque, 0.1 Hz of bandwidth) rather than ``> 0``, which lets 5e-324 through to underflow.
 """
 
 from __future__ import annotations

@@ -28,16 +28,13 @@ from exo_rl.gait.reference import GaitReference
 from exo_rl.names import LEG_SITES, SIDES
 from exo_rl.sim.builder import build_model
 from exo_rl.sim.index import ModelIndex
-from exo_rl.sim.pose import cycle_poses, reference_pose
+from exo_rl.sim.pose import reference_pose
 from exo_rl.sim.quantities import ModelQuantities
-from exo_rl.sim.stability import StabilityAssessment, assess_stability
+from exo_rl.sim.stability import StabilityAssessment, gait_stability
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
 _Z = 2  # component of a world position: superior
-# Poses along the gait cycle at which the step's stability is assessed: the largest stable step
-# is within 0.7 % of that over 400 poses (default model, each integrator).
-STABILITY_POSES = 12
 
 
 class Physics:
@@ -50,7 +47,7 @@ class Physics:
 
     Attributes:
         stability: whether ``cfg.sim.timestep_s`` with ``cfg.sim.integrator`` holds the model's
-            stiffest modes, assessed at :data:`STABILITY_POSES` poses of the gait cycle
+            stiffest modes over the gait cycle (:func:`exo_rl.sim.stability.gait_stability`)
             (``stability.stable``; ``stability.message`` says it in one line naming the keys).
     """
 
@@ -64,8 +61,7 @@ class Physics:
         self.index = ModelIndex.from_model(self.model)
         self.quantities = ModelQuantities.from_model(self.model, self.index)
         index, model = self.index, self.model
-        poses = cycle_poses(model, index, gait, STABILITY_POSES)
-        self.stability: StabilityAssessment = assess_stability(model, poses, self.data)
+        self.stability: StabilityAssessment = gait_stability(model, index, gait, self.data)
         mujoco.mj_resetData(model, self.data)  # the assessment computed in it
         total_mass = float(np.sum(model.body_mass))
         support = cfg.support.body_weight_support if index.mode != "suspended" else 1.0

@@ -6,4 +6,5 @@
 - :mod:`exo_rl.sim.quantities`: the physical values read off a compiled model.
 - :mod:`exo_rl.sim.pose`: the state on the reference gait (resets).
 - :mod:`exo_rl.sim.stability`: whether the physics step can hold the model's stiffest modes.
+- :mod:`exo_rl.sim.checks`: the config rules that need the body's or the model's numbers.
 """

@@ -17,8 +17,13 @@ from __future__ import annotations
 
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import ExoskeletonFitError, check_fits_exoskeleton, fitting_height_range
+from exo_rl.body.impairment import healthy
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import ConfigError
+from exo_rl.sim.builder import ModelBuildError, build_model
+from exo_rl.sim.index import ModelIndex
+from exo_rl.sim.plan import reference_gait
+from exo_rl.sim.stability import gait_stability
 
 
 def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
@@ -52,9 +57,32 @@ def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
     return []
 
 
+def stability_problems(env: EnvConfig) -> list[str]:
+    """Whether ``env.sim.timestep_s`` holds the model with ``env.sim.integrator``, as lines.
+
+    The model is built for a healthy wearer, whose servos are the stiffest any impairment
+    gives (strength scales their gains down): a step that holds it holds every episode.
+
+    Returns:
+        One line naming ``env.sim.timestep_s`` and ``env.sim.integrator``, the figures and the
+        largest step that would do (:class:`exo_rl.sim.stability.StabilityAssessment`), or a
+        line saying MuJoCo could not build the model; empty if the step holds.
+    """
+    side = "left" if env.impairment.side == "random" else env.impairment.side
+    try:
+        model = build_model(env, healthy(side))
+    except ModelBuildError as error:
+        return [f"env: MuJoCo cannot build the model: {error}"]
+    assessment = gait_stability(model, ModelIndex.from_model(model), reference_gait(env))
+    return [] if assessment.stable else [assessment.message]
+
+
 def env_problems(env: EnvConfig, at: str = "env") -> list[str]:
-    """Every rule of this module that ``env`` breaks, one line each (see the module docstring)."""
-    return fit_problems(env, at)
+    """Every rule of this module that ``env`` breaks, one line each (see the module docstring).
+
+    The stability is assessed only for a wearer who fits (the model is not built otherwise).
+    """
+    return fit_problems(env, at) or stability_problems(env)
 
 
 def check_env(env: EnvConfig, source: str, at: str = "env") -> None:

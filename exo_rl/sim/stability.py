@@ -53,7 +53,10 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from exo_rl.gait.reference import GaitReference
 from exo_rl.sim.builder import INTEGRATORS
+from exo_rl.sim.index import ModelIndex
+from exo_rl.sim.pose import cycle_poses
 
 FloatArray = NDArray[np.float64]
 Condition = Literal["stiffness", "damping"]
@@ -66,6 +69,9 @@ _RK4_REGION_RADIUS = 3.0  # the region lies within |z| < 2.97: a ray leaves it b
 _BISECTIONS = 30  # halvings of each eigenvalue's bracket (relative error 1e-9)
 _NO_LIMIT_S = 1.0  # the step reported for a mode with neither stiffness nor damping, s
 _EXPLICIT_INTEGRATORS = ("Euler", "RK4")
+# Poses along the gait cycle at which the step's stability is assessed: the largest stable step
+# is within 0.7 % of that over 400 poses (default model, each integrator).
+STABILITY_POSES = 12
 
 
 @dataclass(frozen=True)
@@ -146,6 +152,23 @@ class _Linearised:
     def damping(self) -> FloatArray:
         """The explicitly integrated C at every pose, shape (P, nv, nv)."""
         return _sum_of_gains(self.moment, self.kv, self.joint_c)
+
+
+def gait_stability(
+    model: mujoco.MjModel,
+    index: ModelIndex,
+    gait: GaitReference,
+    scratch: mujoco.MjData | None = None,
+) -> StabilityAssessment:
+    """The model's step assessed over its gait cycle (:data:`STABILITY_POSES` poses).
+
+    Args:
+        model: the compiled model of the environment.
+        index: its ids.
+        gait: the reference gait the wearer walks.
+        scratch: optional MjData of ``model`` to compute in (its state is overwritten).
+    """
+    return assess_stability(model, cycle_poses(model, index, gait, STABILITY_POSES), scratch)
 
 
 def assess_stability(

@@ -8,15 +8,12 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT
-from fuzz_strategies import as_yaml_mapping, hostile_overrides
-from hypothesis import HealthCheck, given, settings
+from fuzz_strategies import FUZZ, SUITE, as_yaml_mapping, hostile_overrides
+from hypothesis import given, settings
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 
 SMOKE = ROOT / "configs" / "smoke.yaml"
-_FUZZ = settings(
-    deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
-)
 
 
 def _load_or_refuse(tmp_path: Path, overrides: dict) -> None:
@@ -42,14 +39,14 @@ def _dumped(tmp_path: Path, config) -> Path:
     return path
 
 
-@settings(_FUZZ, max_examples=150)
+@settings(SUITE, max_examples=150)
 @given(overrides=hostile_overrides())
 def test_anything_at_any_key_is_refused_with_a_config_error_or_accepted(tmp_path, overrides):
     _load_or_refuse(tmp_path, overrides)
 
 
 @pytest.mark.slow
-@settings(_FUZZ, max_examples=5000)
+@settings(FUZZ, max_examples=5000)
 @given(overrides=hostile_overrides())
 def test_anything_at_any_key_deep(tmp_path, overrides):
     _load_or_refuse(tmp_path, overrides)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
-from fuzz_strategies import as_yaml_mapping, in_range_env
-from hypothesis import HealthCheck, given, settings
+from fuzz_strategies import FUZZ, SUITE, as_yaml_mapping, in_range_env
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exo_rl.config.loader import ConfigError, load_run_config
@@ -19,9 +19,6 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.sim.checks import check_env
 
 SMOKE = ROOT / "configs" / "smoke.yaml"
-_FUZZ = settings(
-    deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
-)
 ACTIONS = st.lists(
     st.one_of(
         st.floats(-1.0, 1.0),
@@ -32,6 +29,13 @@ ACTIONS = st.lists(
     max_size=4,
 )
 STEPS = {"taken": 0, "episodes": 0, "refused": 0}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _fuzz_count():
+    """Prints how much the fuzz covered (``pytest -s``): steps, episodes, refused configs."""
+    yield
+    print(f"\nenv fuzz: {STEPS}")
 
 
 def _walk(tmp_path: Path, overrides: dict, actions: list[list[float]], seed: int) -> None:
@@ -61,7 +65,7 @@ def _walk(tmp_path: Path, overrides: dict, actions: list[list[float]], seed: int
             STEPS["episodes"] += 1
 
 
-@settings(_FUZZ, max_examples=12)
+@settings(SUITE, max_examples=12)
 @given(
     overrides=in_range_env(),
     actions=st.lists(ACTIONS, min_size=1, max_size=40),
@@ -72,7 +76,7 @@ def test_what_the_checks_accept_the_env_holds(tmp_path, overrides, actions, seed
 
 
 @pytest.mark.slow
-@settings(_FUZZ, max_examples=400)
+@settings(FUZZ, max_examples=1000)
 @given(
     overrides=in_range_env(keys=10),
     actions=st.lists(ACTIONS, min_size=50, max_size=300),
@@ -80,8 +84,3 @@ def test_what_the_checks_accept_the_env_holds(tmp_path, overrides, actions, seed
 )
 def test_what_the_checks_accept_the_env_holds_deep(tmp_path, overrides, actions, seed):
     _walk(tmp_path, overrides, actions, seed)
-
-
-@pytest.mark.slow
-def test_print_the_fuzz_count():  # runs after the deep fuzz in file order: its figures
-    print(f"\nenv fuzz: {STEPS}")
