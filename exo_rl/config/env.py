@@ -319,7 +319,7 @@ class TerminationConfig(Section):
 
     joint_stop_tolerance_deg: float = Field(
         10.0,
-        ge=0.1,
+        ge=0.01,
         le=90.0,
         description="a joint this far beyond its mechanical stop ends the episode",
     )
