@@ -422,6 +422,8 @@ def test_a_start_that_left_no_checkpoint_does_not_block_a_retry(trained, tmp_pat
     assert TRAIN.main(["--config", str(SMOKE), "--out", str(run), *sets]) == 0
     assert (run / "final_model.zip").exists()
     assert "resume:" not in (run / "command.txt").read_text()
+    assert len((run / "monitor" / "env_0.monitor.csv").read_text().splitlines()) > 2
+    assert len(list((run / "logs").glob("events.out.tfevents.*"))) == 1  # the old one removed
 
 
 def test_a_fresh_start_into_a_finished_run_is_refused(run_copy, capsys):

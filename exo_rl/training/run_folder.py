@@ -309,7 +309,8 @@ def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str)
     """Writes what a session starts with: the config and versions of a fresh run; its command.
 
     Called once the session's envs and agent are built, so that a start that fails before
-    leaves no config behind. A session taking over a folder clears its logs first.
+    leaves no config behind. A session taking over a folder removes what the start before it
+    logged and its best agent first.
 
     Args:
         run_dir: the run folder (it exists, and this session holds its lock).
@@ -318,11 +319,11 @@ def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str)
         command: the command line to record.
     """
     fresh = session.checkpoint is None
-    if session.takes_over:
-        for sub in (LOGS, MONITOR):
-            for path in (run_dir / sub).glob("*"):
-                if path.is_file():
-                    path.unlink()
+    if session.takes_over:  # the episode logs in monitor/ are new already (the envs made them)
+        stale = [*saved_pair(run_dir, "best"), *(p for p in (run_dir / LOGS).glob("*"))]
+        for path in stale:
+            if path.is_file():
+                path.unlink()
     if fresh:
         write_text(run_dir / CONFIG_FILE, dump_run_config(run))
         write_text(run_dir / VERSIONS_FILE, json.dumps(versions(), indent=2))
