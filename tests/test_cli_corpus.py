@@ -377,6 +377,26 @@ def test_resume_of_a_run_killed_after_its_last_checkpoint_finishes_it(run_copy, 
     assert (run_copy / "final_model.zip").exists() and (run_copy / "training.json").exists()
 
 
+def test_the_training_time_counts_every_session_up_to_its_last_checkpoint(run_copy, capsys):
+    finished = json.loads((run_copy / "training.json").read_text())
+    assert finished["finished"] and finished["steps"] == 1024
+    # A session killed after its checkpoint at 512 left the time up to it, unfinished.
+    point_latest_at(run_copy, 512)
+    entry = {"steps": 512, "wall_time_s": 1000.0, "finished": False}
+    (run_copy / "training.json").write_text(json.dumps(entry))
+    assert TRAIN.main(resume(run_copy)) == 0, capsys.readouterr().err
+    resumed = json.loads((run_copy / "training.json").read_text())
+    assert resumed["finished"] and resumed["steps"] == 1024
+    assert 1000.0 < resumed["wall_time_s"] < 1000.0 + 600.0
+
+
+def test_a_damaged_training_time_is_reported(run_copy, tmp_path, capsys):
+    (run_copy / "training.json").write_text("{")
+    argv = ["--config", str(SMOKE), "--run", str(run_copy), "--no-baselines"]
+    err = refused(capsys, EVALUATE.main, [*argv, "--out", str(tmp_path / "report")])
+    assert "training.json: damaged" in one_line(err) and "delete it" in err
+
+
 def test_resume_appends_to_the_logs_and_writes_no_catch_up_checkpoint(run_copy, capsys):
     point_latest_at(run_copy, 512)
     progress = (run_copy / "logs" / "progress.csv").read_text().splitlines()

@@ -5,6 +5,7 @@ Inside a callback, ``self.model`` is SB3's name for the agent being trained.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from stable_baselines3.common.callbacks import BaseCallback
@@ -21,9 +22,18 @@ class CheckpointEvery(BaseCallback):
     from step 0 over all sessions: a resumed session saves its first one at the next multiple.
     """
 
-    def __init__(self, folder: Path, every: int) -> None:
+    def __init__(
+        self, folder: Path, every: int, after_save: Callable[[int], None] | None = None
+    ) -> None:
+        """A checkpoint every ``every`` steps into ``folder``.
+
+        Args:
+            folder: the checkpoints folder.
+            every: the interval, steps over all envs.
+            after_save: called with the step count after each save (the session's clock).
+        """
         super().__init__()
-        self.folder, self.every = folder, every
+        self.folder, self.every, self.after_save = folder, every, after_save
         self._next = every
 
     def _init_callback(self) -> None:
@@ -41,6 +51,8 @@ class CheckpointEvery(BaseCallback):
         stats = self.model.get_env()
         assert isinstance(stats, VecNormalize)
         save_checkpoint(self.folder, self.model, stats, self.num_timesteps)  # type: ignore[arg-type]
+        if self.after_save is not None:
+            self.after_save(self.num_timesteps)
 
 
 class RewardTermLogger(BaseCallback):

@@ -11,7 +11,7 @@
       best_model.zip       the best agent of the periodic evaluations, and
       best_vecnormalize.pkl  its normalisation statistics
       final_model.zip, final_vecnormalize.pkl   at the end
-      training.json        steps and the wall time spent learning, over all sessions
+      training.json        steps, the wall time spent learning over all sessions, finished or not
       logs/                progress.csv, TensorBoard events, evaluations.npz
       monitor/             per-env episode logs (SB3 Monitor)
 
@@ -351,15 +351,49 @@ def command_text(argv: Sequence[str] | None) -> str:
     return shlex.join(list(sys.argv if argv is None else argv))
 
 
-def record_training_time(run_dir: Path, steps: int, seconds: float) -> None:
-    """Adds a session's wall time to ``training.json`` (steps, wall time over all sessions)."""
-    path = run_dir / TRAINING_FILE
-    before = json.loads(path.read_text()) if path.exists() else {"wall_time_s": 0.0}
-    entry = {"steps": steps, "wall_time_s": float(before["wall_time_s"]) + seconds}
-    write_text(path, json.dumps(entry))
+def read_training_time(run_dir: Path) -> dict[str, Any] | None:
+    """``training.json``: steps, wall time in s over all sessions, and whether it finished.
+
+    The wall time counts every session up to its last checkpoint (the work a killed session did
+    after it is lost, and its time with it). Files written before ``finished`` was recorded
+    were written only at the end: they read as finished.
+
+    Returns:
+        ``{"steps": int, "wall_time_s": float, "finished": bool}``, or None before the first
+        checkpoint.
+
+    Raises:
+        DamagedArtefact: the file cannot be read.
+    """
+    path = Path(run_dir) / TRAINING_FILE
+    if not path.exists():
+        return None
+    try:
+        entry = json.loads(path.read_text())
+        return {
+            "steps": int(entry["steps"]),
+            "wall_time_s": float(entry["wall_time_s"]),
+            "finished": bool(entry.get("finished", True)),
+        }
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+        raise DamagedArtefact(
+            path,
+            f"damaged ({_reason(error)})",
+            "delete it: it records only the steps and the time trained",
+        ) from error
+
+
+def record_training_time(run_dir: Path, steps: int, wall_time_s: float, finished: bool) -> None:
+    """Writes ``training.json`` (see :func:`read_training_time`) atomically."""
+    entry = {"steps": steps, "wall_time_s": wall_time_s, "finished": finished}
+    write_text(run_dir / TRAINING_FILE, json.dumps(entry))
 
 
 def training_summary(run_dir: Path) -> dict[str, Any] | None:
-    """``training.json`` of a finished run (steps, wall time in s over all sessions), or None."""
-    path = Path(run_dir) / TRAINING_FILE
-    return dict(json.loads(path.read_text())) if path.exists() else None
+    """:func:`read_training_time` of a finished run, or None.
+
+    Raises:
+        DamagedArtefact: ``training.json`` cannot be read.
+    """
+    entry = read_training_time(run_dir)
+    return entry if entry is not None and entry["finished"] else None

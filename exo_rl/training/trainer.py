@@ -41,6 +41,7 @@ from exo_rl.training.run_folder import (
     load_agent,
     load_stats,
     make_run_folder,
+    read_training_time,
     record_training_time,
     save_checkpoint,
     save_pair,
@@ -162,13 +163,22 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
             deterministic=True,
             verbose=0,
         )
-        checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps)
-        remaining = t.total_timesteps - agent.num_timesteps
+        before = read_training_time(run_dir) if checkpoint is not None else None
+        spent_before = 0.0 if before is None else before["wall_time_s"]
         started = time.perf_counter()
+
+        def clock(steps: int, finished: bool = False) -> None:
+            spent = spent_before + time.perf_counter() - started
+            record_training_time(run_dir, steps, spent, finished)
+
+        checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps, clock)
+        remaining = t.total_timesteps - agent.num_timesteps
         if remaining > 0:
             agent.learn(
                 total_timesteps=remaining,
-                callback=CallbackList([checkpoints, evaluation, RewardTermLogger()]),
+                # The evaluation first: a kill between the two repeats it on resume, rather
+                # than losing the evaluation at the checkpoint's step.
+                callback=CallbackList([evaluation, checkpoints, RewardTermLogger()]),
                 reset_num_timesteps=checkpoint is None,
                 progress_bar=t.progress_bar,
             )
@@ -178,7 +188,7 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
         final, final_stats = saved_pair(run_dir, "final")
         if remaining > 0 or not (final.exists() and final_stats.exists()):
             save_pair(agent, venv, final, final_stats)
-        record_training_time(run_dir, agent.num_timesteps, time.perf_counter() - started)
+        clock(agent.num_timesteps, finished=True)
     finally:
         train_venv.close()
         eval_venv.close()
