@@ -23,7 +23,13 @@ from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.evaluation.report import ReportContext, prepare_folder, write_report
-from exo_rl.evaluation.runner import evaluation_seeds, parse_run, resolve_policies, run_policies
+from exo_rl.evaluation.runner import (
+    evaluation_seeds,
+    parse_run,
+    resolve_folder,
+    resolve_policies,
+    run_policies,
+)
 from exo_rl.sim.checks import check_env
 from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 
@@ -51,10 +57,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.config is not None:
             config = Path(args.config)
         elif args.run:
-            folder = parse_run(args.run[0])[0]
-            if not folder.is_dir():
-                raise TrainingError(f"{folder}: no such run folder")
-            config = folder / CONFIG_FILE
+            config = parse_run(args.run[0])[0] / CONFIG_FILE
+            if not config.is_file():  # the folder itself is checked with the others below
+                resolve_folder(args.run[0])
         else:
             config = DEFAULT_CONFIG
         run = load_run_config(config, overrides)
@@ -81,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
             notes=policies.notes,
         )
         files = write_report(records, out, context)
-    except (ConfigError, TrainingError, ValueError) as error:
+    except (ConfigError, TrainingError, ValueError, OSError) as error:
         print(f"evaluate.py: {error}", file=sys.stderr)
         return 2
     seconds = time.perf_counter() - start

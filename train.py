@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out) if args.out else Path("runs") / run.name
         start = time.perf_counter()
         result = train(run, out, resume=args.resume, argv=sys.argv if argv is None else argv)
-    except (ConfigError, TrainingError) as error:
+    except (ConfigError, TrainingError, OSError) as error:  # OSError: a file it cannot write
         print(f"train.py: {error}", file=sys.stderr)
         return 2
     minutes = (time.perf_counter() - start) / 60.0

@@ -437,7 +437,8 @@ def test_a_start_that_left_no_checkpoint_does_not_block_a_retry(trained, tmp_pat
     run = tmp_path / "run"
     (run / "checkpoints").mkdir(parents=True)
     shutil.copytree(trained / "logs", run / "logs")
-    shutil.copy(trained / "config.yaml", run / "config.yaml")
+    for name in ("versions.json", "config.yaml"):  # the order a start writes them in
+        shutil.copy(trained / name, run / name)
     sets = [arg for override in TINY for arg in ("--set", override)]
     assert TRAIN.main(["--config", str(SMOKE), "--out", str(run), *sets]) == 0
     assert (run / "final_model.zip").exists()
@@ -455,6 +456,85 @@ def test_a_fresh_start_into_a_finished_run_is_refused(run_copy, capsys):
 def test_resume_with_another_config_is_refused(run_copy, capsys):
     err = refused(capsys, TRAIN.main, [*resume(run_copy), "--set", "ppo.n_epochs=3"])
     assert "the config differs" in one_line(err)
+
+
+def test_a_resume_without_an_index_but_with_checkpoints_is_refused_not_restarted(run_copy, capsys):
+    for name in ("checkpoints/latest.json", "final_model.zip", "final_vecnormalize.pkl"):
+        (run_copy / name).unlink()
+    before = (run_copy / "checkpoints" / "step_1024.zip").read_bytes()
+    err = refused(capsys, TRAIN.main, resume(run_copy))
+    assert "latest.json: missing, while the folder holds checkpoints" in one_line(err)
+    assert "pairs found: step_512, step_1024" in err
+    assert (run_copy / "checkpoints" / "step_1024.zip").read_bytes() == before
+    sets = [arg for override in TINY for arg in ("--set", override)]
+    err = refused(capsys, TRAIN.main, ["--config", str(SMOKE), "--out", str(run_copy), *sets])
+    assert "already holds a run" in err
+
+
+def test_a_folder_with_a_config_no_training_wrote_is_not_taken_over(tmp_path, capsys):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "config.yaml").write_text(f"extends: {SMOKE}\n# my notes\n")
+    err = refused(
+        capsys, TRAIN.main, ["--config", str(folder / "config.yaml"), "--out", str(folder)]
+    )
+    assert "that no training wrote" in one_line(err)
+    assert (folder / "config.yaml").read_text().endswith("# my notes\n")
+
+
+def test_resume_compares_configs_not_their_text(run_copy, capsys):
+    config = run_copy / "config.yaml"
+    config.write_text("# a note\n" + config.read_text().replace("  use_sde: false\n", ""))
+    assert TRAIN.main(resume(run_copy)) == 0, capsys.readouterr().err  # same config
+    config.write_text(config.read_text().replace("n_epochs: 2", "n_epochs: 3"))
+    err = refused(capsys, TRAIN.main, resume(run_copy))
+    assert "differs from the run's config.yaml in ppo.n_epochs" in one_line(err)
+
+
+def test_resume_refuses_a_checkpoint_the_config_no_longer_describes(run_copy, capsys):
+    point_latest_at(run_copy, 512)
+    for edit, expected in (
+        (("net_arch: [128, 128]", "net_arch: [32]"), "ppo.net_arch [128, 128], the config [32]"),
+        (("lookahead_s: [0.05, 0.1, 0.2]", "lookahead_s: [0.05]"), "the observation's shape"),
+    ):
+        config = run_copy / "config.yaml"
+        text = config.read_text()
+        config.write_text(text.replace(*edit))
+        argv = ["--config", str(config), "--out", str(run_copy), "--resume"]
+        err = refused(capsys, TRAIN.main, argv)
+        assert expected in one_line(err) and "another config" in err
+        config.write_text(text)
+
+
+def test_an_unreadable_agent_is_not_called_damaged(run_copy, tmp_path, capsys):
+    (run_copy / "best_model.zip").unlink()
+    (run_copy / "best_model.zip").mkdir()  # what a permission problem looks like, as root too
+    argv = ["--config", str(SMOKE), "--run", str(run_copy), "--no-baselines"]
+    err = refused(capsys, EVALUATE.main, [*argv, "--out", str(tmp_path / "report")])
+    assert "best_model.zip: cannot be read" in one_line(err)
+
+
+def test_evaluate_refuses_the_trained_runs_own_training_seeds(run_copy, tmp_path, capsys):
+    # The evaluation config's own train section says 5000; the run trained on seeds 0 and 1.
+    argv = ["--config", str(SMOKE), "--set", "train.seed=5000", "--seed", "0", "--episodes", "2"]
+    argv += ["--run", str(run_copy), "--no-baselines", "--out", str(tmp_path / "report")]
+    err = refused(capsys, EVALUATE.main, argv)
+    assert "overlap the seeds of the training envs, 0..1" in one_line(err)
+
+
+def test_evaluate_tells_two_runs_of_one_name_apart(run_copy, tmp_path, capsys):
+    other = Path(shutil.copytree(run_copy, tmp_path / "other" / "run"))
+    report = tmp_path / "report"
+    argv = ["--config", str(SMOKE), "--run", str(run_copy), "--run", str(other)]
+    assert EVALUATE.main([*argv, "--no-baselines", "--out", str(report)]) == 0
+    assert "evaluated 2 policies" in capsys.readouterr().out
+    err = refused(capsys, EVALUATE.main, [*argv[:4], "--run", str(run_copy), "--out", str(report)])
+    assert "given twice" in one_line(err)
+
+
+def test_evaluate_refuses_a_folder_that_is_not_a_run(tmp_path, capsys):
+    err = refused(capsys, EVALUATE.main, ["--run", str(tmp_path)])
+    assert "not a run folder (config.yaml missing)" in one_line(err)
 
 
 HOLD = textwrap.dedent(
@@ -508,6 +588,12 @@ def test_sizing_refuses_an_unwritable_out_before_computing(tmp_path, capsys):
     blocker.write_text("")
     argv = ["--config", str(SMOKE), "--out", str(blocker / "s"), "--no-progress"]
     assert "cannot write the report" in one_line(refused(capsys, SIZING.main, argv))
+
+
+def test_sizing_refuses_a_step_the_policys_walk_cannot_take(run_copy, tmp_path, capsys):
+    argv = ["--config", str(SMOKE), "--run", str(run_copy), "--out", str(tmp_path / "s")]
+    argv += ["--set", "env.sim.integrator=RK4", "--set", "env.sim.timestep_s=0.02"]
+    assert "cannot hold" in one_line(refused(capsys, SIZING.main, [*argv, "--no-progress"]))
 
 
 def test_sizing_refuses_a_damaged_run(run_copy, tmp_path, capsys):

@@ -126,7 +126,7 @@ class AnkleConfig(Section):
 
     @model_validator(mode="after")
     def _valid_range(self) -> AnkleConfig:
-        check_range("ankle.range_deg", self.range_deg, -90.0, 90.0)
+        check_range("range_deg", self.range_deg, -90.0, 90.0)
         return self
 
     @property

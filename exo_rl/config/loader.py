@@ -189,8 +189,32 @@ def _read_mapping(path: Path) -> dict[str, Any]:
                 f"got {type_name(data)} {show(data)}"
             ],
         )
+    odd = _non_text_key(data, ())
+    if odd is not None:
+        at, key = odd
+        where = f" in {'.'.join(map(str, at))}" if at else ""
+        raise ConfigError(
+            str(path), [f"the key {show(key)}{where} is not a name (keys are words; quote it)"]
+        )
     kept: dict[str, Any] = _without_empty(data, ())
     return kept
+
+
+def _non_text_key(data: Any, at: KeyPath) -> tuple[KeyPath, Any] | None:
+    """The first key that is not a string (YAML reads ``true:`` or ``1:`` as others), if any."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            if not isinstance(key, str):
+                return at, key
+            found = _non_text_key(value, (*at, key))
+            if found is not None:
+                return found
+    elif isinstance(data, list):
+        for i, item in enumerate(data):
+            found = _non_text_key(item, (*at, i))
+            if found is not None:
+                return found
+    return None
 
 
 class _Empty:

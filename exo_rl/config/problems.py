@@ -141,7 +141,15 @@ def _describe(detail: ErrorDetails, source: str, sources: Sources) -> list[str]:
     loc = tuple(detail["loc"])
     kind, ctx = detail["type"], detail.get("ctx", {})
     if kind in ("value_error", "assertion_error"):
-        lines = [_rule_line(loc, line) for line in str(ctx.get("error", detail["msg"])).split("\n")]
+        messages = str(ctx.get("error", detail["msg"])).split("\n")
+        model = _model_at(loc)
+        field = messages[0].split(" ", 1)[0] if len(messages) == 1 else ""
+        if model is not None and field in model.model_fields:
+            # A section's rule about one of its own keys: name that key, and where it was set.
+            loc = (*loc, field)
+            lines = [f"{_key(loc)}: {messages[0].split(' ', 1)[1]}"]
+        else:
+            lines = [_rule_line(loc, line) for line in messages]
     elif kind == "extra_forbidden":
         lines = [_unknown_key_line(loc)]
     else:

@@ -13,7 +13,6 @@ over the vectorised environments, as stable-baselines3 counts ``num_timesteps``.
 
 from __future__ import annotations
 
-import math
 from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, model_validator
@@ -127,7 +126,7 @@ class TrainConfig(Section):
         ge=0,
         le=_MAX_SEED,
         description="seed of PPO and of the training environments (env i gets seed + i; "
-        "the seeds training uses: TrainConfig.seed_ranges)",
+        "the seeds training uses: RunConfig.seed_ranges)",
     )
     normalize_observation: bool = Field(True, description="running mean/std of observations")
     normalize_reward: bool = Field(True, description="scale rewards by the return's running std")
@@ -150,34 +149,20 @@ class TrainConfig(Section):
     def session_seed(self, resumed_from_steps: int | None = None) -> int:
         """The first seed of a session's training envs (env i gets it + i).
 
-        A fresh run uses ``seed``; a session resumed from the k-th checkpoint (its steps
-        rounded up to a whole number of checkpoint intervals) uses fresh seeds of its own,
-        ``seed + RESUME_SEED_OFFSET + n_envs * k``, so that it does not replay the first
-        session's episodes.
+        A fresh run uses ``seed``; a session resumed from the k-th checkpoint (k = its steps
+        // ``checkpoint_every_steps``: checkpoints fall at or past each multiple, never two
+        past one) uses fresh seeds of its own, ``seed + RESUME_SEED_OFFSET + n_envs * k``, so
+        that it does not replay another session's episodes.
         """
         if resumed_from_steps is None:
             return self.seed
-        k = max(1, math.ceil(resumed_from_steps / self.checkpoint_every_steps))
+        k = max(1, resumed_from_steps // self.checkpoint_every_steps)
         return self.seed + RESUME_SEED_OFFSET + self.n_envs * k
 
     @property
     def periodic_eval_seed(self) -> int:
         """The seed of the env of the evaluations during training."""
         return self.seed + EVAL_SEED_OFFSET
-
-    def seed_ranges(self) -> tuple[tuple[int, int, str], ...]:
-        """Every seed training may use: (first, last, what), inclusive ranges."""
-        checkpoints = math.ceil(self.total_timesteps / self.checkpoint_every_steps)
-        first_resume = self.session_seed(1)
-        return (
-            (self.seed, self.seed + self.n_envs - 1, "the training envs"),
-            (self.periodic_eval_seed, self.periodic_eval_seed, "the evaluations during training"),
-            (
-                first_resume,
-                first_resume + self.n_envs * checkpoints - 1,
-                "the envs of resumed sessions",
-            ),
-        )
 
 
 class LagrangeConfig(Section):
@@ -222,7 +207,7 @@ class EvaluationConfig(Section):
         ge=0,
         le=_MAX_SEED,
         description="first evaluation seed (episode k uses seed + k); must not overlap any "
-        "seed training uses (TrainConfig.seed_ranges)",
+        "seed training uses (RunConfig.seed_ranges)",
     )
     baselines: tuple[BaselineName, ...] = Field(
         BASELINE_NAMES, description="analytic controllers evaluated beside the policy"
@@ -278,6 +263,25 @@ class SizingConfig(Section):
             if len(set(values)) != len(values):
                 raise ValueError(f"sizing.{name} lists a value more than once: {list(values)}")
         return self
+
+
+def seed_overlaps(trained: RunConfig, evaluation: EvaluationConfig) -> list[str]:
+    """The evaluation's seeds that the training of ``trained`` also uses, one per overlap.
+
+    A run config checks its own sections; an evaluation of a trained run checks its seeds
+    against that run's training (:func:`exo_rl.evaluation.runner.resolve_policies`).
+    """
+    problems = []
+    eval_lo, eval_hi = evaluation.seed, evaluation.seed + evaluation.episodes - 1
+    for lo, hi, what in trained.seed_ranges():
+        if eval_lo <= hi and lo <= eval_hi:
+            problems.append(
+                f"evaluation seeds {eval_lo}..{eval_hi} (evaluation.seed, evaluation.episodes) "
+                f"overlap the seeds of {what}, {lo}..{hi} (from train.seed, train.n_envs, "
+                "train.total_timesteps, train.checkpoint_every_steps): evaluation must use "
+                "held-out seeds"
+            )
+    return problems
 
 
 class RunConfig(Section):
@@ -338,16 +342,9 @@ class RunConfig(Section):
                 f"evaluation.episode_duration_s ({duration}) must be a whole multiple of "
                 f"env.sim.control_dt_s ({control_dt})"
             )
-        ranges = self.train.seed_ranges()
-        eval_lo, eval_hi = self.evaluation.seed, self.evaluation.seed + self.evaluation.episodes - 1
-        for lo, hi, what in ranges:
-            if eval_lo <= hi and lo <= eval_hi:
-                problems.append(
-                    f"evaluation seeds {eval_lo}..{eval_hi} (evaluation.seed, "
-                    f"evaluation.episodes) overlap the seeds of {what}, {lo}..{hi} (from "
-                    "train.seed, train.n_envs, train.total_timesteps, "
-                    "train.checkpoint_every_steps): evaluation must use held-out seeds"
-                )
+        problems += seed_overlaps(self, self.evaluation)
+        ranges = self.seed_ranges()
+        eval_hi = self.evaluation.seed + self.evaluation.episodes - 1
         highest = max(hi for _, hi, _ in ranges)
         if highest > _MAX_SEED:
             problems.append(
@@ -361,6 +358,24 @@ class RunConfig(Section):
                 f"above {_MAX_SEED} (the largest seed numpy takes)"
             )
         return problems
+
+    def seed_ranges(self) -> tuple[tuple[int, int, str], ...]:
+        """Every seed training may use: (first, last, what), inclusive ranges.
+
+        The last checkpoint may lie up to a rollout past the budget (PPO finishes its rollouts).
+        """
+        t = self.train
+        checkpoints = (t.total_timesteps + self.rollout_steps) // t.checkpoint_every_steps
+        first_resume = t.session_seed(t.checkpoint_every_steps)
+        return (
+            (t.seed, t.seed + t.n_envs - 1, "the training envs"),
+            (t.periodic_eval_seed, t.periodic_eval_seed, "the evaluations during training"),
+            (
+                first_resume,
+                first_resume + t.n_envs * checkpoints - 1,
+                "the envs of resumed sessions",
+            ),
+        )
 
     @property
     def rollout_steps(self) -> int:

@@ -14,14 +14,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from exo_rl.config.run import RunConfig
+from exo_rl.config.run import RunConfig, seed_overlaps
 from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.rollout import record_episodes
+from exo_rl.training.logs import training_summary
 from exo_rl.training.policy import load_policy
-from exo_rl.training.run_folder import TrainingError, training_summary
+from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 
 SAVED_AGENTS = ("best", "final", "latest")
 
@@ -42,6 +43,22 @@ def parse_run(spec: str) -> tuple[Path, str]:
     return Path(spec), "best"
 
 
+def resolve_folder(spec: str) -> tuple[Path, str]:
+    """The run folder and saved agent of a ``--run`` argument, checked to be a run folder.
+
+    Raises:
+        TrainingError: no such folder, or one without a run's ``config.yaml``.
+    """
+    folder, which = parse_run(spec)
+    if not folder.is_dir():
+        raise TrainingError(f"{folder}: no such run folder")
+    if not (folder / CONFIG_FILE).is_file():
+        raise TrainingError(
+            f"{folder}: not a run folder ({CONFIG_FILE} missing); give a folder train.py wrote"
+        )
+    return folder, which
+
+
 def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[str]) -> PolicySet:
     """Loads the runs and builds the baselines for the evaluation env of the run config ``run``.
 
@@ -53,13 +70,23 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
     env = ExoAssistEnv(run.env)
     policies: dict[str, Predictor] = {}
     notes = []
+    seen: set[tuple[Path, str]] = set()
     for spec in runs:
-        folder, which = parse_run(spec)
-        if not folder.is_dir():
-            raise TrainingError(f"{folder}: no such run folder")
+        folder, which = resolve_folder(spec)
+        if (folder.resolve(), which) in seen:
+            raise TrainingError(f"{spec}: given twice (the same run and saved agent)")
+        seen.add((folder.resolve(), which))
         loaded = load_policy(folder, which, env_cfg=run.env)
         trained_on = loaded.run
-        name = f"PPO {folder.name}" + ("" if loaded.which == "best" else f" ({loaded.which})")
+        overlaps = seed_overlaps(trained_on, run.evaluation)
+        if overlaps:
+            raise TrainingError(f"{folder}: {overlaps[0]}; evaluate on other seeds (--seed)")
+        suffix = "" if loaded.which == "best" else f" ({loaded.which})"
+        name = f"PPO {folder.name}{suffix}"
+        if name in policies:  # another folder of that name: the path tells them apart
+            name = f"PPO {folder}{suffix}"
+        if name in policies:
+            raise TrainingError(f"{spec}: evaluates the same saved agent as another --run")
         policies[name] = loaded.policy
         summary = training_summary(folder)
         trained = (

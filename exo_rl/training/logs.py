@@ -1,4 +1,4 @@
-"""The logs of a training run, kept over its sessions.
+"""The logs of a training run, kept over its sessions, and ``training.json``.
 
 A resumed session appends to what the sessions before it wrote, so that a run's learning curve
 survives a crash: ``logs/progress.csv`` (SB3's CSV logger, which would truncate it),
@@ -15,6 +15,7 @@ place, so a kill could leave it damaged).
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,13 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, make_output_format
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from exo_rl.training.run_folder import DamagedArtefact, save_pair
+from exo_rl.training.run_folder import (
+    TRAINING_FILE,
+    DamagedArtefact,
+    reason,
+    save_pair,
+    write_text,
+)
 
 PROGRESS_FILE = "progress.csv"
 EVALUATIONS_FILE = "evaluations.npz"
@@ -120,7 +127,7 @@ class KeptEvaluations(EvalCallback):
         except Exception as error:  # a damaged npz fails in zipfile or numpy, any way
             raise DamagedArtefact(
                 self._path,
-                f"damaged ({type(error).__name__}: {error})",
+                f"damaged ({reason(error)})",
                 "delete it to resume (it logs the evaluations during training; no agent "
                 "depends on it)",
             ) from error
@@ -135,3 +142,51 @@ class KeptEvaluations(EvalCallback):
         if written.exists():
             os.replace(written, self._path)
         return bool(keep_going)
+
+
+def read_training_time(run_dir: Path) -> dict[str, Any] | None:
+    """``training.json``: steps, wall time in s over all sessions, and whether it finished.
+
+    The wall time counts every session up to its last checkpoint (the work a killed session did
+    after it is lost, and its time with it). Files written before ``finished`` was recorded
+    were written only at the end: they read as finished.
+
+    Returns:
+        ``{"steps": int, "wall_time_s": float, "finished": bool}``, or None before the first
+        checkpoint.
+
+    Raises:
+        DamagedArtefact: the file cannot be read.
+    """
+    path = Path(run_dir) / TRAINING_FILE
+    if not path.exists():
+        return None
+    try:
+        entry = json.loads(path.read_text())
+        return {
+            "steps": int(entry["steps"]),
+            "wall_time_s": float(entry["wall_time_s"]),
+            "finished": bool(entry.get("finished", True)),
+        }
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+        raise DamagedArtefact(
+            path,
+            f"damaged ({reason(error)})",
+            "delete it: it records only the steps and the time trained",
+        ) from error
+
+
+def record_training_time(run_dir: Path, steps: int, wall_time_s: float, finished: bool) -> None:
+    """Writes ``training.json`` (see :func:`read_training_time`) atomically."""
+    entry = {"steps": steps, "wall_time_s": wall_time_s, "finished": finished}
+    write_text(run_dir / TRAINING_FILE, json.dumps(entry))
+
+
+def training_summary(run_dir: Path) -> dict[str, Any] | None:
+    """:func:`read_training_time` of a finished run, or None.
+
+    Raises:
+        DamagedArtefact: ``training.json`` cannot be read.
+    """
+    entry = read_training_time(run_dir)
+    return entry if entry is not None and entry["finished"] else None

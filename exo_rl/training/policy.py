@@ -12,7 +12,6 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import LagrangeFeedforward
 from exo_rl.envs.exo_assist import ExoAssistEnv
@@ -24,6 +23,7 @@ from exo_rl.training.run_folder import (
     latest_checkpoint,
     load_agent,
     load_stats,
+    saved_config,
     saved_pair,
 )
 
@@ -136,12 +136,7 @@ def load_policy(
     config_path = run_dir / CONFIG_FILE
     if not config_path.exists():
         raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
-    try:
-        run = load_run_config(config_path)
-    except ConfigError as error:
-        raise DamagedArtefact(
-            config_path, f"not a valid run config ({error})", "train the run again"
-        ) from error
+    run = saved_config(run_dir)
     agent_path, stats_path, used, note = _saved_files(run_dir, which)
     others = [w for w in ("best", "final", "latest") if w != used]
     remedy = f"evaluate {' or '.join(f'{run_dir}:{w}' for w in others)} instead"

@@ -47,7 +47,7 @@ from typing import Any
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from exo_rl.config.loader import dump_run_config
+from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 
 CONFIG_FILE = "config.yaml"
@@ -160,7 +160,7 @@ def latest_checkpoint(run_dir: Path) -> Checkpoint | None:
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
         raise DamagedArtefact(
             latest,
-            f"damaged ({_reason(error)}; it should read "
+            f"damaged ({reason(error)}; it should read "
             '{"steps": N, "model": "step_N.zip", "vecnormalize": "step_N_vecnormalize.pkl"})',
             checkpoint_remedy(folder.parent),
         ) from error
@@ -198,10 +198,22 @@ def checkpoint_remedy(run_dir: Path) -> str:
     )
 
 
-def _reason(error: BaseException) -> str:
+def reason(error: BaseException) -> str:
     """An exception as a short phrase: its type and its first line."""
     text = str(error).strip().splitlines()
     return f"{type(error).__name__}: {text[0]}" if text else type(error).__name__
+
+
+def _check_readable(path: Path, remedy: str) -> None:
+    """Raises DamagedArtefact for a file that is missing or that this user cannot read."""
+    try:
+        with Path(path).open("rb"):
+            pass
+    except FileNotFoundError:
+        raise DamagedArtefact(path, "missing", remedy) from None
+    except OSError as error:
+        message = f"{path}: cannot be read ({reason(error)}); check its permissions"
+        raise TrainingError(message) from error
 
 
 def load_agent(path: Path, env: VecEnv | None, remedy: str) -> PPO:
@@ -210,13 +222,12 @@ def load_agent(path: Path, env: VecEnv | None, remedy: str) -> PPO:
     Raises:
         DamagedArtefact: the file is missing or not a complete agent; ``remedy`` says what to do.
     """
-    if not Path(path).is_file():
-        raise DamagedArtefact(path, "missing", remedy)
+    _check_readable(path, remedy)
     try:
         return PPO.load(path, env=env, device="cpu")
     except Exception as error:  # a damaged zip fails in zipfile, torch or pickle, any way
         raise DamagedArtefact(
-            path, f"not a complete SB3 agent ({_reason(error)})", remedy
+            path, f"not a complete SB3 agent ({reason(error)})", remedy
         ) from error
 
 
@@ -226,13 +237,12 @@ def load_stats(path: Path, venv: VecEnv, remedy: str) -> VecNormalize:
     Raises:
         DamagedArtefact: the file is missing, damaged, or made for other observations.
     """
-    if not Path(path).is_file():
-        raise DamagedArtefact(path, "missing", remedy)
+    _check_readable(path, remedy)
     try:
         return VecNormalize.load(str(path), venv)
     except Exception as error:  # a damaged pickle fails in pickle or numpy, any way
         raise DamagedArtefact(
-            path, f"not complete normalisation statistics ({_reason(error)})", remedy
+            path, f"not complete normalisation statistics ({reason(error)})", remedy
         ) from error
 
 
@@ -264,45 +274,85 @@ class Session:
 def inspect_for_training(run_dir: Path, run: RunConfig, resume: bool) -> Session:
     """Checks that a session may train in ``run_dir``; reads nothing but what it must.
 
+    A folder holds a run once it has ``config.yaml`` and ``versions.json`` (written before it);
+    it holds work once it has a checkpoint (``latest.json`` or any complete pair) or a final
+    agent. A folder with a ``config.yaml`` that a session did not write is never taken over.
+
     Args:
         run_dir: the run folder (it may not exist yet).
         run: the validated run config.
         resume: continue the run in ``run_dir``; ``run`` must equal the config saved there.
 
     Raises:
-        TrainingError: a fresh start into a folder that holds a run with work saved, a resume
-            without a run or with another config.
-        DamagedArtefact: a resume whose config or checkpoint index cannot be read.
+        TrainingError: a fresh start into a folder that holds a run with work saved or a config
+            of someone else's, a resume without a run or with another config.
+        DamagedArtefact: a resume whose config or checkpoint index cannot be read, or whose
+            checkpoint index is missing while checkpoints are there.
     """
     config_path = run_dir / CONFIG_FILE
     if not config_path.exists():
         if resume:
             raise TrainingError(f"{run_dir}: no run to resume ({CONFIG_FILE} missing)")
         return Session(None, takes_over=False)
-    checkpoint = latest_checkpoint(run_dir) if resume else None
-    has_work = (run_dir / CHECKPOINTS / LATEST).exists() or saved_pair(run_dir, "final")[0].exists()
+    if not (run_dir / VERSIONS_FILE).exists():
+        raise TrainingError(
+            f"{run_dir} holds a {CONFIG_FILE} that no training wrote (no {VERSIONS_FILE} beside "
+            "it); give another --out"
+        )
+    pairs = complete_checkpoints(run_dir)
+    final = saved_pair(run_dir, "final")[0].exists()
+    has_work = (run_dir / CHECKPOINTS / LATEST).exists() or final or bool(pairs)
     if not resume:
         if has_work:
             raise TrainingError(f"{run_dir} already holds a run; use --resume or another --out")
         return Session(None, takes_over=True)
-    try:
-        saved = config_path.read_text()
-    except (OSError, UnicodeDecodeError) as error:
-        raise DamagedArtefact(
-            config_path, f"unreadable ({_reason(error)})", "train again into another --out"
-        ) from error
-    if saved != dump_run_config(run):
+    differing = _differing_keys(saved_config(run_dir), run)
+    if differing:
         raise TrainingError(
-            f"{run_dir}: the config differs from the run's {CONFIG_FILE}; resume with it "
-            f"(train.py --config {config_path} --out {run_dir} --resume)"
+            f"{run_dir}: the config differs from the run's {CONFIG_FILE} in "
+            f"{', '.join(differing[:5])}{' ...' if len(differing) > 5 else ''}; resume with "
+            f"the run's own (train.py --config {config_path} --out {run_dir} --resume)"
         )
+    checkpoint = latest_checkpoint(run_dir)
     if checkpoint is None and has_work:
         raise DamagedArtefact(
             run_dir / CHECKPOINTS / LATEST,
-            "missing, while the folder holds a final agent",
+            f"missing, while the folder holds {'checkpoints' if pairs else 'a final agent'}",
             checkpoint_remedy(run_dir),
         )
     return Session(checkpoint, takes_over=checkpoint is None)
+
+
+def saved_config(run_dir: Path) -> RunConfig:
+    """The config a run folder was trained with (``config.yaml``).
+
+    Raises:
+        DamagedArtefact: the file is missing, unreadable or not a valid run config.
+    """
+    path = Path(run_dir) / CONFIG_FILE
+    try:
+        return load_run_config(path)
+    except ConfigError as error:
+        raise DamagedArtefact(
+            path,
+            f"not a valid run config ({' '.join(str(error).split())})",
+            "restore it from the run's command.txt and configs, or train again into another --out",
+        ) from error
+
+
+def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
+    """The dotted keys whose values differ between two configs."""
+
+    def leaves(data: Any, at: str) -> dict[str, Any]:
+        if isinstance(data, dict):
+            out: dict[str, Any] = {}
+            for key, value in data.items():
+                out |= leaves(value, f"{at}.{key}" if at else str(key))
+            return out
+        return {at: data}
+
+    left, right = leaves(a.model_dump(), ""), leaves(b.model_dump(), "")
+    return [key for key in left if left[key] != right.get(key)]
 
 
 def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str) -> None:
@@ -319,14 +369,23 @@ def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str)
         command: the command line to record.
     """
     fresh = session.checkpoint is None
-    if session.takes_over:  # the episode logs in monitor/ are new already (the envs made them)
-        stale = [*saved_pair(run_dir, "best"), *(p for p in (run_dir / LOGS).glob("*"))]
+    if session.takes_over:
+        # What the start before logged (the episode logs of this session's envs are new), its
+        # best agent, and the episode logs of envs this session does not have.
+        logs = run_dir / LOGS
+        stale = [*saved_pair(run_dir, "best"), *logs.glob("events.out.tfevents.*")]
+        stale += [logs / "progress.csv", logs / "evaluations.npz", run_dir / TRAINING_FILE]
+        stale += [
+            path
+            for path in (run_dir / MONITOR).glob("env_*.monitor.csv")
+            if not path.name.startswith(tuple(f"env_{i}." for i in range(run.train.n_envs)))
+        ]
         for path in stale:
             if path.is_file():
                 path.unlink()
-    if fresh:
-        write_text(run_dir / CONFIG_FILE, dump_run_config(run))
+    if fresh:  # versions first: a config without them was not written by a session
         write_text(run_dir / VERSIONS_FILE, json.dumps(versions(), indent=2))
+        write_text(run_dir / CONFIG_FILE, dump_run_config(run))
     with (run_dir / COMMAND_FILE).open("w" if fresh else "a") as f:
         f.write(("" if fresh else "resume: ") + command + "\n")
 
@@ -341,59 +400,9 @@ def make_run_folder(run_dir: Path) -> None:
         for sub in (CHECKPOINTS, LOGS, MONITOR):
             (run_dir / sub).mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise TrainingError(
-            f"{run_dir}: cannot create the run folder ({_reason(error)})"
-        ) from error
+        raise TrainingError(f"{run_dir}: cannot create the run folder ({reason(error)})") from error
 
 
 def command_text(argv: Sequence[str] | None) -> str:
     """The command line to record (``argv``, default ``sys.argv``), shell-quoted."""
     return shlex.join(list(sys.argv if argv is None else argv))
-
-
-def read_training_time(run_dir: Path) -> dict[str, Any] | None:
-    """``training.json``: steps, wall time in s over all sessions, and whether it finished.
-
-    The wall time counts every session up to its last checkpoint (the work a killed session did
-    after it is lost, and its time with it). Files written before ``finished`` was recorded
-    were written only at the end: they read as finished.
-
-    Returns:
-        ``{"steps": int, "wall_time_s": float, "finished": bool}``, or None before the first
-        checkpoint.
-
-    Raises:
-        DamagedArtefact: the file cannot be read.
-    """
-    path = Path(run_dir) / TRAINING_FILE
-    if not path.exists():
-        return None
-    try:
-        entry = json.loads(path.read_text())
-        return {
-            "steps": int(entry["steps"]),
-            "wall_time_s": float(entry["wall_time_s"]),
-            "finished": bool(entry.get("finished", True)),
-        }
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
-        raise DamagedArtefact(
-            path,
-            f"damaged ({_reason(error)})",
-            "delete it: it records only the steps and the time trained",
-        ) from error
-
-
-def record_training_time(run_dir: Path, steps: int, wall_time_s: float, finished: bool) -> None:
-    """Writes ``training.json`` (see :func:`read_training_time`) atomically."""
-    entry = {"steps": steps, "wall_time_s": wall_time_s, "finished": finished}
-    write_text(run_dir / TRAINING_FILE, json.dumps(entry))
-
-
-def training_summary(run_dir: Path) -> dict[str, Any] | None:
-    """:func:`read_training_time` of a finished run, or None.
-
-    Raises:
-        DamagedArtefact: ``training.json`` cannot be read.
-    """
-    entry = read_training_time(run_dir)
-    return entry if entry is not None and entry["finished"] else None

@@ -22,17 +22,25 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.run import RunConfig
 from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger
 from exo_rl.training.lock import RunLock
-from exo_rl.training.logs import KeptEvaluations, SaveBest, drop_partial_line, session_logger
+from exo_rl.training.logs import (
+    KeptEvaluations,
+    SaveBest,
+    drop_partial_line,
+    read_training_time,
+    record_training_time,
+    session_logger,
+)
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
     LOGS,
     MONITOR,
     Session,
+    TrainingError,
     begin_session,
     checkpoint_remedy,
     command_text,
@@ -41,8 +49,6 @@ from exo_rl.training.run_folder import (
     load_agent,
     load_stats,
     make_run_folder,
-    read_training_time,
-    record_training_time,
     save_checkpoint,
     save_pair,
     saved_pair,
@@ -89,6 +95,28 @@ def _new_agent(run: RunConfig, venv: VecNormalize) -> PPO:
         device="cpu",
         verbose=0,
     )
+
+
+def _check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
+    """Raises TrainingError unless a checkpoint's agent is the one ``run`` describes.
+
+    The settings a checkpoint fixes (its spaces, from the env; its networks) must be the
+    config's: a config edited since would otherwise be ignored or fail deep inside SB3.
+    """
+    kwargs = agent.policy_kwargs
+    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[run.ppo.activation]
+    found = {
+        "the observation's shape": (agent.observation_space.shape, venv.observation_space.shape),
+        "the action's shape": (agent.action_space.shape, venv.action_space.shape),
+        "ppo.net_arch": (list(kwargs.get("net_arch", [])), list(run.ppo.net_arch)),
+        "ppo.activation": (kwargs.get("activation_fn"), activation),
+    }
+    for what, (saved, configured) in found.items():
+        if saved != configured:
+            raise TrainingError(
+                f"the checkpoint's agent has {what} {saved}, the config {configured}: the run "
+                "was trained with another config; resume with the run's own config.yaml"
+            )
 
 
 def train(
@@ -146,6 +174,7 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
             agent = _new_agent(run, venv)
         else:
             remedy = checkpoint_remedy(run_dir)
+            _check_fits(load_agent(checkpoint.agent, None, remedy), run, train_venv)
             venv = load_stats(checkpoint.stats, train_venv, remedy)
             venv.training, venv.norm_reward = True, t.normalize_reward
             agent = load_agent(checkpoint.agent, venv, remedy)

@@ -55,3 +55,21 @@ def test_config_is_frozen():
 def test_round_trip_through_a_dict():
     cfg = EnvConfig.model_validate({"support": {"mode": "suspended"}, "wearer": {"height_m": 1.6}})
     assert EnvConfig.model_validate(cfg.model_dump()) == cfg
+
+
+def test_resumed_sessions_get_seeds_of_their_own():
+    from exo_rl.config.run import RunConfig
+
+    run = RunConfig.model_validate(
+        {"train": {"n_envs": 3, "checkpoint_every_steps": 512, "total_timesteps": 4096}}
+    )
+    t = run.train
+    # Checkpoints fall at the first step count past each multiple of 512 (3 envs: 513, 1026...).
+    steps = [((k * 512 + 2) // 3) * 3 for k in range(1, 9)] + [4098]
+    starts = [t.session_seed(s) for s in steps[:-1]]
+    assert len(set(starts)) == len(starts)
+    blocks = [set(range(s, s + t.n_envs)) for s in starts]
+    assert all(not (a & b) for i, a in enumerate(blocks) for b in blocks[i + 1 :])
+    (lo, hi, _), (eval_seed, _, _), (r_lo, r_hi, _) = run.seed_ranges()
+    assert (lo, hi, eval_seed) == (0, 2, 10_000)
+    assert all(r_lo <= t.session_seed(s) and t.session_seed(s) + 2 <= r_hi for s in steps)

@@ -23,6 +23,7 @@ from exo_rl.body.exo import ExoskeletonFitError
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.report import prepare_folder
+from exo_rl.sim.checks import check_env
 from exo_rl.studies.sizing.compute import grid_cases, run_grid
 from exo_rl.studies.sizing.report import PolicyDemand, write_sizing_report
 
@@ -34,11 +35,14 @@ EXIT_BAD_INPUT = 2
 def policy_demand(spec: str, run: RunConfig) -> PolicyDemand:
     """Records a trained run on the config's evaluation episodes: its exo torque and speeds."""
     from exo_rl.evaluation.rollout import record_episodes
-    from exo_rl.evaluation.runner import evaluation_seeds, parse_run
+    from exo_rl.evaluation.runner import evaluation_seeds, resolve_folder
     from exo_rl.training.policy import load_policy
 
-    folder, which = parse_run(spec)
-    policy = load_policy(folder, which, env_cfg=run.env).policy
+    folder, which = resolve_folder(spec)
+    loaded = load_policy(folder, which, env_cfg=run.env)
+    if loaded.note:
+        print(f"[exo_rl.studies.sizing] {folder}: {loaded.note}")
+    policy = loaded.policy
     records = record_episodes(
         run.env, policy, evaluation_seeds(run), run.evaluation.episode_duration_s
     )
@@ -74,8 +78,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         from exo_rl.training.run_folder import TrainingError  # torch: only when a run is asked for
 
         try:
+            check_env(run.env, args.config)  # the policies walk in run.env
             policies = [policy_demand(spec, run) for spec in args.run]
-        except (OSError, ValueError, TrainingError) as error:
+        except (OSError, ValueError, TrainingError) as error:  # ConfigError is a ValueError
             print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
             return EXIT_BAD_INPUT
     try:
