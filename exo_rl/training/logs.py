@@ -26,15 +26,14 @@ from stable_baselines3.common.logger import CSVOutputFormat, Logger, make_output
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.training.run_folder import (
+    EVALUATIONS_FILE,
+    PROGRESS_FILE,
     TRAINING_FILE,
     DamagedArtefact,
     reason,
     save_pair,
     write_text,
 )
-
-PROGRESS_FILE = "progress.csv"
-EVALUATIONS_FILE = "evaluations.npz"
 
 
 def drop_partial_line(path: Path) -> None:

@@ -57,6 +57,8 @@ TRAINING_FILE = "training.json"  # steps and wall time of the learning, over all
 CHECKPOINTS = "checkpoints"
 LATEST = "latest.json"
 LOGS = "logs"
+PROGRESS_FILE = "progress.csv"  # in logs/: SB3's CSV log
+EVALUATIONS_FILE = "evaluations.npz"  # in logs/: the evaluations during training
 MONITOR = "monitor"
 VERSIONED_PACKAGES = (
     "numpy", "mujoco", "gymnasium", "stable-baselines3", "torch", "numba", "pydantic",
@@ -374,7 +376,7 @@ def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str)
         # best agent, and the episode logs of envs this session does not have.
         logs = run_dir / LOGS
         stale = [*saved_pair(run_dir, "best"), *logs.glob("events.out.tfevents.*")]
-        stale += [logs / "progress.csv", logs / "evaluations.npz", run_dir / TRAINING_FILE]
+        stale += [logs / PROGRESS_FILE, logs / EVALUATIONS_FILE, run_dir / TRAINING_FILE]
         stale += [
             path
             for path in (run_dir / MONITOR).glob("env_*.monitor.csv")

@@ -39,6 +39,7 @@ from exo_rl.training.run_folder import (
     CHECKPOINTS,
     LOGS,
     MONITOR,
+    PROGRESS_FILE,
     Session,
     TrainingError,
     begin_session,
@@ -56,6 +57,8 @@ from exo_rl.training.run_folder import (
 from exo_rl.training.vec_env import normalized, vec_env_for
 
 log = logging.getLogger(__name__)
+# The torch module of each ppo.activation.
+_ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,7 @@ class TrainResult:
 def _new_agent(run: RunConfig, venv: VecNormalize) -> PPO:
     """A fresh PPO agent: ``run.ppo``'s keys are PPO's own arguments of the same names."""
     p = run.ppo
-    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[p.activation]
+    activation = _ACTIVATIONS[p.activation]
     return PPO(
         "MlpPolicy",
         venv,
@@ -104,7 +107,7 @@ def _check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
     config's: a config edited since would otherwise be ignored or fail deep inside SB3.
     """
     kwargs = agent.policy_kwargs
-    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[run.ppo.activation]
+    activation = _ACTIVATIONS[run.ppo.activation]
     found = {
         "the observation's shape": (agent.observation_space.shape, venv.observation_space.shape),
         "the action's shape": (agent.action_space.shape, venv.action_space.shape),
@@ -160,7 +163,7 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
     t, checkpoint = run.train, session.checkpoint
     resumed_at = 0 if checkpoint is None else checkpoint.steps
     if checkpoint is not None:
-        for path in (run_dir / LOGS / "progress.csv", *(run_dir / MONITOR).glob("*.csv")):
+        for path in (run_dir / LOGS / PROGRESS_FILE, *(run_dir / MONITOR).glob("*.csv")):
             drop_partial_line(path)
     set_random_seed(t.seed)
     seed = t.session_seed(None if checkpoint is None else checkpoint.steps)
