@@ -20,7 +20,6 @@ environment scales them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -32,6 +31,12 @@ from exo_rl.body.exo import exo_links
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import BASELINE_NAMES, BaselinesConfig
 from exo_rl.control.predictor import Predictor
+from exo_rl.envs.feedforward import (
+    PhaseTorque,
+    observed_phases,
+    phase_torques,
+    torque_actions,
+)
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import MOTOR_JOINT, N_MOTOR, SIDES, actuated_motors
@@ -42,7 +47,6 @@ from exo_rl.sim.plan import reference_gait
 FloatArray = NDArray[np.float64]
 Phases = Literal["all", "swing"]
 TABLE_SAMPLES = 2000  # samples of the feedforward over one gait cycle (linear interpolation)
-HALF_CYCLE = 0.5  # the left leg runs half a cycle after the right
 
 
 @dataclass(frozen=True)
@@ -66,10 +70,14 @@ class MotorMap:
         return cls(motors, np.array(exo.motor_peaks_nm), np.array(exo.motor_limits_nm))
 
     def action(self, torque_nm: FloatArray) -> NDArray[np.float32]:
-        """Actions for motor torques (..., 4), N·m: clipped to the design limits, over the peak."""
-        clipped = np.clip(torque_nm, -self.limit_nm, self.limit_nm)
-        action = clipped[..., list(self.motors)] / self.peak_nm[list(self.motors)]
-        return np.clip(action, -1.0, 1.0).astype(np.float32)
+        """Actions for motor torques (n, 4), N·m: clipped to the design limits, over the peak.
+
+        :func:`exo_rl.envs.feedforward.torque_actions`, as the env's step computes a residual
+        policy's base.
+        """
+        torque = np.ascontiguousarray(torque_nm, dtype=np.float64)
+        motors = np.array(self.motors, dtype=np.int64)
+        return torque_actions(torque, motors, self.limit_nm, self.peak_nm)
 
 
 def motors_of(env_cfg: EnvConfig) -> tuple[int, ...]:
@@ -89,10 +97,45 @@ def motors_of(env_cfg: EnvConfig) -> tuple[int, ...]:
 
 
 def _phase(layout: ObservationLayout, obs: FloatArray) -> FloatArray:
-    """The right leg's gait phase in [0, 1) from the observation's (sin, cos) part."""
-    sin_cos = layout.part(obs, "gait_phase_sin_cos")
-    angle = np.arctan2(sin_cos[..., 0], sin_cos[..., 1])
-    return np.asarray(np.mod(angle / (2.0 * math.pi), 1.0), dtype=np.float64)
+    """The right leg's gait phase in [0, 1) of each observation of a batch (n, size)."""
+    sin_cos = np.ascontiguousarray(layout.part(obs, "gait_phase_sin_cos"), dtype=np.float64)
+    return observed_phases(sin_cos)
+
+
+def lagrange_torque(
+    env_cfg: EnvConfig,
+    equations: Equations = "corrected",
+    share: float = 1.0,
+    phases: Phases = "all",
+) -> PhaseTorque:
+    """The Lagrange feedforward's torque table for an env of ``env_cfg`` (see the module doc).
+
+    Args:
+        env_cfg: the environment's config (wearer, exoskeleton, gait).
+        equations: ``"corrected"`` (exo_rl's derivation, centres of mass off the link axes)
+            or ``"paper"`` (eqs. 19-20 as printed, centres of mass on the axes).
+        share: fraction of the Lagrange torque the exoskeleton supplies, 0-1.
+        phases: ``"all"`` (the whole cycle) or ``"swing"`` (zero while the leg is in
+            stance, where the free-leg model does not hold).
+
+    Raises:
+        ValueError: a share outside [0, 1] or unknown phases.
+    """
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"share must lie in [0, 1], got {share}")
+    if phases not in ("all", "swing"):
+        raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
+    leg = combined_leg(
+        wearer_body(env_cfg.wearer),
+        exo_links(env_cfg.exo),
+        com_offsets=equations == "corrected",
+    )
+    torques = gait_torques(leg, reference_gait(env_cfg), TABLE_SAMPLES, equations)
+    tau = share * torques.tau_nm  # (n, 2) clinical hip, knee flexor torque
+    if phases == "swing":
+        tau = np.where(torques.stance[:, None], 0.0, tau)
+    # Periodic table: the first sample repeated at phase 1.
+    return PhaseTorque(np.append(torques.phase, 1.0), np.vstack([tau, tau[:1]]))
 
 
 def _batched(obs: NDArray[Any], size: int) -> tuple[FloatArray, bool]:
@@ -138,10 +181,11 @@ class ZeroAssist(Controller):
 class LagrangeFeedforward(Controller):
     """The Lagrange feedforward of the reference gait (see the module docstring).
 
-    The torque of the right leg over one cycle is tabulated once from
-    :func:`exo_rl.robot.dynamics.gait_torques` for the combined leg of
+    The torque of the right leg over one cycle is tabulated once (:func:`lagrange_torque`)
+    from :func:`exo_rl.robot.dynamics.gait_torques` for the combined leg of
     :func:`exo_rl.robot.legs.combined_leg` (the wearer's segments plus the exoskeleton's
-    links, as the model builds them); the left leg reads it half a cycle later.
+    links, as the model builds them); the left leg reads it half a cycle later. The table,
+    :attr:`table`, is also the base of a residual policy's action in the env's step.
     """
 
     def __init__(
@@ -159,30 +203,13 @@ class LagrangeFeedforward(Controller):
             env_cfg: the environment's config (wearer, exoskeleton, gait).
             layout: its observation layout.
             motors: its motor map.
-            equations: ``"corrected"`` (exo_rl's derivation, centres of mass off the link axes)
-                or ``"paper"`` (eqs. 19-20 as printed, centres of mass on the axes).
-            share: fraction of the Lagrange torque the exoskeleton supplies, 0-1.
-            phases: ``"all"`` (the whole cycle) or ``"swing"`` (zero while the leg is in
-                stance, where the free-leg model does not hold).
+            equations: as :func:`lagrange_torque`.
+            share: as :func:`lagrange_torque`.
+            phases: as :func:`lagrange_torque`.
         """
-        if not 0.0 <= share <= 1.0:
-            raise ValueError(f"share must lie in [0, 1], got {share}")
-        if phases not in ("all", "swing"):
-            raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
         super().__init__(layout, motors)
         self.gait: GaitReference = reference_gait(env_cfg)
-        leg = combined_leg(
-            wearer_body(env_cfg.wearer),
-            exo_links(env_cfg.exo),
-            com_offsets=equations == "corrected",
-        )
-        torques = gait_torques(leg, self.gait, TABLE_SAMPLES, equations)
-        tau = share * torques.tau_nm  # (n, 2) clinical hip, knee flexor torque
-        if phases == "swing":
-            tau = np.where(torques.stance[:, None], 0.0, tau)
-        # Periodic table: the first sample repeated at phase 1.
-        self._phase = np.append(torques.phase, 1.0)
-        self._tau = np.vstack([tau, tau[:1]])
+        self.table = lagrange_torque(env_cfg, equations, share, phases)
 
     def torque_nm(self, phase: FloatArray) -> FloatArray:
         """Feedforward torque of every motor at the right leg's gait phase, N·m, (..., 4).
@@ -190,13 +217,8 @@ class LagrangeFeedforward(Controller):
         Not clipped to the design limits (:meth:`MotorMap.action` clips).
         """
         p = np.asarray(phase, dtype=np.float64)
-        own = {"right": p, "left": np.mod(p - HALF_CYCLE, 1.0)}
-        columns = [
-            np.interp(own[side], self._phase, self._tau[:, joint])
-            for side in SIDES
-            for joint in range(2)
-        ]
-        return np.stack(columns, axis=-1)
+        torque = phase_torques(self.table.phase, self.table.torque_nm, p.ravel())
+        return torque.reshape(*p.shape, N_MOTOR)
 
     def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
         """Motor torques for a batch of observations before clipping, N·m, (n, 4)."""
@@ -232,7 +254,7 @@ class FeedforwardPD(LagrangeFeedforward):
         self.kp = np.tile(np.asarray(kp_nm_per_rad, dtype=np.float64), len(SIDES))
         self.kd = np.tile(np.asarray(kd_nm_s_per_rad, dtype=np.float64), len(SIDES))
         # Reference velocity of each motor's joint over the right leg's phase (periodic table).
-        t = self._phase * self.gait.period_s
+        t = self.table.phase * self.gait.period_s
         qd = [self.gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
         self._qd_ref = np.concatenate(qd, axis=1)  # (n, 4) in motor order
 
@@ -243,7 +265,8 @@ class FeedforwardPD(LagrangeFeedforward):
         qd = self.layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
         q_ref = self.layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
         qd_ref = np.stack(
-            [np.interp(phase, self._phase, self._qd_ref[:, m]) for m in range(N_MOTOR)], axis=-1
+            [np.interp(phase, self.table.phase, self._qd_ref[:, m]) for m in range(N_MOTOR)],
+            axis=-1,
         )
         feedback = self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
         return self.torque_nm(phase) + feedback

@@ -10,7 +10,11 @@ Action Space:
     ``Box(-1, 1, (k,), float32)``: normalised exoskeleton torques, scaled by each motor's
     hardware peak; k = 4 (left hip, left knee, right hip, right knee) with motors on both legs,
     k = 2 (hip, knee of the impaired leg) otherwise. Out-of-range actions are clipped; a
-    wrong shape or a non-finite value raises ``ValueError``.
+    wrong shape or a non-finite value raises ``ValueError``. With ``base_torque`` (a residual
+    policy's base, :class:`exo_rl.envs.feedforward.PhaseTorque`) the action is a residual: the
+    env adds the base's action at the gait phase of the last observation, in float32, and
+    clips the sum to [-1, 1]; the sum is the action the observation's ``previous_action``
+    and the reward's action rate see.
 
 Observation Space:
     ``Box(low, high, float32)``; the layout is :attr:`ExoAssistEnv.observation_structure`
@@ -50,7 +54,9 @@ Rendering:
 
 Arguments:
     ``config``: :class:`exo_rl.config.env.EnvConfig`; ``render_mode``: None, "human" or
-    "rgb_array".
+    "rgb_array"; ``base_torque``: None, or the :class:`~exo_rl.envs.feedforward.PhaseTorque`
+    the action adds to (a residual policy's base, e.g. the Lagrange feedforward of
+    :func:`exo_rl.control.baselines.lagrange_torque`).
 
 Version History:
     v0: first version.
@@ -73,6 +79,7 @@ from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
+from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
 from exo_rl.envs.reference import gait_coefficients
@@ -120,9 +127,14 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}  # noqa: RUF012
 
-    def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        config: EnvConfig | None = None,
+        render_mode: str | None = None,
+        base_torque: PhaseTorque | None = None,
+    ) -> None:
         """Builds the model for ``config`` (default :class:`EnvConfig`)."""
-        EzPickle.__init__(self, config, render_mode)
+        EzPickle.__init__(self, config, render_mode, base_torque)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
                 f"render_mode must be None, 'human' or 'rgb_array', not {render_mode!r}"
@@ -131,7 +143,16 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
         self._gait_rows = gait_coefficients(self.gait)
-        # A nominal draw sizes the spaces; reset() draws each episode's impairment.
+        self.base_torque = base_torque
+        # The base's table as the kernel reads it (an empty table without a base).
+        self._base = (
+            (np.zeros(1), np.zeros((1, 2)))
+            if base_torque is None
+            else (
+                base_torque.phase,
+                base_torque.torque_nm,
+            )
+        )  # A nominal draw sizes the spaces; reset() draws each episode's impairment.
         self.physics = Physics(
             self.cfg, self.gait, sample_impairment(self.cfg.impairment, np.random.default_rng(0))
         )
@@ -152,6 +173,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._terms = np.zeros(kernels.TERMS_SIZE)
         self._obs_size = self.layout.size
         self._obs_low, self._obs_high = self.layout.low, self.layout.high
+        self._last_obs = np.zeros(self._obs_size, np.float32)  # reset() writes the first one
         self._start_episode()
         self._renderer: Any = None
         if not self.physics.stability.stable:
@@ -239,6 +261,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["warning"][: len(INSTABILITY_WARNINGS)] = [int(w) for w in INSTABILITY_WARNINGS]
         c["n_actions"] = len(motor_of_action)
         c["motor_of_action"][: len(motor_of_action)] = motor_of_action
+        c["has_base"] = int(self.base_torque is not None)
         c["max_delta"] = np.inf if rate_limit is None else rate_limit * self._dt / peak
         c["exo_gear"] = model.actuator_gear[index.exo_actuator.ravel(), 0]
         c["dt_s"], c["period_s"] = self._dt, self.gait.period_s
@@ -318,7 +341,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
                 raise ValueError(f"action must be finite, got {a.tolist()}")
             return self._failed_step(UNSTABLE_TIMESTEP)
         c, gait = self._constants, self._gait_rows
-        if not kernels.control(c, gait, self._state, a, self._t, *self._control_data):
+        state, last_obs = self._state, self._last_obs
+        if not kernels.control(
+            c, gait, state, a, *self._base, last_obs, self._t, *self._control_data
+        ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
         self._t += self._dt

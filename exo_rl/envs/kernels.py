@@ -17,6 +17,7 @@ step part                      compiled definition
 reference angles, velocities   :func:`exo_rl.envs.reference.joint_reference`
 foot contacts                  :func:`exo_rl.envs.physics.foot_contacts`
 support feedforward            :func:`exo_rl.envs.support.support_torques`
+residual action's base         :mod:`exo_rl.envs.feedforward`
 servo targets                  :func:`exo_rl.envs.wearer_control.servo_target`
 reflex torques                 :func:`exo_rl.envs.wearer_control.resistance_torque`
 observation                    :func:`exo_rl.envs.observations.write_observation`
@@ -40,6 +41,7 @@ from numpy.typing import NDArray
 
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs.compiled import Record, compiled
+from exo_rl.envs.feedforward import motor_torques, observed_phase, residual_action, torque_action
 from exo_rl.envs.observations import write_observation
 from exo_rl.envs.physics import foot_contacts
 from exo_rl.envs.reference import joint_reference
@@ -91,6 +93,7 @@ CONSTANTS = np.dtype(
         ("n_actions", _i8),
         ("motor_of_action", _i8, (N_MOTOR,)),
         ("max_delta", _f8, (N_MOTOR,)),  # largest change of a command per step (inf: none)
+        ("has_base", _i8),  # 1: the action is a residual on the base torque (feedforward.py)
         ("exo_gear", _f8, (N_MOTOR,)),
         # The wearer.
         ("dt_s", _f8),
@@ -152,6 +155,9 @@ def control(
     gait: FloatArray,
     state: Records,
     action: NDArray[np.floating[Any]],
+    base_phase: FloatArray,
+    base_torque: FloatArray,
+    last_obs: Float32Array,
     t: float,
     qpos: FloatArray,
     qvel: FloatArray,
@@ -168,19 +174,32 @@ def control(
 
     Reads the MjData arrays of the step's start state.
 
-    The exo commands step towards the clipped action (rate-limited by ``max_delta``); the
-    wearer's servos get their targets (:func:`exo_rl.envs.wearer_control.servo_target`) from
-    the reference at the step's middle and the support feedforward at its start, the reflex
-    motors the resistance torques (:func:`exo_rl.envs.wearer_control.resistance_torque`) in
-    their ctrlrange. Records the warning counters that :func:`observe` compares against.
+    With a base (``has_base``), the action is a residual: each entry adds to the base's action
+    at the gait phase of ``last_obs`` (the observation the action answers;
+    :mod:`exo_rl.envs.feedforward`, its table ``base_phase``, ``base_torque``), in float32, and
+    the sum is clipped to [-1, 1]. The exo commands step towards the clipped action
+    (rate-limited by ``max_delta``); the wearer's servos get their targets
+    (:func:`exo_rl.envs.wearer_control.servo_target`) from the reference at the step's middle
+    and the support feedforward at its start, the reflex motors the resistance torques
+    (:func:`exo_rl.envs.wearer_control.resistance_torque`) in their ctrlrange. Records the
+    warning counters that :func:`observe` compares against.
     """
     p: Record = constants[0]
     s: Record = state[0]
     for i in range(p.n_actions):
         if not math.isfinite(action[i]):
             return False
-    for i in range(p.n_actions):
-        s.action[i] = min(max(float(action[i]), -1.0), 1.0)
+    if p.has_base:
+        at = observed_phase(last_obs[p.obs_phase], last_obs[p.obs_phase + 1])
+        torque = np.empty(N_MOTOR)
+        motor_torques(base_phase, base_torque, at, torque)
+        for i in range(p.n_actions):
+            m = p.motor_of_action[i]
+            base = torque_action(torque[m], p.design_limit[i], p.peak_torque[i])
+            s.action[i] = residual_action(action[i], base)
+    else:
+        for i in range(p.n_actions):
+            s.action[i] = min(max(float(action[i]), -1.0), 1.0)
     target = np.zeros(N_MOTOR)
     for i in range(p.n_actions):
         target[p.motor_of_action[i]] = s.action[i]

@@ -1,21 +1,31 @@
 """The residual action: the policy's action added to the Lagrange feedforward, then clipped.
 
 With ``train.residual`` the agent learns a correction to the feedforward of
-``run.baselines.lagrange``; :class:`ResidualAction` adds it in the training envs and
-:class:`exo_rl.training.policy.TrainedPolicy` in evaluation, both with :func:`with_feedforward`.
+``run.baselines.lagrange``. In the training envs the env's compiled step adds it
+(:func:`base_torque_for` is the env's ``base_torque``); in evaluation
+:class:`exo_rl.training.policy.TrainedPolicy` adds it with :func:`with_feedforward`. Both run
+the definitions of :mod:`exo_rl.envs.feedforward`.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import LagrangeFeedforward, MotorMap, motors_of
+from exo_rl.control.baselines import LagrangeFeedforward, MotorMap, lagrange_torque, motors_of
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.feedforward import PhaseTorque, residual_actions
+
+
+def base_torque_for(run: RunConfig) -> PhaseTorque | None:
+    """The training envs' ``base_torque``: the Lagrange table with ``train.residual``, else None."""
+    if not run.train.residual:
+        return None
+    lag = run.baselines.lagrange
+    return lagrange_torque(run.env, lag.equations, lag.share, lag.phases)
 
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
@@ -28,35 +38,11 @@ def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
 def with_feedforward(
     action: Any, feedforward: LagrangeFeedforward, observation: NDArray[Any]
 ) -> NDArray[np.float32]:
-    """``action`` plus the feedforward at ``observation`` (raw), clipped to [-1, 1]."""
+    """``action`` plus the feedforward at ``observation`` (raw), clipped to [-1, 1].
+
+    One observation or a batch (leading axis), as the env's step adds its base.
+    """
     base, _ = feedforward.predict(observation)
-    total = np.asarray(action, dtype=np.float32) + base
-    return np.asarray(np.clip(total, -1.0, 1.0), dtype=np.float32)
-
-
-class ResidualAction(gym.ActionWrapper[Any, Any, Any]):
-    """The env with the policy's action added to the Lagrange feedforward (then clipped)."""
-
-    def __init__(self, env: ExoAssistEnv, feedforward: LagrangeFeedforward) -> None:
-        """Wraps ``env``; ``feedforward`` is evaluated at each observation."""
-        super().__init__(env)
-        self.feedforward = feedforward
-        self._obs: NDArray[np.float32] | None = None
-
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        """Resets the env and keeps the observation for the first feedforward."""
-        obs, info = self.env.reset(**kwargs)
-        self._obs = obs
-        return obs, info
-
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """Steps with the summed action and keeps the observation for the next feedforward."""
-        obs, reward, terminated, truncated, info = super().step(action)
-        self._obs = obs
-        return obs, float(reward), terminated, truncated, info
-
-    def action(self, action: NDArray[np.float32]) -> NDArray[np.float32]:
-        """The residual plus the feedforward at the last observation, clipped to [-1, 1]."""
-        if self._obs is None:
-            raise RuntimeError("ResidualAction.step() before reset()")
-        return with_feedforward(action, self.feedforward, self._obs)
+    residual = np.asarray(action, dtype=np.float32)
+    total = residual_actions(np.atleast_2d(residual), np.atleast_2d(base))
+    return total.reshape(residual.shape)

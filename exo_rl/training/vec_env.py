@@ -1,7 +1,7 @@
 """The vectorised envs of a run and their normalisation statistics (``VecNormalize``).
 
-Each env is ``run.env``, residual-wrapped if configured (:mod:`exo_rl.training.residual`) and
-monitored (SB3 ``Monitor``).
+Each env is ``run.env``, its action a residual on the Lagrange feedforward if configured
+(:func:`exo_rl.training.residual.base_torque_for`), monitored (SB3 ``Monitor``).
 """
 
 from __future__ import annotations
@@ -16,16 +16,19 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.training.residual import ResidualAction, feedforward_for
+from exo_rl.envs.feedforward import PhaseTorque
+from exo_rl.training.residual import base_torque_for
 
 
 def _env_factory(
-    run: RunConfig, monitor_dir: Path | None, rank: int, append: bool
+    run: RunConfig,
+    base_torque: PhaseTorque | None,
+    monitor_dir: Path | None,
+    rank: int,
+    append: bool,
 ) -> Callable[[], gym.Env[Any, Any]]:
     def make() -> gym.Env[Any, Any]:
-        env: gym.Env[Any, Any] = ExoAssistEnv(run.env)
-        if run.train.residual:
-            env = ResidualAction(env, feedforward_for(run, env))  # type: ignore[arg-type]
+        env = ExoAssistEnv(run.env, base_torque=base_torque)
         if monitor_dir is None:
             return Monitor(env)
         filename = monitor_dir / f"env_{rank}"
@@ -43,7 +46,7 @@ def vec_env_for(
     monitor_dir: Path | None = None,
     append_monitor: bool = False,
 ) -> VecEnv:
-    """``n_envs`` envs of ``run.env`` (residual-wrapped if configured), seeded seed + i.
+    """``n_envs`` envs of ``run.env`` (residual actions if configured), seeded seed + i.
 
     Args:
         run: the run config (``train.vec_env`` picks SB3's ``DummyVecEnv`` or
@@ -54,7 +57,8 @@ def vec_env_for(
         append_monitor: append to the episode logs there (a resumed run) instead of
             starting them anew.
     """
-    fns = [_env_factory(run, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
+    base = base_torque_for(run)
+    fns = [_env_factory(run, base, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
     venv: VecEnv = DummyVecEnv(fns) if run.train.vec_env == "dummy" else SubprocVecEnv(fns)
     venv.seed(seed)
     return venv

@@ -1,0 +1,151 @@
+"""The residual action inside the env's step against the wrapper it replaced.
+
+Until issue 12 a ``gym.ActionWrapper`` added the Lagrange feedforward to the policy's action in
+numpy, per env per step. :func:`_wrapper_total` is that wrapper's arithmetic, kept here as the
+oracle: the env with ``base_torque`` stepped with residual actions must walk exactly as the env
+without one stepped with the wrapper's totals, bit for bit.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.run import RunConfig
+from exo_rl.control.baselines import lagrange_torque
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.feedforward import (
+    PhaseTorque,
+    observed_phases,
+    phase_torques,
+    residual_actions,
+    torque_actions,
+)
+from exo_rl.names import actuated_motors
+from exo_rl.training.policy import TrainedPolicy
+from exo_rl.training.residual import base_torque_for, feedforward_for, with_feedforward
+
+
+def _wrapper_total(action, obs, env, table):
+    """The removed ResidualAction's action: residual + feedforward at ``obs``, clipped (numpy)."""
+    sin, cos = env.layout.part(obs.astype(np.float64), "gait_phase_sin_cos")
+    phase = np.mod(np.arctan2(sin, cos) / (2.0 * math.pi), 1.0)
+    own = {"left": np.mod(phase - 0.5, 1.0), "right": phase}
+    torque = np.array(
+        [np.interp(own[s], table.phase, table.torque_nm[:, j]) for s in own for j in range(2)]
+    )
+    exo = env.cfg.exo
+    limit, peak = np.array(exo.motor_limits_nm), np.array(exo.motor_peaks_nm)
+    motors = list(actuated_motors(exo.actuated, env.physics.impairment.side))
+    base = np.clip(np.clip(torque, -limit, limit)[motors] / peak[motors], -1.0, 1.0)
+    total = np.asarray(action, dtype=np.float32) + base.astype(np.float32)
+    return np.clip(total, -1.0, 1.0).astype(np.float32)
+
+
+CONFIGS = {
+    "default": EnvConfig(),
+    "impaired motors, right, rate limit": EnvConfig(
+        exo={"actuated": "impaired", "torque_rate_limit_nm_per_s": 2000.0},
+        impairment={"side": "right"},
+    ),
+    "short episodes, overground": EnvConfig(
+        support={"mode": "overground"}, sim={"episode_duration_s": 0.4}
+    ),
+}
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_the_step_adds_the_base_as_the_wrapper_did(name):
+    cfg = CONFIGS[name]
+    table = lagrange_torque(cfg, share=0.8)
+    residual_env, plain_env = ExoAssistEnv(cfg, base_torque=table), ExoAssistEnv(cfg)
+    rng = np.random.default_rng(7)
+    obs, _ = residual_env.reset(seed=11)
+    plain_obs, _ = plain_env.reset(seed=11)
+    episodes = 0
+    for _ in range(600):
+        # Residuals up to ±0.9: sums beyond ±1 are clipped in both.
+        action = rng.uniform(-0.9, 0.9, residual_env.action_space.shape).astype(np.float32)
+        total = _wrapper_total(action, plain_obs, plain_env, table)
+        obs, reward, terminated, truncated, info = residual_env.step(action)
+        plain_obs, plain_reward, *ends, plain_info = plain_env.step(total)
+        np.testing.assert_array_equal(obs, plain_obs)
+        assert reward == plain_reward and [terminated, truncated] == ends
+        np.testing.assert_array_equal(info["exo_torque_nm"], plain_info["exo_torque_nm"])
+        applied = residual_env._state[0]["action"][: total.size]
+        np.testing.assert_array_equal(applied, total)
+        if terminated or truncated:
+            episodes += 1
+            obs, _ = residual_env.reset()
+            plain_obs, _ = plain_env.reset()
+    if name.startswith("short"):
+        assert episodes >= 10  # the base follows resets
+
+
+def test_batched_forms_are_the_wrappers_arithmetic():
+    cfg = EnvConfig()
+    env = ExoAssistEnv(cfg)
+    table = lagrange_torque(cfg)
+    rng = np.random.default_rng(0)
+    angle = rng.uniform(-math.pi, math.pi, 5000)
+    obs = np.zeros((angle.size, env.layout.size), np.float32)
+    sl = env.layout.slices["gait_phase_sin_cos"]
+    obs[:, sl] = np.stack([np.sin(angle), np.cos(angle)], axis=1)
+    residual = rng.uniform(-1.0, 1.0, (angle.size, 4)).astype(np.float32)
+    expected = np.stack([_wrapper_total(a, o, env, table) for a, o in zip(residual, obs)])
+    sin_cos = obs[:, sl].astype(np.float64)
+    torque = phase_torques(table.phase, table.torque_nm, observed_phases(sin_cos))
+    exo = cfg.exo
+    base = torque_actions(
+        torque, np.arange(4), np.array(exo.motor_limits_nm), np.array(exo.motor_peaks_nm)
+    )
+    np.testing.assert_array_equal(residual_actions(residual, base), expected)
+    # The trained policy's path in evaluation: one observation and a batch.
+    feedforward = feedforward_for(RunConfig(), env)
+    np.testing.assert_array_equal(with_feedforward(residual, feedforward, obs), expected)
+    np.testing.assert_array_equal(with_feedforward(residual[3], feedforward, obs[3]), expected[3])
+
+
+def test_a_residual_policy_in_evaluation_acts_as_in_training():
+    """TrainedPolicy's total action is what the training env applies for the same residual."""
+    run = RunConfig()
+    env = ExoAssistEnv(run.env, base_torque=base_torque_for(run))
+    plain = ExoAssistEnv(run.env)
+
+    class Fixed:
+        """An 'agent' answering a fixed residual."""
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=False):
+            return np.array([0.3, -0.2, 0.1, 0.5], np.float32), None
+
+    policy = TrainedPolicy(Fixed(), None, feedforward_for(run, plain))  # type: ignore[arg-type]
+    obs, _ = env.reset(seed=2)
+    plain_obs, _ = plain.reset(seed=2)
+    for _ in range(50):
+        total, _ = policy.predict(plain_obs)
+        obs, *_ = env.step(np.array([0.3, -0.2, 0.1, 0.5], np.float32))
+        plain_obs, *_ = plain.step(total)
+        np.testing.assert_array_equal(obs, plain_obs)
+
+
+def test_no_residual_means_no_base():
+    run = RunConfig(train={"residual": False})
+    assert base_torque_for(run) is None
+    env = ExoAssistEnv(run.env)
+    assert env.base_torque is None
+
+
+@pytest.mark.parametrize(
+    ("phase", "torque", "message"),
+    [
+        (np.array([0.0, 0.5]), np.zeros((2, 2)), "from 0 to 1"),
+        (np.array([0.0, 0.6, 0.5, 1.0]), np.zeros((4, 2)), "from 0 to 1"),
+        (np.array([0.0, 1.0]), np.zeros((3, 2)), "n >= 2"),
+        (np.array([0.0, 1.0]), np.array([[1.0, 0.0], [2.0, 0.0]]), "periodic"),
+        (np.array([0.0, 1.0]), np.array([[np.nan, 0.0], [np.nan, 0.0]]), "finite"),
+    ],
+)
+def test_a_bad_table_is_refused(phase, torque, message):
+    with pytest.raises(ValueError, match=message):
+        PhaseTorque(phase, torque)
