@@ -93,7 +93,9 @@ def test_batched_forms_are_the_wrappers_arithmetic():
     sl = env.layout.slices["gait_phase_sin_cos"]
     obs[:, sl] = np.stack([np.sin(angle), np.cos(angle)], axis=1)
     residual = rng.uniform(-1.0, 1.0, (angle.size, 4)).astype(np.float32)
-    expected = np.stack([_wrapper_total(a, o, env, table) for a, o in zip(residual, obs)])
+    expected = np.stack(
+        [_wrapper_total(a, o, env, table) for a, o in zip(residual, obs, strict=True)]
+    )
     sin_cos = obs[:, sl].astype(np.float64)
     torque = phase_torques(table.phase, table.torque_nm, observed_phases(sin_cos))
     exo = cfg.exo
