@@ -119,6 +119,8 @@ train:                              # step counts are environment steps over all
   eval_every_steps: 100_000         # evaluate during training every this many steps
   eval_episodes: 4                  # episodes per evaluation during training
   residual: true                    # true: the action adds to the Lagrange feedforward
+  update_threads: null              # torch threads of the gradient phase; null: the cores
+                                    # available (collection runs torch on one thread)
   progress_bar: true                # progress bar while training
 
 baselines:                          # analytic controllers (and the residual policy's base)

@@ -144,6 +144,14 @@ class TrainConfig(Section):
         description="True: the policy's action adds to the Lagrange feedforward baseline "
         "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
     )
+    update_threads: Count | None = Field(
+        None,
+        ge=1,
+        le=256,
+        description="torch threads of PPO's gradient phase (collection runs torch on one "
+        "thread: its batches of n_envs observations are too small to split); None: as many as "
+        "the cores this process may use",
+    )
     progress_bar: bool = Field(True, description="show a progress bar while training")
 
     def session_seed(self, resumed_from_steps: int | None = None) -> int:

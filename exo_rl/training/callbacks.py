@@ -1,4 +1,6 @@
-"""The SB3 callbacks of a training run: checkpoints and reward terms (evaluations: logs.py).
+"""The SB3 callbacks of a training run: checkpoints, reward terms, torch's threads per phase.
+
+(Evaluations: logs.py.)
 
 Inside a callback, ``self.model`` is SB3's name for the agent being trained.
 """
@@ -8,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -76,3 +79,34 @@ class RewardTermLogger(BaseCallback):
                 self.logger.record(f"reward_terms/{name}", total / self._n)
         self._sums = dict.fromkeys(TERM_NAMES, 0.0)
         self._n = 0
+
+
+class TorchThreads(BaseCallback):
+    """Torch on one thread while PPO collects a rollout, on ``update_threads`` while it learns.
+
+    Collection runs the policy on batches of ``n_envs`` observations, too small for torch to
+    split over threads (they only contend with the envs' own threads); the gradient phase's
+    minibatches are large enough to gain from them (``benchmarks/train_speed.py``). The
+    thread count torch had is restored when training ends.
+    """
+
+    def __init__(self, update_threads: int) -> None:
+        """Args: the threads of the gradient phase."""
+        super().__init__()
+        self.update_threads = update_threads
+        self._before = torch.get_num_threads()
+
+    def _on_training_start(self) -> None:
+        self._before = torch.get_num_threads()
+
+    def _on_rollout_start(self) -> None:
+        torch.set_num_threads(1)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        torch.set_num_threads(self.update_threads)
+
+    def _on_training_end(self) -> None:
+        torch.set_num_threads(self._before)

@@ -13,6 +13,7 @@ With ``train.residual`` the policy's action adds to the Lagrange feedforward
 from __future__ import annotations
 
 import logging
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -20,12 +21,12 @@ from pathlib import Path
 
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CallbackList
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.run import RunConfig
-from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger
+from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger, TorchThreads
 from exo_rl.training.lock import RunLock
 from exo_rl.training.logs import (
     KeptEvaluations,
@@ -57,6 +58,13 @@ from exo_rl.training.run_folder import (
 from exo_rl.training.vec_env import normalized, vec_env_for
 
 log = logging.getLogger(__name__)
+
+
+def available_cores() -> int:
+    """The CPU cores this process may run on."""
+    return len(os.sched_getaffinity(0))
+
+
 # The torch module of each ppo.activation.
 _ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
 
@@ -127,6 +135,7 @@ def train(
     run_dir: Path,
     resume: bool = False,
     argv: Sequence[str] | None = None,
+    callbacks: Sequence[BaseCallback] = (),
 ) -> TrainResult:
     """Trains (or resumes) the run of ``run`` in ``run_dir`` (see the module docstring).
 
@@ -142,6 +151,8 @@ def train(
         resume: continue the run in ``run_dir`` from its newest checkpoint; ``run`` must
             equal the config saved there.
         argv: the command line to record (default ``sys.argv``).
+        callbacks: SB3 callbacks to run after the run's own (one that returns False stops
+            the session early, as it does in SB3; the agent is saved as at the budget).
 
     Raises:
         exo_rl.training.run_folder.TrainingError: the folder is in use, holds another run,
@@ -155,10 +166,16 @@ def train(
         session = inspect_for_training(run_dir, run, resume)
         if session.takes_over:
             log.info("%s holds a start with no checkpoint: training it from step 0", run_dir)
-        return _train_session(run, run_dir, session, command)
+        return _train_session(run, run_dir, session, command, callbacks)
 
 
-def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str) -> TrainResult:
+def _train_session(
+    run: RunConfig,
+    run_dir: Path,
+    session: Session,
+    command: str,
+    callbacks: Sequence[BaseCallback],
+) -> TrainResult:
     """One session of :func:`train`, in a folder it holds the lock of."""
     t, checkpoint = run.train, session.checkpoint
     resumed_at = 0 if checkpoint is None else checkpoint.steps
@@ -204,13 +221,15 @@ def _train_session(run: RunConfig, run_dir: Path, session: Session, command: str
             record_training_time(run_dir, steps, spent, finished)
 
         checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps, clock)
+        threads = TorchThreads(t.update_threads or available_cores())
+        own = [evaluation, checkpoints, RewardTermLogger(), threads]
         remaining = t.total_timesteps - agent.num_timesteps
         if remaining > 0:
             agent.learn(
                 total_timesteps=remaining,
                 # The evaluation first: a kill between the two repeats it on resume, rather
                 # than losing the evaluation at the checkpoint's step.
-                callback=CallbackList([evaluation, checkpoints, RewardTermLogger()]),
+                callback=CallbackList([*own, *callbacks]),
                 reset_num_timesteps=checkpoint is None,
                 progress_bar=t.progress_bar,
             )

@@ -126,3 +126,31 @@ def test_load_policy_rejects_a_model_whose_observation_does_not_match(tmp_path):
         load_policy(result.run_dir, "final")
     with pytest.raises(TrainingError, match="not a run folder"):
         load_policy(tmp_path)
+
+
+def test_torch_runs_on_one_thread_collecting_and_on_update_threads_learning(tmp_path):
+    """train.update_threads in the gradient phase, 1 in collection, restored after; an extra
+    callback that returns False stops the session, whose agent is saved at that step."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Watch(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.collecting, self.learning = set(), set()
+
+        def _on_step(self):
+            self.collecting.add(torch.get_num_threads())
+            return self.num_timesteps < 1024
+
+        def _on_rollout_end(self):  # after the run's own: the update's threads are set
+            self.learning.add(torch.get_num_threads())
+
+    before = torch.get_num_threads()
+    run = load_run_config(SMOKE, ["train.update_threads=3", "train.eval_every_steps=100000"])
+    watch = Watch()
+    result = train(run, tmp_path / "run", argv=["test"], callbacks=[watch])
+    assert watch.collecting == {1}
+    assert watch.learning == {3}
+    assert torch.get_num_threads() == before
+    assert result.steps == 1024 < run.train.total_timesteps
+    assert PPO.load(result.final_model).num_timesteps == 1024

@@ -1,0 +1,326 @@
+"""Benchmark: training throughput and time to target, side by side in one run (issue 12).
+
+Prints:
+1. **Vector envs, env only**: steps/s of the training envs of ``configs/base.yaml`` (8 envs,
+   residual actions, SB3's Monitor, as :func:`exo_rl.training.vec_env.vec_env_for` builds
+   them) with random actions, for each ``train.vec_env`` (dummy, threads, subproc), the
+   runs alternated; the ratio threads / dummy (goal >= 1.6).
+2. **PPO steps/s** over ``--ppo-steps`` steps (collection and gradient phases, no evaluation
+   or checkpoint falls inside), at equal SB3 settings (the old settings below):
+   bare stable-baselines3 PPO on ``exo_rl/ExoAssist-v0`` (``DummyVecEnv``, ``VecNormalize``,
+   no residual, torch's own threads), the project's pipeline (:func:`exo_rl.training.trainer.
+   train`, ``train.py``'s code path, with its residual, callbacks, logs and progress bar) on
+   the same vector class, the pipeline with the new defaults, and bare SB3 PPO on
+   Gymnasium's ``Walker2d-v5``. Ratios: pipeline / bare SB3 (goal >= 0.95) and new / old.
+3. **Time to target** (``--ttt``): the default config trained from scratch until its
+   policy's impaired-leg hip and knee tracking RMSE on the evaluation seeds
+   (``evaluation.seed``, ``evaluation.episodes`` episodes, the report's metric) are both at or
+   below the best analytic baseline's (the baseline with the lower mean of the two, measured
+   here the same way), evaluated every ``--ttt-every`` steps; the wall time excludes the
+   evaluations. For each setting of ``--settings`` (``old``: today's config before issue 12,
+   ``new``: the defaults of ``configs/base.yaml``; ``NAME=key=value,key=value`` adds one) and
+   each ``--seeds``.
+
+Run it on a quiet machine: a second CPU-heavy process distorts torch's thread pool.
+
+Usage: ``python benchmarks/train_speed.py [--env-steps 2000] [--repeats 3] [--ppo-steps 32768]
+[--ttt] [--ttt-every 32768] [--ttt-max 1000000] [--settings old new] [--seeds 0]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
+from exo_rl.config.loader import load_run_config
+from exo_rl.config.run import RunConfig
+from exo_rl.control.baselines import build_baseline
+from exo_rl.envs import ENV_ID
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.evaluation.aggregation import aggregate
+from exo_rl.evaluation.metrics import episode_metrics
+from exo_rl.evaluation.rollout import record_episodes
+from exo_rl.evaluation.runner import evaluation_seeds
+from exo_rl.training.policy import TrainedPolicy
+from exo_rl.training.residual import feedforward_for
+from exo_rl.training.trainer import train
+from exo_rl.training.vec_env import vec_env_for
+
+BASE = Path(__file__).resolve().parent.parent / "configs" / "base.yaml"
+# Today's settings before issue 12 (the config keys it tuned).
+OLD = (
+    "train.vec_env=dummy",
+    "ppo.batch_size=256",
+    "ppo.n_epochs=10",
+    "train.update_threads=2",
+)
+SETTINGS: dict[str, tuple[str, ...]] = {"old": OLD, "new": ()}
+THREADS_GOAL, PIPELINE_GOAL = 1.6, 0.95
+VEC_ENVS = ("dummy", "threads", "subproc")
+
+
+def config(settings: Sequence[str] = (), *more: str) -> RunConfig:
+    """``configs/base.yaml`` with overrides."""
+    return load_run_config(BASE, [*settings, *more])
+
+
+def vec_env_rates(steps: int, repeats: int) -> dict[str, list[float]]:
+    """Env-only steps/s of each vector class, ``repeats`` alternated runs of ``steps`` steps."""
+    rates: dict[str, list[float]] = {kind: [] for kind in VEC_ENVS}
+    rng = np.random.default_rng(0)
+    for _ in range(repeats):
+        for kind in VEC_ENVS:
+            run = config((), f"train.vec_env={kind}")
+            venv = vec_env_for(run, run.train.n_envs, 0)
+            try:
+                shape = (steps, venv.num_envs, *venv.action_space.shape)  # type: ignore[misc]
+                actions = rng.uniform(-1.0, 1.0, shape).astype(np.float32)
+                venv.reset()
+                venv.step(actions[0])  # warm-up (compiled kernels, worker threads)
+                start = time.perf_counter()
+                for action in actions:
+                    venv.step(action)
+                rates[kind].append(steps * venv.num_envs / (time.perf_counter() - start))
+            finally:
+                venv.close()
+    return rates
+
+
+def _ppo(run: RunConfig, venv: Any) -> PPO:
+    p = run.ppo
+    return PPO(
+        "MlpPolicy",
+        venv,
+        learning_rate=p.learning_rate,
+        n_steps=p.n_steps,
+        batch_size=p.batch_size,
+        n_epochs=p.n_epochs,
+        gamma=p.gamma,
+        policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.Tanh},
+        seed=0,
+        device="cpu",
+    )
+
+
+def bare_sb3_rate(run: RunConfig, steps: int, walker: bool = False) -> float:
+    """PPO steps/s of stable-baselines3 alone (DummyVecEnv, VecNormalize) at ``run.ppo``."""
+    n = run.train.n_envs
+    if walker:
+        venv = make_vec_env("Walker2d-v5", n_envs=n, seed=0, vec_env_cls=DummyVecEnv)
+    else:
+        cfg = run.env
+        venv = DummyVecEnv([lambda: gym.make(ENV_ID, config=cfg) for _ in range(n)])
+        venv.seed(0)
+    agent = _ppo(run, VecNormalize(venv, gamma=run.ppo.gamma))
+    threads = torch.get_num_threads()
+    try:
+        start = time.perf_counter()
+        agent.learn(total_timesteps=steps)
+        return agent.num_timesteps / (time.perf_counter() - start)
+    finally:
+        torch.set_num_threads(threads)
+        venv.close()
+
+
+def pipeline_rate(run: RunConfig, steps: int) -> float:
+    """PPO steps/s of :func:`exo_rl.training.trainer.train` (its ``training.json`` clock)."""
+    run = run.model_copy(update={"train": run.train.model_copy(update={"total_timesteps": steps})})
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        result = train(run, Path(folder) / "run", argv=["train_speed.py"])
+        return result.steps / (time.perf_counter() - start)
+
+
+def impaired_rmse(run: RunConfig, records: Sequence[Any]) -> tuple[float, float]:
+    """Mean (hip, knee) tracking RMSE of the impaired leg over the records, deg."""
+    legs = aggregate([episode_metrics(r) for r in records])["legs"]
+    side = run.env.impairment.side
+    return tuple(legs[side][joint]["tracking_rmse_deg"]["mean"] for joint in ("hip", "knee"))  # type: ignore[return-value]
+
+
+def baseline_target(run: RunConfig) -> tuple[str, tuple[float, float]]:
+    """The best analytic baseline (lowest mean of impaired hip and knee RMSE) and its RMSEs."""
+    env = ExoAssistEnv(run.env)
+    seeds = evaluation_seeds(run)
+    found = {}
+    for name in run.evaluation.baselines:
+        if name == "zero":
+            continue
+        policy = build_baseline(name, run.env, env.layout, run.baselines)
+        records = record_episodes(run.env, policy, seeds, run.evaluation.episode_duration_s)
+        found[name] = impaired_rmse(run, records)
+    best = min(found, key=lambda name: sum(found[name]))
+    return best, found[best]
+
+
+class TimeToTarget(BaseCallback):
+    """Evaluates every ``every`` steps; stops training when both RMSEs reach the target."""
+
+    def __init__(self, run: RunConfig, every: int, target: tuple[float, float]) -> None:
+        super().__init__()
+        self.run, self.every, self.target = run, every, target
+        self.history: list[tuple[int, float, float, float]] = []  # steps, wall s, hip, knee
+        self.reached: tuple[int, float] | None = None
+        self._next, self._evaluating, self._start = every, 0.0, 0.0
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps < self._next:
+            return True
+        self._next += self.every
+        paused = time.perf_counter()
+        wall = paused - self._start - self._evaluating
+        stats = self.model.get_env()
+        env = ExoAssistEnv(self.run.env)
+        policy = TrainedPolicy(self.model, stats, feedforward_for(self.run, env))  # type: ignore[arg-type]
+        records = record_episodes(
+            self.run.env, policy, evaluation_seeds(self.run), self.run.evaluation.episode_duration_s
+        )
+        hip, knee = impaired_rmse(self.run, records)
+        self.history.append((self.num_timesteps, wall, hip, knee))
+        self._evaluating += time.perf_counter() - paused
+        if hip <= self.target[0] and knee <= self.target[1]:
+            self.reached = (self.num_timesteps, wall)
+            return False
+        return True
+
+
+def time_to_target(
+    run: RunConfig, every: int, max_steps: int, target: tuple[float, float]
+) -> TimeToTarget:
+    """Trains ``run`` (at most ``max_steps``) with :class:`TimeToTarget`; its record."""
+    t = run.train.model_copy(
+        update={"total_timesteps": max_steps, "eval_every_steps": 10**9, "progress_bar": False}
+    )
+    run = run.model_copy(update={"train": t})
+    callback = TimeToTarget(run, every, target)
+    with tempfile.TemporaryDirectory() as folder:
+        train(run, Path(folder) / "run", argv=["train_speed.py"], callbacks=[callback])
+    return callback
+
+
+def _row(cells: Sequence[object]) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def _settings(specs: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    chosen = {}
+    for spec in specs:
+        if spec in SETTINGS:
+            chosen[spec] = SETTINGS[spec]
+        elif "=" in spec:
+            name, overrides = spec.split("=", 1)
+            chosen[name] = tuple(overrides.split(","))
+        else:
+            raise SystemExit(f"--settings: {spec!r} is neither old, new nor NAME=key=value,...")
+    return chosen
+
+
+def _timed(label: str, fn: Callable[[], float]) -> float:
+    value = fn()
+    print(f"  {label}: {value:,.0f} steps/s", flush=True)
+    return value
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Runs the measurements the arguments ask for and prints them."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env-steps", type=int, default=2000, help="vector steps per run")
+    parser.add_argument("--repeats", type=int, default=3, help="alternated runs per vector env")
+    parser.add_argument("--ppo-steps", type=int, default=32768, help="PPO steps per measurement")
+    parser.add_argument("--ttt", action="store_true", help="measure the time to target")
+    parser.add_argument("--ttt-every", type=int, default=32768, help="steps between evaluations")
+    parser.add_argument("--ttt-max", type=int, default=1_000_000, help="steps at most")
+    parser.add_argument("--settings", nargs="+", default=["old", "new"], help="settings compared")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
+    parser.add_argument("--skip-speed", action="store_true", help="only the time to target")
+    args = parser.parse_args(argv)
+    settings = _settings(args.settings)
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads by default", flush=True)
+    if not args.skip_speed:
+        print(f"\n## Vector envs, env only (8 envs, {args.env_steps} steps, {args.repeats} runs)")
+        rates = vec_env_rates(args.env_steps, args.repeats)
+        print(_row(["vector env", "steps/s (runs)", "best"]))
+        print(_row(["---"] * 3))
+        for kind, values in rates.items():
+            print(_row([kind, ", ".join(f"{v:,.0f}" for v in values), f"{max(values):,.0f}"]))
+        ratio = max(rates["threads"]) / max(rates["dummy"])
+        print(f"threads / dummy: {ratio:.2f} (goal >= {THREADS_GOAL})")
+
+        print(f"\n## PPO steps/s ({args.ppo_steps:,} steps each)", flush=True)
+        old, new = config(OLD), config()
+        bare = _timed(
+            "bare SB3 PPO, ExoAssist-v0, old settings", lambda: bare_sb3_rate(old, args.ppo_steps)
+        )
+        piped = _timed("pipeline, old settings", lambda: pipeline_rate(old, args.ppo_steps))
+        newer = _timed("pipeline, new defaults", lambda: pipeline_rate(new, args.ppo_steps))
+        walker = _timed(
+            "bare SB3 PPO, Walker2d-v5, old settings",
+            lambda: bare_sb3_rate(old, args.ppo_steps, walker=True),
+        )
+        print(f"pipeline / bare SB3, old settings: {piped / bare:.2f} (goal >= {PIPELINE_GOAL})")
+        print(
+            f"pipeline new / old: {newer / piped:.2f}; "
+            f"ExoAssist / Walker2d (bare): {bare / walker:.2f}"
+        )
+
+    if args.ttt:
+        base = config()
+        name, target = baseline_target(base)
+        print(
+            f"\n## Time to target: impaired hip <= {target[0]:.2f} deg and knee <= "
+            f"{target[1]:.2f} deg ({name}, seeds {evaluation_seeds(base)[0]}..)",
+            flush=True,
+        )
+        print(
+            _row(
+                [
+                    "setting",
+                    "seed",
+                    "steps",
+                    "wall s (no evaluations)",
+                    "steps/s",
+                    "last hip / knee",
+                ]
+            )
+        )
+        print(_row(["---"] * 6))
+        for label, overrides in settings.items():
+            for seed in args.seeds:
+                run = config(overrides, f"train.seed={seed}")
+                record = time_to_target(run, args.ttt_every, args.ttt_max, target)
+                steps, wall, hip, knee = record.history[-1]
+                reached = record.reached
+                shown = f"{steps:,}" if reached else f"not by {steps:,}"
+                print(
+                    _row(
+                        [
+                            label,
+                            seed,
+                            shown,
+                            f"{wall:.1f}",
+                            f"{steps / wall:,.0f}",
+                            f"{hip:.2f} / {knee:.2f}",
+                        ]
+                    ),
+                    flush=True,
+                )
+
+
+if __name__ == "__main__":
+    main()
