@@ -112,6 +112,8 @@ train:                              # step counts are environment steps over all
   total_timesteps: 1_000_000        # training budget, steps
   n_envs: 8                         # parallel environments (env i is seeded seed + i)
   vec_env: dummy                    # dummy: in this process | subproc: one process per env
+                                    # | threads: in this process, on a pool of threads
+  vec_env_threads: null             # with vec_env threads: threads, 1-64; null: one per core
   seed: 0                           # seed of PPO and of the training environments
   normalize_observation: true       # running mean / std of observations (VecNormalize)
   normalize_reward: true            # rewards scaled by the return's running std

@@ -37,6 +37,7 @@ _MAX_ROLLOUT_STEPS = 2**20
 _MAX_WIDTH = 4096
 _MAX_LAYERS = 16
 _MAX_PROCESSES = 64  # subproc envs: each a Python process with MuJoCo and the compiled step
+_MAX_THREADS = 64  # threads envs: more threads than cores only add switching
 
 
 def _whole_number(value: object) -> object:
@@ -118,8 +119,18 @@ class TrainConfig(Section):
         1_000_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
     )
     n_envs: Count = Field(8, ge=1, le=256, description="parallel environments")
-    vec_env: Literal["dummy", "subproc"] = Field(
-        "dummy", description="dummy: environments in this process; subproc: one process each"
+    vec_env: Literal["dummy", "subproc", "threads"] = Field(
+        "dummy",
+        description="dummy: environments in this process, one after another; subproc: one "
+        "process each; threads: in this process, stepped on a pool of threads "
+        "(exo_rl.training.threaded_vec_env)",
+    )
+    vec_env_threads: Count | None = Field(
+        None,
+        ge=1,
+        le=_MAX_THREADS,
+        description="threads stepping the envs with vec_env 'threads' (at most one per env); "
+        "None: as many as the cores this process may use",
     )
     seed: Count = Field(
         0,

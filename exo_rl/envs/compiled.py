@@ -51,7 +51,11 @@ class _StepCache(FunctionCache):
 
 
 def compiled(fn: _F) -> _F:
-    """Numba's ``njit`` (cached on disk, see the module doc), typed for mypy as ``fn``."""
-    dispatcher: Any = numba.njit(cache=True)(fn)
+    """Numba's ``njit`` (cached on disk, see the module doc), typed for mypy as ``fn``.
+
+    ``nogil=True``: a call releases the GIL while it runs, so that the envs of
+    :class:`exo_rl.training.threaded_vec_env.ThreadedVecEnv` step on several threads at once.
+    """
+    dispatcher: Any = numba.njit(cache=True, nogil=True)(fn)
     dispatcher._cache = _StepCache(fn)  # type: ignore[no-untyped-call]
     return cast(_F, dispatcher)

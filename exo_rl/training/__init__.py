@@ -11,6 +11,7 @@ Here the *agent* is SB3's ``PPO`` object (policy and value networks, optimiser, 
 - :mod:`exo_rl.training.logs`: the logs kept over sessions (progress, evaluations, best agent).
 - :mod:`exo_rl.training.residual`: the residual action (policy action + Lagrange feedforward).
 - :mod:`exo_rl.training.vec_env`: the vectorised training and evaluation envs, normalisation.
+- :mod:`exo_rl.training.threaded_vec_env`: the vector env of ``train.vec_env: threads``.
 - :mod:`exo_rl.training.callbacks`: checkpoints, reward terms.
 - :mod:`exo_rl.training.trainer`: :func:`~exo_rl.training.trainer.train` (fresh or resumed).
 - :mod:`exo_rl.training.policy`: a trained policy loaded from its run folder, as a predictor.

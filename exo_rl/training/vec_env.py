@@ -17,6 +17,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.residual import ResidualAction, feedforward_for
+from exo_rl.training.threaded_vec_env import ThreadedVecEnv
 
 
 def _env_factory(
@@ -36,6 +37,14 @@ def _env_factory(
     return make
 
 
+# The vector env class of each train.vec_env, given the env factories and the run config.
+_VEC_ENVS: dict[str, Callable[[list[Callable[[], gym.Env[Any, Any]]], RunConfig], VecEnv]] = {
+    "dummy": lambda fns, _: DummyVecEnv(fns),
+    "subproc": lambda fns, _: SubprocVecEnv(fns),
+    "threads": lambda fns, run: ThreadedVecEnv(fns, run.train.vec_env_threads),
+}
+
+
 def vec_env_for(
     run: RunConfig,
     n_envs: int,
@@ -47,7 +56,7 @@ def vec_env_for(
 
     Args:
         run: the run config (``train.vec_env`` picks SB3's ``DummyVecEnv`` or
-            ``SubprocVecEnv``).
+            ``SubprocVecEnv``, or :class:`ThreadedVecEnv`).
         n_envs: how many envs.
         seed: the seed of the first env.
         monitor_dir: where SB3's Monitor writes ``env_<i>`` episode logs (None: nowhere).
@@ -55,7 +64,7 @@ def vec_env_for(
             starting them anew.
     """
     fns = [_env_factory(run, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
-    venv: VecEnv = DummyVecEnv(fns) if run.train.vec_env == "dummy" else SubprocVecEnv(fns)
+    venv = _VEC_ENVS[run.train.vec_env](fns, run)
     venv.seed(seed)
     return venv
 

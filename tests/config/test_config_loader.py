@@ -292,14 +292,14 @@ def test_several_problems_are_reported_together(tmp_path: Path):
         tmp_path,
         """
         ppo: {learning_rate: abc, n_epochs: 0}
-        train: {vec_env: threads}
+        train: {vec_env: processes}
         """,
     )
     lines = message.splitlines()
     assert lines[0] == f"{tmp_path / 'run.yaml'}: 3 problems"
     assert lines[1].startswith("  ppo.learning_rate: got 'abc'")
     assert lines[2].startswith("  ppo.n_epochs: got 0")
-    assert lines[3].startswith("  train.vec_env: got 'threads'")
+    assert lines[3].startswith("  train.vec_env: got 'processes'")
 
 
 def test_a_problem_from_an_extended_file_or_override_says_where_it_came_from(tmp_path: Path):
