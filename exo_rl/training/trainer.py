@@ -13,7 +13,6 @@ With ``train.residual`` the policy's action adds to the Lagrange feedforward
 from __future__ import annotations
 
 import logging
-import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -55,14 +54,11 @@ from exo_rl.training.run_folder import (
     save_pair,
     saved_pair,
 )
+from exo_rl.training.threaded_vec_env import available_cores
 from exo_rl.training.vec_env import normalized, vec_env_for
 
 log = logging.getLogger(__name__)
 
-
-def available_cores() -> int:
-    """The CPU cores this process may run on."""
-    return len(os.sched_getaffinity(0))
 
 
 # The torch module of each ppo.activation.
