@@ -3,8 +3,9 @@
 Prints:
 1. **Vector envs, env only**: steps/s of the training envs of ``configs/base.yaml`` (8 envs,
    residual actions, SB3's Monitor, as :func:`exo_rl.training.vec_env.vec_env_for` builds
-   them) with random actions, for each ``train.vec_env`` (dummy, threads, subproc), the
-   runs alternated; the ratio threads / dummy (goal >= 1.6).
+   them) with random actions, for each ``train.vec_env`` (dummy, threads, subproc), in
+   alternating blocks (:func:`vec_env_rates`); the ratio threads / dummy (goal >= 1.6), beside
+   what the machine gives two threads (``mj_step`` alone on two threads against one).
 2. **PPO steps/s** over ``--ppo-steps`` steps (collection and gradient phases, no evaluation
    or checkpoint falls inside), at equal SB3 settings (the old settings below):
    bare stable-baselines3 PPO on ``exo_rl/ExoAssist-v0`` (``DummyVecEnv``, ``VecNormalize``,
@@ -23,7 +24,7 @@ Prints:
 
 Run it on a quiet machine: a second CPU-heavy process distorts torch's thread pool.
 
-Usage: ``python benchmarks/train_speed.py [--env-steps 2000] [--repeats 3] [--ppo-steps 32768]
+Usage: ``python benchmarks/train_speed.py [--blocks 20] [--block-steps 100] [--ppo-steps 32768]
 [--ttt] [--ttt-every 32768] [--ttt-max 1000000] [--settings old new] [--seeds 0]``.
 """
 
@@ -31,12 +32,14 @@ from __future__ import annotations
 
 import argparse
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import torch
 from stable_baselines3 import PPO
@@ -70,6 +73,7 @@ OLD = (
 SETTINGS: dict[str, tuple[str, ...]] = {"old": OLD, "new": ()}
 THREADS_GOAL, PIPELINE_GOAL = 1.6, 0.95
 VEC_ENVS = ("dummy", "threads", "subproc")
+PHYSICS_1, PHYSICS_2 = "mj_step alone, 1 thread", "mj_step alone, 2 threads"
 
 
 def config(settings: Sequence[str] = (), *more: str) -> RunConfig:
@@ -77,26 +81,68 @@ def config(settings: Sequence[str] = (), *more: str) -> RunConfig:
     return load_run_config(BASE, [*settings, *more])
 
 
-def vec_env_rates(steps: int, repeats: int) -> dict[str, list[float]]:
-    """Env-only steps/s of each vector class, ``repeats`` alternated runs of ``steps`` steps."""
-    rates: dict[str, list[float]] = {kind: [] for kind in VEC_ENVS}
-    rng = np.random.default_rng(0)
-    for _ in range(repeats):
-        for kind in VEC_ENVS:
-            run = config((), f"train.vec_env={kind}")
-            venv = vec_env_for(run, run.train.n_envs, 0)
-            try:
-                shape = (steps, venv.num_envs, *venv.action_space.shape)  # type: ignore[misc]
-                actions = rng.uniform(-1.0, 1.0, shape).astype(np.float32)
-                venv.reset()
-                venv.step(actions[0])  # warm-up (compiled kernels, worker threads)
+Models = list[tuple[Any, Any]]  # (MjModel, MjData) pairs
+
+
+def _physics(models: Models, n_steps: int, frame_skip: int) -> None:
+    for _ in range(n_steps):
+        for model, data in models:
+            mujoco.mj_step(model, data, nstep=frame_skip)
+
+
+def _physics_block(models: Models, n_steps: int, frame_skip: int, threads: int) -> None:
+    """``mj_step`` alone on the models, on one thread or split over two."""
+    if threads == 1:
+        _physics(models, n_steps, frame_skip)
+        return
+    half = len(models) // 2
+    other = threading.Thread(target=_physics, args=(models[half:], n_steps, frame_skip))
+    other.start()
+    _physics(models[:half], n_steps, frame_skip)
+    other.join()
+
+
+def vec_env_rates(blocks: int, steps: int) -> dict[str, float]:
+    """Env-only steps/s of each vector class and of ``mj_step`` alone on 1 and 2 threads.
+
+    All the vector envs live through the run and are stepped in alternating blocks of
+    ``steps`` vector steps with the same random actions (the order reversed every other
+    block), so that each sees the same load of a shared machine. ``mj_step`` alone runs on
+    copies of the dummy vector's models: one thread stepping all of them, and two threads
+    stepping half each (the GIL released throughout), the ceiling the machine gives threads.
+    """
+    venvs = {}
+    for kind in VEC_ENVS:
+        run = config((), f"train.vec_env={kind}")
+        venvs[kind] = vec_env_for(run, run.train.n_envs, 0)
+        venvs[kind].reset()
+    try:
+        envs = venvs["dummy"].get_attr("unwrapped")
+        frame_skip = envs[0].cfg.sim.frame_skip
+        models = []
+        for env in envs:
+            data = mujoco.MjData(env.model)
+            data.qpos[:], data.qvel[:] = env.data.qpos, env.data.qvel
+            models.append((env.model, data))
+        rng = np.random.default_rng(0)
+        shape = (len(envs), *venvs["dummy"].action_space.shape)
+        spent = dict.fromkeys([*VEC_ENVS, PHYSICS_1, PHYSICS_2], 0.0)
+        for block in range(blocks + 1):  # the first block warms up, uncounted
+            actions = rng.uniform(-1.0, 1.0, (steps, *shape)).astype(np.float32)
+            for name in list(spent) if block % 2 == 0 else list(spent)[::-1]:
                 start = time.perf_counter()
-                for action in actions:
-                    venv.step(action)
-                rates[kind].append(steps * venv.num_envs / (time.perf_counter() - start))
-            finally:
-                venv.close()
-    return rates
+                if name in venvs:
+                    for action in actions:
+                        venvs[name].step(action)
+                else:
+                    _physics_block(models, steps, frame_skip, 1 if name == PHYSICS_1 else 2)
+                if block:
+                    spent[name] += time.perf_counter() - start
+    finally:
+        for venv in venvs.values():
+            venv.close()
+    n = blocks * steps * len(models)
+    return {name: n / seconds for name, seconds in spent.items()}
 
 
 def _ppo(run: RunConfig, venv: Any) -> PPO:
@@ -240,8 +286,8 @@ def _timed(label: str, fn: Callable[[], float]) -> float:
 def main(argv: Sequence[str] | None = None) -> None:
     """Runs the measurements the arguments ask for and prints them."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env-steps", type=int, default=2000, help="vector steps per run")
-    parser.add_argument("--repeats", type=int, default=3, help="alternated runs per vector env")
+    parser.add_argument("--blocks", type=int, default=20, help="alternated blocks per vector env")
+    parser.add_argument("--block-steps", type=int, default=100, help="vector steps per block")
     parser.add_argument("--ppo-steps", type=int, default=32768, help="PPO steps per measurement")
     parser.add_argument("--ttt", action="store_true", help="measure the time to target")
     parser.add_argument("--ttt-every", type=int, default=32768, help="steps between evaluations")
@@ -253,14 +299,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     settings = _settings(args.settings)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads by default", flush=True)
     if not args.skip_speed:
-        print(f"\n## Vector envs, env only (8 envs, {args.env_steps} steps, {args.repeats} runs)")
-        rates = vec_env_rates(args.env_steps, args.repeats)
-        print(_row(["vector env", "steps/s (runs)", "best"]))
-        print(_row(["---"] * 3))
-        for kind, values in rates.items():
-            print(_row([kind, ", ".join(f"{v:,.0f}" for v in values), f"{max(values):,.0f}"]))
-        ratio = max(rates["threads"]) / max(rates["dummy"])
+        print(f"\n## Vector envs, env only (8 envs, {args.blocks} blocks of {args.block_steps})")
+        rates = vec_env_rates(args.blocks, args.block_steps)
+        print(_row(["vector env", "steps/s"]))
+        print(_row(["---"] * 2))
+        for name, rate in rates.items():
+            print(_row([name, f"{rate:,.0f}"]))
+        ratio = rates["threads"] / rates["dummy"]
         print(f"threads / dummy: {ratio:.2f} (goal >= {THREADS_GOAL})")
+        ceiling = rates[PHYSICS_2] / rates[PHYSICS_1]
+        print(f"mj_step alone, 2 threads / 1 (what the machine gives two threads): {ceiling:.2f}")
 
         print(f"\n## PPO steps/s ({args.ppo_steps:,} steps each)", flush=True)
         old, new = config(OLD), config()

@@ -25,6 +25,10 @@ Rewards:
     effort_l2, action_rate_l2); ``info["reward_<term>"]`` are the weighted terms (they add up to the
     reward exactly) and ``info["raw_<term>"]`` the raw ones.
 
+Info:
+    Every step returns a new ``info`` dict, its arrays new too (the observation as well), so a
+    vector env may hand them on without copying them.
+
 Starting State:
     Both legs at the reference at a gait phase drawn uniformly from the env's generator
     (``options={"phase": x}`` fixes it), the pelvis at the height that puts the lower foot on
@@ -324,7 +328,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             *self._reset_data,
             obs,
         )
-        self._last_obs = obs
+        self._last_obs = obs.copy()  # the env's own: the next step's base reads it
         return obs, self._info_at_reset()
 
     def step(
@@ -359,7 +363,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         )
         if status != kernels.OK and status in _PHYSICS_ERRORS:
             return self._failed_step(self._physics_error(status))
-        self._last_obs = obs
+        self._last_obs = obs.copy()  # the env's own: the next step's base reads it
         values = terms.tolist()
         failure = "" if status == kernels.OK else self._failure(status)
         info_values: list[Any] = values[kernels.WEIGHTED : kernels.TORQUE]

@@ -1,11 +1,15 @@
 """A vector env whose envs step on a pool of threads (``train.vec_env: threads``).
 
 :class:`ThreadedVecEnv` steps the envs of one process on persistent threads: the calling
-thread steps the first contiguous chunk of envs itself while a daemon worker thread steps each
-other chunk. An env's step runs mostly outside the GIL (MuJoCo's ``mj_step`` and the env's
-compiled kernels, :mod:`exo_rl.envs.compiled`, release it), so the Python parts of one env's step
-overlap the physics of another's; the speed-up is bounded by the share of a step that holds
-the GIL (the env's Python glue, SB3's ``Monitor``, the bookkeeping here).
+thread and ``n_threads - 1`` daemon workers take the envs of a step one at a time from a
+shared iterator and step them. An env's step runs mostly outside the GIL (MuJoCo's
+``mj_step`` and the env's compiled kernels, :mod:`exo_rl.envs.compiled`, release it), so the
+Python parts of one env's step overlap the physics of another's; the speed-up is bounded by
+the share of a step that holds the GIL (the env's Python glue, SB3's ``Monitor``, the
+bookkeeping here) and by what the machine gives two threads of physics
+(``benchmarks/train_speed.py`` measures both). Sharing the envs out, rather than giving each
+thread a fixed chunk, keeps a worker that wakes late (tens of µs on a virtual machine) from
+making the others wait for its chunk.
 
 It is a :class:`~stable_baselines3.common.vec_env.DummyVecEnv` with ``step_wait``, ``reset`` and
 ``close`` replaced: the envs are built, and ``get_attr``, ``set_attr``, ``env_method``,
@@ -13,24 +17,26 @@ It is a :class:`~stable_baselines3.common.vec_env.DummyVecEnv` with ``step_wait`
 and the observation buffers, dict and tuple observation spaces and the seeds and options of
 the next reset are DummyVecEnv's own. Subclassing keeps that logic in one place (SB3's) instead
 of a copy here; what is replaced mirrors DummyVecEnv's loop body line by line, one env at a
-time, in the thread that owns the env. The results are therefore DummyVecEnv's for the same
-seeds and actions: observations, rewards, dones and infos (``TimeLimit.truncated``,
-``terminal_observation``, the autoreset, ``reset_infos``), each info copied as
-``copy.deepcopy`` would copy it (:func:`copied_info`, faster).
+time. The envs are independent, so the results are DummyVecEnv's for the same seeds and
+actions whichever thread steps which env: observations, rewards, dones and infos
+(``TimeLimit.truncated``, ``terminal_observation``, the autoreset, ``reset_infos``), each info
+copied as ``copy.deepcopy`` would copy it (:func:`copied_info`, faster; ``copy_infos=False``
+returns the env's own).
 
-Each env's step and reset, including its autoreset, always run in the same thread, the one
-that owns it. An exception raised there reaches the caller of ``step_wait`` or ``reset`` as
-itself, its traceback running through the env, once every thread has finished its chunk (the
-first env's by index when several raise); the vec env can then be stepped or closed. ``close``
-stops and joins the worker threads (and closes the envs); a closed vec env refuses to step.
-Worker threads are daemons and are told to stop when the vec env is garbage collected, so
-neither a forgotten ``close`` nor the interpreter's exit waits on them.
+An env's step and its autoreset run in one thread, which may differ from step to step.
+An exception an env raises reaches the caller of ``step_wait`` or ``reset`` as itself, its
+traceback running through the env, once every thread has finished (the lowest env's when
+several raise; the thread that met it steps no more envs, the others step the rest); the
+vec env can then be stepped or closed. ``close`` stops and joins the worker threads (and
+closes the envs); a closed vec env refuses to step. Worker threads are daemons and are told
+to stop when the vec env is garbage collected, so neither a forgotten ``close`` nor the
+interpreter's exit waits on them.
 
-Each worker is handed its chunk and reports back through a pair of ``queue.SimpleQueue`` (a
+Each worker is handed its work and reports back through a pair of ``queue.SimpleQueue`` (a
 ``ThreadPoolExecutor`` submit would cost tens of µs a step). By default there is one thread per
 core the process may use, at most one per env: more threads than cores only contend for the
-GIL. An env that renders in its own step (``render_mode="human"``) renders in its worker
-thread, whereas ``get_images`` renders in the caller's: watch with ``dummy``.
+GIL. An env that renders in its own step (``render_mode="human"``) renders in whichever thread
+steps it, whereas ``get_images`` renders in the caller's: watch with ``dummy``.
 """
 
 from __future__ import annotations
@@ -39,7 +45,7 @@ import os
 import queue
 import threading
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from copy import deepcopy
 from typing import Any
 
@@ -48,8 +54,9 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-# Work for one thread: a method of the vec env over envs [start, stop); None stops the worker.
-_Task = tuple[Callable[[int, int], None], int, int] | None
+# Work for one thread: a method of the vec env and the shared iterator of the envs to step;
+# None stops the worker.
+_Task = tuple[Callable[[Iterator[int]], None], Iterator[int]] | None
 # Values deepcopy returns as they are (immutable), the ones a step's info usually holds.
 _ATOMIC = frozenset({str, int, float, bool, type(None), np.float64, np.float32, np.int64, np.bool_})
 
@@ -88,15 +95,9 @@ def copied_info(info: dict[str, Any]) -> dict[str, Any]:
     return copy
 
 
-def _chunks(n_envs: int, n_threads: int) -> list[range]:
-    """Contiguous ranges of env indices, one per thread, sizes differing by one at most."""
-    size, extra = divmod(n_envs, n_threads)
-    chunks, start = [], 0
-    for k in range(n_threads):
-        stop = start + size + (k < extra)
-        chunks.append(range(start, stop))
-        start = stop
-    return chunks
+def _same(info: dict[str, Any]) -> dict[str, Any]:
+    """The info itself (``copy_infos=False``: the env returns new infos every step)."""
+    return info
 
 
 class _Worker:
@@ -130,15 +131,15 @@ def _serve(
 ) -> None:
     """A worker's loop: runs each task, reports None or what it raised; stops at None."""
     while (task := inbox.get()) is not None:
-        work, start, stop = task
+        work, envs = task
         del task  # hold no reference to the vec env between tasks (it may be collected)
         try:
-            work(start, stop)
+            work(envs)
         except BaseException as exc:  # re-raised in the caller's thread
             outbox.put(exc)
         else:
             outbox.put(None)
-        del work
+        del work, envs
 
 
 def _stop(workers: list[_Worker]) -> None:
@@ -156,7 +157,10 @@ class ThreadedVecEnv(DummyVecEnv):
     """
 
     def __init__(
-        self, env_fns: list[Callable[[], gym.Env[Any, Any]]], n_threads: int | None = None
+        self,
+        env_fns: list[Callable[[], gym.Env[Any, Any]]],
+        n_threads: int | None = None,
+        copy_infos: bool = True,
     ) -> None:
         """Builds the envs (in this thread, in order) and starts the worker threads.
 
@@ -164,6 +168,10 @@ class ThreadedVecEnv(DummyVecEnv):
             env_fns: functions that each build a new env, as for ``DummyVecEnv``.
             n_threads: threads to step them on, at most one per env; None: as many as the
                 cores this process may use (:func:`available_cores`).
+            copy_infos: return a copy of each info, as DummyVecEnv does (its ``deepcopy``,
+                :func:`copied_info`); False returns the env's own, for envs that return a
+                new info (and new arrays in it) every step, like
+                :class:`exo_rl.envs.exo_assist.ExoAssistEnv` (2 µs an env step saved).
 
         Raises:
             ValueError: ``n_threads`` is below 1, or an env is built twice (DummyVecEnv's check).
@@ -172,7 +180,8 @@ class ThreadedVecEnv(DummyVecEnv):
             raise ValueError(f"n_threads must be at least 1 (or None: the cores), not {n_threads}")
         super().__init__(env_fns)
         self.n_threads = min(available_cores() if n_threads is None else n_threads, self.num_envs)
-        self._chunks = _chunks(self.num_envs, self.n_threads)
+        self.copy_infos = copy_infos
+        self._errors: list[tuple[int, Exception]] = []  # (env, what it raised) of a step
         self._closed = False
         # The observation buffer when the observation is one array (DummyVecEnv's None key).
         self._flat_obs: np.ndarray[Any, Any] | None = (
@@ -207,22 +216,31 @@ class ThreadedVecEnv(DummyVecEnv):
             worker.thread.join()
         super().close()
 
-    def _run(self, work: Callable[[int, int], None]) -> None:
-        """``work`` over every chunk of envs, each in its thread; re-raises what one raised."""
+    def _run(self, work: Callable[[Iterator[int]], None]) -> None:
+        """``work`` on every thread, sharing out the envs; re-raises what an env raised.
+
+        The envs are handed out one at a time from one iterator (its ``next`` is atomic
+        under the GIL): a thread that starts late or runs slow takes fewer, so no thread
+        idles while another has a queue of envs. Each thread stops at the first env that
+        raises; the others step what is left. Of the exceptions, the lowest env's is raised.
+        """
         if self._closed:
             raise RuntimeError("ThreadedVecEnv is closed: it cannot step or reset its envs")
-        first, *others = self._chunks
-        for worker, chunk in zip(self._workers, others, strict=True):
-            worker.submit((work, chunk.start, chunk.stop))
+        envs = iter(range(self.num_envs))
+        self._errors = []
+        for worker in self._workers:
+            worker.submit((work, envs))
         error: BaseException | None = None
         try:
-            work(first.start, first.stop)
-        except BaseException as exc:  # raised once the workers are done
+            work(envs)
+        except BaseException as exc:  # outside any env (e.g. KeyboardInterrupt): after the rest
             error = exc
         reports = [worker.wait() for worker in self._workers]
         for report in (error, *reports):
             if report is not None:
                 raise report
+        if self._errors:
+            raise min(self._errors, key=lambda item: item[0])[1]
 
     def _obs_from_buf(self) -> VecEnvObs:
         """DummyVecEnv's (a copy of the buffers), a plain copy for a single array."""
@@ -230,11 +248,12 @@ class ThreadedVecEnv(DummyVecEnv):
             return self._flat_obs.copy(order="K")
         return super()._obs_from_buf()
 
-    def _step_envs(self, start: int, stop: int) -> None:
-        """DummyVecEnv.step_wait's loop body for envs [start, stop), each info copied."""
+    def _step_envs(self, indices: Iterator[int]) -> None:
+        """DummyVecEnv.step_wait's loop body for the envs this thread takes from ``indices``."""
         envs, actions, rewards, dones = self.envs, self.actions, self.buf_rews, self.buf_dones
         infos, out_infos, flat_obs = self.buf_infos, self._out_infos, self._flat_obs
-        for env_idx in range(start, stop):
+        copy = copied_info if self.copy_infos else _same
+        for env_idx in indices:
             try:
                 obs, reward, terminated, truncated, info = envs[env_idx].step(actions[env_idx])
                 rewards[env_idx] = reward
@@ -251,14 +270,15 @@ class ThreadedVecEnv(DummyVecEnv):
                     self._save_obs(env_idx, obs)
                 else:
                     flat_obs[env_idx] = obs
-                out_infos[env_idx] = copied_info(info)
-            except BaseException as exc:
+                out_infos[env_idx] = copy(info)
+            except Exception as exc:
                 exc.add_note(f"(in env {env_idx} of a ThreadedVecEnv, stepping it)")
-                raise
+                self._errors.append((env_idx, exc))
+                return
 
-    def _reset_envs(self, start: int, stop: int) -> None:
-        """DummyVecEnv.reset's loop body for envs [start, stop)."""
-        for env_idx in range(start, stop):
+    def _reset_envs(self, indices: Iterator[int]) -> None:
+        """DummyVecEnv.reset's loop body for the envs this thread takes from ``indices``."""
+        for env_idx in indices:
             try:
                 maybe_options = (
                     {"options": self._options[env_idx]} if self._options[env_idx] else {}
@@ -267,6 +287,7 @@ class ThreadedVecEnv(DummyVecEnv):
                     seed=self._seeds[env_idx], **maybe_options
                 )
                 self._save_obs(env_idx, obs)
-            except BaseException as exc:
+            except Exception as exc:
                 exc.add_note(f"(in env {env_idx} of a ThreadedVecEnv, resetting it)")
-                raise
+                self._errors.append((env_idx, exc))
+                return

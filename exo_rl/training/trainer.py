@@ -60,7 +60,6 @@ from exo_rl.training.vec_env import normalized, vec_env_for
 log = logging.getLogger(__name__)
 
 
-
 # The torch module of each ppo.activation.
 _ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
 

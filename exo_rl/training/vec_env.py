@@ -44,7 +44,8 @@ def _env_factory(
 _VEC_ENVS: dict[str, Callable[[list[Callable[[], gym.Env[Any, Any]]], RunConfig], VecEnv]] = {
     "dummy": lambda fns, _: DummyVecEnv(fns),
     "subproc": lambda fns, _: SubprocVecEnv(fns),
-    "threads": lambda fns, run: ThreadedVecEnv(fns, run.train.vec_env_threads),
+    # ExoAssistEnv returns a new info, with new arrays, every step: no copy needed.
+    "threads": lambda fns, run: ThreadedVecEnv(fns, run.train.vec_env_threads, copy_infos=False),
 }
 
 

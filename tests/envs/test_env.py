@@ -197,3 +197,23 @@ def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows():
     left, right = rms
     assert right[0] < 3.0 and right[1] < 7.0
     assert left[1] > 1.5 * right[1] and left[0] > 1.5 * right[0], rms
+
+
+def test_every_step_returns_new_objects():
+    """A new info, new arrays in it and a new observation every step, a failed one too
+    (ThreadedVecEnv hands them on uncopied: exo_rl.training.vec_env)."""
+    env = ExoAssistEnv(SUSPENDED)
+    env.reset(seed=0)
+    seen = []
+    for _ in range(3):
+        obs, _, _, _, info = env.step(env.action_space.sample())
+        seen.append((obs, info, info["exo_torque_nm"]))
+    env.data.qvel[env.physics.index.dof[0, 1]] = 1e12  # an instability: the failed step's path
+    obs, _, terminated, _, info = env.step(env.action_space.sample())
+    assert terminated and info["failure"] == "instability"
+    seen.append((obs, info, info["exo_torque_nm"]))
+    for kind in range(3):
+        ids = {id(step[kind]) for step in seen}
+        assert len(ids) == len(seen)
+    assert not any(np.shares_memory(a[0], b[0]) for a in seen for b in seen if a is not b)
+    assert not any(np.shares_memory(step[0], env._last_obs) for step in seen)

@@ -189,18 +189,22 @@ def _envs(n):
 
 
 def test_an_exception_in_a_worker_reaches_the_caller_and_the_env_stays_usable():
-    threads = ThreadedVecEnv(_envs(5), n_threads=3)  # envs [0, 1], [2, 3] here, [4]
+    threads = ThreadedVecEnv(_envs(5), n_threads=3)
     threads.reset()
     with pytest.raises(ValueError, match=r"action must have shape \(4,\)"):
         threads.step(np.zeros((5, 3), np.float32))
     actions = np.zeros((5, 4), np.float32)
-    actions[4, 1] = np.nan  # env 4: stepped by the last worker
+    actions[4, 1] = np.nan  # env 4: the last one handed out
     with pytest.raises(ValueError, match="action must be finite") as raised:
         threads.step(actions)
     assert any("env 4 of a ThreadedVecEnv" in note for note in raised.value.__notes__)
     frames = traceback.extract_tb(raised.value.__traceback__)
-    assert any(frame.name == "_serve" for frame in frames)  # raised in the worker ...
+    assert any(frame.name == "_step_envs" for frame in frames)  # raised in a thread's loop ...
     assert frames[-1].filename.endswith("exo_assist.py")  # ... by the env's step
+    actions[1, 0] = np.inf  # two envs raise: the lowest one's exception
+    with pytest.raises(ValueError, match="action must be finite") as raised:
+        threads.step(actions)
+    assert any("env 1 of a ThreadedVecEnv" in note for note in raised.value.__notes__)
     obs, _, _, infos = threads.step(np.zeros((5, 4), np.float32))
     assert obs.shape == (5, *threads.observation_space.shape) and len(infos) == 5
     threads.close()
