@@ -57,6 +57,7 @@ from exo_rl.evaluation.aggregation import aggregate
 from exo_rl.evaluation.metrics import episode_metrics
 from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.evaluation.runner import evaluation_seeds
+from exo_rl.training.logs import read_training_time
 from exo_rl.training.policy import TrainedPolicy
 from exo_rl.training.residual import feedforward_for
 from exo_rl.training.trainer import train
@@ -182,12 +183,17 @@ def bare_sb3_rate(run: RunConfig, steps: int, walker: bool = False) -> float:
 
 
 def pipeline_rate(run: RunConfig, steps: int) -> float:
-    """PPO steps/s of :func:`exo_rl.training.trainer.train` (its ``training.json`` clock)."""
+    """PPO steps/s of :func:`exo_rl.training.trainer.train`, by its ``training.json`` clock.
+
+    The clock runs from the start of learning to the final agent saved: the setup is left
+    out, as it is for bare SB3.
+    """
     run = run.model_copy(update={"train": run.train.model_copy(update={"total_timesteps": steps})})
     with tempfile.TemporaryDirectory() as folder:
-        start = time.perf_counter()
         result = train(run, Path(folder) / "run", argv=["train_speed.py"])
-        return result.steps / (time.perf_counter() - start)
+        clock = read_training_time(result.run_dir)
+        assert clock is not None
+        return result.steps / clock["wall_time_s"]
 
 
 def impaired_rmse(run: RunConfig, records: Sequence[Any]) -> tuple[float, float]:

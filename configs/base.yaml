@@ -94,7 +94,7 @@ env:
 ppo:                                # stable-baselines3 PPO (same names as its arguments)
   learning_rate: 3e-4               # Adam step size
   n_steps: 1024                     # steps per environment per rollout
-  batch_size: 256                   # minibatch, steps; must divide n_steps * train.n_envs
+  batch_size: 512                   # minibatch, steps; must divide n_steps * train.n_envs
   n_epochs: 10                      # passes over each rollout
   gamma: 0.99                       # discount per policy step (0.02 s)
   gae_lambda: 0.95                  # GAE bias/variance trade-off
@@ -111,8 +111,9 @@ ppo:                                # stable-baselines3 PPO (same names as its a
 train:                              # step counts are environment steps over all envs
   total_timesteps: 1_000_000        # training budget, steps
   n_envs: 8                         # parallel environments (env i is seeded seed + i)
-  vec_env: dummy                    # dummy: in this process | subproc: one process per env
-                                    # | threads: in this process, on a pool of threads
+  vec_env: threads                  # threads: in this process, on a pool of threads (the
+                                    # fastest on 2 cores) | dummy: in this process, one after
+                                    # another | subproc: one process per env
   vec_env_threads: null             # with vec_env threads: threads, 1-64; null: one per core
   seed: 0                           # seed of PPO and of the training environments
   normalize_observation: true       # running mean / std of observations (VecNormalize)

@@ -75,7 +75,7 @@ class PPOConfig(Section):
         description="steps collected per environment and rollout (per env)",
     )
     batch_size: Count = Field(
-        256,
+        512,
         ge=2,
         le=_MAX_ROLLOUT_STEPS,
         description="minibatch size, steps (SB3 requires > 1 to normalise advantages)",
@@ -120,7 +120,7 @@ class TrainConfig(Section):
     )
     n_envs: Count = Field(8, ge=1, le=256, description="parallel environments")
     vec_env: Literal["dummy", "subproc", "threads"] = Field(
-        "dummy",
+        "threads",
         description="dummy: environments in this process, one after another; subproc: one "
         "process each; threads: in this process, stepped on a pool of threads "
         "(exo_rl.training.threaded_vec_env)",
