@@ -109,7 +109,7 @@ ppo:                                # stable-baselines3 PPO (same names as its a
   use_sde: false                    # state-dependent exploration (gSDE)
 
 train:                              # step counts are environment steps over all envs
-  total_timesteps: 1_000_000        # training budget, steps
+  total_timesteps: 1_500_000        # training budget, steps
   n_envs: 8                         # parallel environments (env i is seeded seed + i)
   vec_env: threads                  # threads: in this process, on a pool of threads (the
                                     # fastest on 2 cores) | dummy: in this process, one after

@@ -58,6 +58,10 @@ class CheckpointEvery(BaseCallback):
             self.after_save(self.num_timesteps)
 
 
+# Each reward term's name and its key in a step's info.
+_TERM_KEYS = tuple((name, f"reward_{name}") for name in TERM_NAMES)
+
+
 class RewardTermLogger(BaseCallback):
     """Logs the mean of each weighted reward term over the rollout (``reward_terms/<name>``)."""
 
@@ -67,9 +71,10 @@ class RewardTermLogger(BaseCallback):
         self._n = 0
 
     def _on_step(self) -> bool:
+        sums = self._sums
         for info in self.locals.get("infos", ()):
-            for name in TERM_NAMES:
-                self._sums[name] += float(info.get(f"reward_{name}", 0.0))
+            for name, key in _TERM_KEYS:
+                sums[name] += float(info.get(key, 0.0))
             self._n += 1
         return True
 
