@@ -13,14 +13,21 @@ Prints:
    train`, ``train.py``'s code path, with its residual, callbacks, logs and progress bar) on
    the same vector class, the pipeline with the new defaults, and bare SB3 PPO on
    Gymnasium's ``Walker2d-v5``. Ratios: pipeline / bare SB3 (goal >= 0.95) and new / old.
+   The pipeline's clock (``training.json``) also holds the final checkpoint's and agent's
+   saves, which bare SB3 does not make (about 1 % here); its torch runs on one thread while
+   collecting (``TorchThreads``), bare SB3's on torch's own count.
 3. **Time to target** (``--ttt``): the default config trained from scratch until its
    policy's impaired-leg hip and knee tracking RMSE on the evaluation seeds
    (``evaluation.seed``, ``evaluation.episodes`` episodes, the report's metric) are both at or
    below the best analytic baseline's (the baseline with the lower mean of the two, measured
    here the same way), evaluated every ``--ttt-every`` steps; the wall time excludes the
-   evaluations. For each setting of ``--settings`` (``old``: today's config before issue 12,
-   ``new``: the defaults of ``configs/base.yaml``; ``NAME=key=value,key=value`` adds one) and
-   each ``--seeds``.
+   evaluations. For each setting of ``--settings`` (``old``: the config's values before issue
+   12, ``new``: the defaults of ``configs/base.yaml``; ``NAME=key=value,key=value`` adds one)
+   and each ``--seeds``.
+
+"Old settings" are the config keys issue 12 tuned, set back, on today's code: the code before
+it (the residual in a Python wrapper, torch's own threads) is not in this tree. Its figure is
+the default run's ``training.json`` trained at that commit (README, "Training throughput").
 
 Run it on a quiet machine: a second CPU-heavy process distorts torch's thread pool.
 
@@ -59,7 +66,7 @@ from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.evaluation.runner import evaluation_seeds
 from exo_rl.training.logs import read_training_time
 from exo_rl.training.policy import TrainedPolicy
-from exo_rl.training.residual import feedforward_for
+from exo_rl.training.residual import base_torque_for, feedforward_for
 from exo_rl.training.trainer import train
 from exo_rl.training.vec_env import vec_env_for
 
@@ -73,7 +80,14 @@ OLD = (
 )
 SETTINGS: dict[str, tuple[str, ...]] = {"old": OLD, "new": ()}
 THREADS_GOAL, PIPELINE_GOAL = 1.6, 0.95
-VEC_ENVS = ("dummy", "threads", "subproc")
+# Label -> the train overrides of each vector env measured; "threads, 1 thread" steps the envs
+# in the caller's thread alone: what ThreadedVecEnv gains without threads (no info copies).
+VEC_ENVS = {
+    "dummy": ("train.vec_env=dummy",),
+    "threads": ("train.vec_env=threads",),
+    "threads, 1 thread": ("train.vec_env=threads", "train.vec_env_threads=1"),
+    "subproc": ("train.vec_env=subproc",),
+}
 PHYSICS_1, PHYSICS_2 = "mj_step alone, 1 thread", "mj_step alone, 2 threads"
 
 
@@ -113,8 +127,8 @@ def vec_env_rates(blocks: int, steps: int) -> dict[str, float]:
     stepping half each (the GIL released throughout), the ceiling the machine gives threads.
     """
     venvs = {}
-    for kind in VEC_ENVS:
-        run = config((), f"train.vec_env={kind}")
+    for kind, overrides in VEC_ENVS.items():
+        run = config(overrides)
         venvs[kind] = vec_env_for(run, run.train.n_envs, 0)
         venvs[kind].reset()
     try:
@@ -156,20 +170,29 @@ def _ppo(run: RunConfig, venv: Any) -> PPO:
         batch_size=p.batch_size,
         n_epochs=p.n_epochs,
         gamma=p.gamma,
-        policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.Tanh},
+        policy_kwargs={
+            "net_arch": list(p.net_arch),
+            "activation_fn": torch.nn.Tanh,
+            "log_std_init": p.log_std_init,
+        },
         seed=0,
         device="cpu",
     )
 
 
 def bare_sb3_rate(run: RunConfig, steps: int, walker: bool = False) -> float:
-    """PPO steps/s of stable-baselines3 alone (DummyVecEnv, VecNormalize) at ``run.ppo``."""
+    """PPO steps/s of stable-baselines3 alone (DummyVecEnv, VecNormalize) at ``run.ppo``.
+
+    On ExoAssist-v0 the env is the training envs' own (``gym.make``, the residual base of
+    ``run``) and the policy's initial spread is the config's, so that both sides walk the
+    same kind of episodes; torch keeps its own thread count in both phases.
+    """
     n = run.train.n_envs
     if walker:
         venv = make_vec_env("Walker2d-v5", n_envs=n, seed=0, vec_env_cls=DummyVecEnv)
     else:
-        cfg = run.env
-        venv = DummyVecEnv([lambda: gym.make(ENV_ID, config=cfg) for _ in range(n)])
+        cfg, base = run.env, base_torque_for(run)
+        venv = DummyVecEnv([lambda: gym.make(ENV_ID, config=cfg, base_torque=base)] * n)
         venv.seed(0)
     agent = _ppo(run, VecNormalize(venv, gamma=run.ppo.gamma))
     threads = torch.get_num_threads()
@@ -358,6 +381,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             for seed in args.seeds:
                 run = config(overrides, f"train.seed={seed}")
                 record = time_to_target(run, args.ttt_every, args.ttt_max, target)
+                if not record.history:
+                    raise SystemExit("--ttt-max must be at least --ttt-every (no evaluation ran)")
                 steps, wall, hip, knee = record.history[-1]
                 reached = record.reached
                 shown = f"{steps:,}" if reached else f"not by {steps:,}"

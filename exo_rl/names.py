@@ -30,6 +30,7 @@ LEG_SITES: tuple[LegSite, ...] = ("hip", "knee", "ankle", "sole", "heel", "toe")
 
 N_LEG = len(SIDES) * len(JOINTS)  # leg joints, flat side-major [left hip, knee, ankle, right ...]
 N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, right hip, knee]
+HALF_CYCLE = 0.5  # the left leg runs half a gait cycle after the right
 # Position of each motor's joint among the leg joints.
 MOTOR_JOINT: tuple[int, ...] = tuple(
     len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS

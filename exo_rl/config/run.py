@@ -30,6 +30,14 @@ _MAX_SEED = 2**32 - 1
 # the envs of a resumed session, placed apart so that no two roles share a seed.
 EVAL_SEED_OFFSET = 10_000
 RESUME_SEED_OFFSET = 20_000
+# Keys of how a run executes, not of what it trains (the same trajectories, or the same
+# algorithm on other threads): a resumed session may set them differently from its run.
+EXECUTION_KEYS = (
+    "train.vec_env",
+    "train.vec_env_threads",
+    "train.update_threads",
+    "train.progress_bar",
+)
 
 # Sizes a laptop can allocate: the rollout buffer holds this many steps at most, a network
 # this many units per layer and layers.

@@ -147,16 +147,11 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
         self._gait_rows = gait_coefficients(self.gait)
-        self.base_torque = base_torque
+        self._base_torque = base_torque
         # The base's table as the kernel reads it (an empty table without a base).
-        self._base = (
-            (np.zeros(1), np.zeros((1, 2)))
-            if base_torque is None
-            else (
-                base_torque.phase,
-                base_torque.torque_nm,
-            )
-        )  # A nominal draw sizes the spaces; reset() draws each episode's impairment.
+        no_base = (np.zeros(1), np.zeros((1, 2)))
+        self._base = no_base if base_torque is None else (base_torque.phase, base_torque.torque_nm)
+        # A nominal draw sizes the spaces; reset() draws each episode's impairment.
         self.physics = Physics(
             self.cfg, self.gait, sample_impairment(self.cfg.impairment, np.random.default_rng(0))
         )
@@ -265,7 +260,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["warning"][: len(INSTABILITY_WARNINGS)] = [int(w) for w in INSTABILITY_WARNINGS]
         c["n_actions"] = len(motor_of_action)
         c["motor_of_action"][: len(motor_of_action)] = motor_of_action
-        c["has_base"] = int(self.base_torque is not None)
+        c["has_base"] = int(self._base_torque is not None)
         c["max_delta"] = np.inf if rate_limit is None else rate_limit * self._dt / peak
         c["exo_gear"] = model.actuator_gear[index.exo_actuator.ravel(), 0]
         c["dt_s"], c["period_s"] = self._dt, self.gait.period_s

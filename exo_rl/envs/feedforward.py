@@ -23,16 +23,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.envs.compiled import compiled
-from exo_rl.names import N_MOTOR
+from exo_rl.names import HALF_CYCLE, N_MOTOR
 
 FloatArray = NDArray[np.float64]
 Float32Array = NDArray[np.float32]
 IntArray = NDArray[np.int64]
-HALF_CYCLE = 0.5  # the left leg runs half a cycle after the right
 TWO_PI = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: no generated == or hash
 class PhaseTorque:
     """The right leg's (hip, knee) torque over its gait phase, a periodic table.
 

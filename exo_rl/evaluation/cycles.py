@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.reductions import mean
-from exo_rl.names import MOTORISED_JOINTS, SIDES, Side
+from exo_rl.names import HALF_CYCLE, MOTORISED_JOINTS, SIDES, Side
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -42,7 +42,6 @@ Clock = Literal["contact", "reference"]  # what delimits gait cycles (gait_event
 DEBOUNCE_S = 0.08  # contact runs and gaps up to about this long make no gait event, s
 CYCLE_DURATION_TOLERANCE = 0.3  # cycles off period_s by more than this fraction are dropped
 N_POINTS = 101  # samples of a resampled cycle: 0, 1, ..., 100 %
-HALF_CYCLE = 0.5  # the left leg runs half a cycle after the right
 CONTACT_THRESHOLD = 0.5  # EpisodeRecord.contact is 1.0 / 0.0
 PERCENT = 100.0
 TIME_SLACK_S = 1e-9  # slack on time comparisons, s

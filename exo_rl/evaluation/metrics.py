@@ -59,7 +59,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.evaluation.cycles import (
-    HALF_CYCLE,
     SETTLE_S,
     TIME_SLACK_S,
     BoolArray,
@@ -71,7 +70,7 @@ from exo_rl.evaluation.cycles import (
 )
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.reductions import mean, peak_abs, ratio, rms
-from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES, Side
+from exo_rl.names import HALF_CYCLE, MOTORISED_JOINTS, SEGMENTS, SIDES, Side
 
 FloatArray = NDArray[np.float64]
 Metrics = dict[str, Any]

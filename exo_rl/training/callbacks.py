@@ -92,17 +92,13 @@ class TorchThreads(BaseCallback):
     Collection runs the policy on batches of ``n_envs`` observations, too small for torch to
     split over threads (they only contend with the envs' own threads); the gradient phase's
     minibatches are large enough to gain from them (``benchmarks/train_speed.py``). The
-    thread count torch had is restored when training ends.
+    trainer restores torch's own thread count after training, however it ends.
     """
 
     def __init__(self, update_threads: int) -> None:
         """Args: the threads of the gradient phase."""
         super().__init__()
         self.update_threads = update_threads
-        self._before = torch.get_num_threads()
-
-    def _on_training_start(self) -> None:
-        self._before = torch.get_num_threads()
 
     def _on_rollout_start(self) -> None:
         torch.set_num_threads(1)
@@ -112,6 +108,3 @@ class TorchThreads(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         torch.set_num_threads(self.update_threads)
-
-    def _on_training_end(self) -> None:
-        torch.set_num_threads(self._before)

@@ -44,5 +44,9 @@ def with_feedforward(
     """
     base, _ = feedforward.predict(observation)
     residual = np.asarray(action, dtype=np.float32)
+    if residual.shape != base.shape:
+        raise ValueError(
+            f"actions of shape {residual.shape} for observations giving {base.shape} actions"
+        )
     total = residual_actions(np.atleast_2d(residual), np.atleast_2d(base))
     return total.reshape(residual.shape)

@@ -48,7 +48,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
-from exo_rl.config.run import RunConfig
+from exo_rl.config.run import EXECUTION_KEYS, RunConfig
 
 CONFIG_FILE = "config.yaml"
 COMMAND_FILE = "command.txt"
@@ -343,7 +343,11 @@ def saved_config(run_dir: Path) -> RunConfig:
 
 
 def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
-    """The dotted keys whose values differ between two configs."""
+    """The dotted keys whose values differ between two configs.
+
+    :data:`~exo_rl.config.run.EXECUTION_KEYS` are left out: they say how a session runs, not
+    what it trains.
+    """
 
     def leaves(data: Any, at: str) -> dict[str, Any]:
         if isinstance(data, dict):
@@ -354,7 +358,7 @@ def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
         return {at: data}
 
     left, right = leaves(a.model_dump(), ""), leaves(b.model_dump(), "")
-    return [key for key in left if left[key] != right.get(key)]
+    return [key for key in left if left[key] != right.get(key) and key not in EXECUTION_KEYS]
 
 
 def begin_session(run_dir: Path, run: RunConfig, session: Session, command: str) -> None:

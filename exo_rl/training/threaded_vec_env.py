@@ -226,6 +226,9 @@ class ThreadedVecEnv(DummyVecEnv):
         """
         if self._closed:
             raise RuntimeError("ThreadedVecEnv is closed: it cannot step or reset its envs")
+        for worker in self._workers:
+            if worker.pending:  # a wait interrupted (Ctrl-C): that round must end first
+                worker.wait()
         envs = iter(range(self.num_envs))
         self._errors = []
         for worker in self._workers:

@@ -183,6 +183,7 @@ def _train_session(
         run, t.n_envs, seed, run_dir / MONITOR, append_monitor=checkpoint is not None
     )
     eval_venv = normalized(run, vec_env_for(run, 1, t.periodic_eval_seed), training=False)
+    torch_threads = torch.get_num_threads()  # TorchThreads changes them per phase
     try:
         if checkpoint is None:
             venv = normalized(run, train_venv, training=True)
@@ -236,6 +237,7 @@ def _train_session(
             save_pair(agent, venv, final, final_stats)
         clock(agent.num_timesteps, finished=True)
     finally:
+        torch.set_num_threads(torch_threads)
         train_venv.close()
         eval_venv.close()
     steps = agent.num_timesteps

@@ -3,7 +3,8 @@
 Until issue 12 a ``gym.ActionWrapper`` added the Lagrange feedforward to the policy's action in
 numpy, per env per step. :func:`_wrapper_total` is that wrapper's arithmetic, kept here as the
 oracle: the env with ``base_torque`` stepped with residual actions must walk exactly as the env
-without one stepped with the wrapper's totals, bit for bit.
+without one stepped with the wrapper's totals, bit for bit (with libm's ``atan2``, see
+:func:`_wrapper_total`).
 """
 
 import math
@@ -25,12 +26,15 @@ from exo_rl.envs.feedforward import (
 from exo_rl.names import actuated_motors
 from exo_rl.training.policy import TrainedPolicy
 from exo_rl.training.residual import base_torque_for, feedforward_for, with_feedforward
+from exo_rl.training.vec_env import vec_env_for
 
 
 def _wrapper_total(action, obs, env, table):
     """The removed ResidualAction's action: residual + feedforward at ``obs``, clipped (numpy)."""
     sin, cos = env.layout.part(obs.astype(np.float64), "gait_phase_sin_cos")
-    phase = np.mod(np.arctan2(sin, cos) / (2.0 * math.pi), 1.0)
+    # The wrapper called np.arctan2; libm's atan2 is what it ran on machines without AVX-512
+    # (there numpy may use SVML's, an ulp apart) and what the compiled step calls.
+    phase = np.mod(math.atan2(sin, cos) / (2.0 * math.pi), 1.0)
     own = {"left": np.mod(phase - 0.5, 1.0), "right": phase}
     torque = np.array(
         [np.interp(own[s], table.phase, table.torque_nm[:, j]) for s in own for j in range(2)]
@@ -107,6 +111,8 @@ def test_batched_forms_are_the_wrappers_arithmetic():
     feedforward = feedforward_for(RunConfig(), env)
     np.testing.assert_array_equal(with_feedforward(residual, feedforward, obs), expected)
     np.testing.assert_array_equal(with_feedforward(residual[3], feedforward, obs[3]), expected[3])
+    with pytest.raises(ValueError, match="actions of shape"):
+        with_feedforward(residual, feedforward, obs[3])
 
 
 def test_a_residual_policy_in_evaluation_acts_as_in_training():
@@ -131,11 +137,14 @@ def test_a_residual_policy_in_evaluation_acts_as_in_training():
         np.testing.assert_array_equal(obs, plain_obs)
 
 
-def test_no_residual_means_no_base():
-    run = RunConfig(train={"residual": False})
-    assert base_torque_for(run) is None
-    env = ExoAssistEnv(run.env)
-    assert env.base_torque is None
+@pytest.mark.parametrize("residual", [True, False])
+def test_the_training_envs_have_a_base_with_a_residual_only(residual):
+    run = RunConfig(train={"residual": residual, "vec_env": "dummy"})
+    venv = vec_env_for(run, 2, 0)
+    bases = venv.get_attr("_base_torque")
+    venv.close()
+    assert [base is not None for base in bases] == [residual, residual]
+    assert (base_torque_for(run) is not None) == residual
 
 
 @pytest.mark.parametrize(

@@ -297,3 +297,71 @@ def test_ppo_trained_on_threads_equals_ppo_trained_on_dummy(tmp_path):
     assert models[0].keys() == models[1].keys()
     assert all(torch.equal(models[0][k], models[1][k]) for k in models[0])
     assert monitors[0] == monitors[1] and len(monitors[0]) >= 10
+
+
+class _SleepyEnv(gym.Env):
+    """A toy env whose step sleeps (the GIL released, as in mj_step); it records the thread
+    of each step and whether two threads were ever inside one step at once."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def __init__(self, threads_seen, worker_sleep_s=0.005):
+        self.threads_seen, self.inside, self.overlapped = threads_seen, False, False
+        self.worker_sleep_s = worker_sleep_s
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        self.overlapped |= self.inside
+        self.inside = True
+        self.threads_seen.append(threading.get_ident())
+        in_worker = threading.current_thread().name.startswith("ThreadedVecEnv-")
+        threading.Event().wait(self.worker_sleep_s if in_worker else 0.005)
+        self.inside = False
+        return np.zeros(1, np.float32), 0.0, False, False, {}
+
+
+def test_the_worker_threads_step_envs():
+    seen = []
+    threads = ThreadedVecEnv([lambda: _SleepyEnv(seen) for _ in range(4)], n_threads=2)
+    threads.reset()
+    for _ in range(20):
+        threads.step(np.zeros((4, 1), np.float32))
+    threads.close()
+    counts = {ident: seen.count(ident) for ident in set(seen)}
+    assert len(counts) == 2 and threading.get_ident() in counts
+    assert min(counts.values()) >= 20  # both share the 80 steps
+
+
+class _InterruptOnce:
+    """A worker's outbox whose first get raises KeyboardInterrupt (Ctrl-C while waiting)."""
+
+    def __init__(self, outbox):
+        self.outbox, self.raised = outbox, False
+
+    def get(self):
+        if not self.raised:
+            self.raised = True
+            raise KeyboardInterrupt
+        return self.outbox.get()
+
+
+def test_a_step_after_an_interrupted_wait_lets_that_round_finish_first():
+    seen = []
+    # The worker's steps take 50 ms: when the wait is interrupted it is inside one, and the
+    # next step, run at once, would reach that env within 30 ms.
+    envs = [lambda: _SleepyEnv(seen, worker_sleep_s=0.05) for _ in range(6)]
+    threads = ThreadedVecEnv(envs, n_threads=2)
+    threads.reset()
+    worker = threads._workers[0]
+    worker.outbox = _InterruptOnce(worker.outbox)
+    with pytest.raises(KeyboardInterrupt):  # the worker is still stepping its envs
+        threads.step(np.zeros((6, 1), np.float32))
+    threads.step(np.zeros((6, 1), np.float32))
+    envs = threads.get_attr("unwrapped")
+    threads.close()
+    assert not any(env.overlapped for env in envs)  # never two threads in one env
+    assert len(seen) == 12
