@@ -21,10 +21,12 @@ from conftest import ROOT
 from stable_baselines3 import PPO
 
 SMOKE = ROOT / "configs" / "smoke.yaml"
+# Long enough that several kills fall inside the run (a session trains about 3k steps/s).
+STEPS = 16384
 SETS = [
-    "--set", "train.total_timesteps=6144",
-    "--set", "train.checkpoint_every_steps=512",
-    "--set", "train.eval_every_steps=1024",
+    "--set", f"train.total_timesteps={STEPS}",
+    "--set", "train.checkpoint_every_steps=1024",
+    "--set", "train.eval_every_steps=2048",
 ]  # fmt: skip
 
 
@@ -54,7 +56,7 @@ def test_killed_at_random_moments_and_run_again_it_completes(tmp_path, seed):
     _, stderr = proc.communicate(timeout=600)
     assert proc.returncode == 0, stderr[-3000:]
     assert kills >= 3  # the moments fell during the run, not after it
-    assert PPO.load(out / "final_model.zip").num_timesteps == 6144
+    assert PPO.load(out / "final_model.zip").num_timesteps == STEPS
     rows = list(csv.reader((out / "logs" / "progress.csv").open()))
     assert rows and all(len(row) == len(rows[0]) for row in rows)
     for which in ("best", "final"):
