@@ -1,0 +1,60 @@
+"""The ground-reaction measure: the trial's body weight and the walk's momentum balance."""
+
+import re
+
+import numpy as np
+import pytest
+
+from exo_rl.studies.ground_reaction import (
+    N_PHASE,
+    SETTLE_S,
+    comparison,
+    healthy_overground,
+    record_walk,
+    trial_reactions,
+    walk_reactions,
+)
+
+
+def _osim_mass_kg(opensim_dir):
+    text = (opensim_dir / "gait2354_simbody.osim").read_text()
+    return sum(float(m) for m in re.findall(r"<mass>\s*([-\d.eE+]+)\s*</mass>", text))
+
+
+def test_the_trials_weight_from_its_stride_is_its_models_mass(opensim_dir):
+    """The stride's mean vertical force (the weight, by momentum) against the .osim's masses."""
+    trial = trial_reactions(opensim_dir)
+    assert trial.weight_n == pytest.approx(_osim_mass_kg(opensim_dir) * 9.81, rel=0.05)
+    for feet in trial.feet.values():
+        assert feet.vertical.shape[1] == N_PHASE and feet.vertical.shape[0] >= 1
+        # A person: two humps near 1.1 BW, braking then propulsion of about 0.15-0.2 BW.
+        assert 1.0 < np.max(feet.vertical) < 1.3
+        assert np.min(feet.anterior) < -0.1 and np.max(feet.anterior) > 0.1
+        assert np.argmin(feet.anterior[0]) < np.argmax(feet.anterior[0])
+        assert 0.55 < feet.stance_fraction[0] < 0.7
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return record_walk(healthy_overground(), 8.0)
+
+
+def test_the_walks_feet_carry_its_weight_over_whole_strides(walk):
+    """Momentum balance: the vertical impulse of the contact forces is the weight's."""
+    keep = walk.time_s >= SETTLE_S
+    total = walk.force_n[keep][:, :, 1].sum(axis=1)
+    assert np.mean(total) == pytest.approx(walk.weight_n, rel=0.03)
+    assert np.all(walk.force_n[..., 1] >= -1e-6)  # the floor pushes, never pulls
+
+
+def test_the_comparison_reports_every_figure(walk, opensim_dir):
+    figures = comparison(walk_reactions(walk), trial_reactions(opensim_dir))
+    for side in ("left", "right"):
+        for name in (
+            "vertical_rms_bw",
+            "vertical_peak_bw",
+            "braking_peak_bw",
+            "propulsion_peak_bw",
+        ):
+            assert np.isfinite(figures[f"{side}_{name}"])
+    assert 0.0 < figures["pelvis_speed_variation"] < 1.0
