@@ -13,7 +13,8 @@ late stance. This module measures how far the env's wearer is from that:
 - **The walk**: the env's wearer (:func:`exo_rl.studies.walking.walking_config`: healthy,
   uncapped, one sample per physics step) with no exoskeleton torque, its foot reactions the
   sum of the forces of each foot's contact spheres with the floor (``mj_contactForce``, in the
-  world frame: x anterior, z up), cycles from the same threshold, normalised to the model's
+  world frame: x anterior, z up), cycles from the reference gait's heel strikes (the walk
+  starts at the right foot's), normalised to the model's
   weight (wearer and exoskeleton: what the floor carries). The first :data:`SETTLE_S` are
   left out (the start from the reference pose).
 
@@ -36,7 +37,7 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.gait.events import DEFAULT_THRESHOLD_N, detect_gait_events
 from exo_rl.gait.refit import GRF_FILE
 from exo_rl.gait.storage import read_storage
-from exo_rl.names import SIDES
+from exo_rl.names import HALF_CYCLE, SIDES
 from exo_rl.studies.walking import WalkError, walking_config
 
 FloatArray = NDArray[np.float64]
@@ -59,11 +60,14 @@ class FootCycles:
         anterior: (cycles, N_PHASE) anterior force (propulsive +) over each cycle, BW.
         vertical: (cycles, N_PHASE) vertical force over each cycle, BW.
         stance_fraction: the fraction of each cycle in stance, (cycles,).
+        peak_vertical: the largest vertical force of each cycle's samples, BW, (cycles,)
+            (a landing spike lasts a few ms: the resampled curve can miss its top).
     """
 
     anterior: FloatArray
     vertical: FloatArray
     stance_fraction: FloatArray
+    peak_vertical: FloatArray
 
 
 @dataclass(frozen=True)
@@ -82,20 +86,23 @@ class Reactions:
     pelvis_speed: FloatArray | None
 
 
-def _cycles(time: FloatArray, force: FloatArray, weight_n: float) -> tuple[FootCycles, FloatArray]:
-    """The cycles of one foot from its (anterior, vertical) force (n, 2), N; and their starts."""
-    events = detect_gait_events(time, force[:, 1], DEFAULT_THRESHOLD_N)
-    strikes = events.heel_strikes_s
+def _cycles(time: FloatArray, force: FloatArray, starts: FloatArray, weight_n: float) -> FootCycles:
+    """One foot's cycles from its (anterior, vertical) force (n, 2), N.
+
+    Each from a start to the next (``starts`` ascending, s), resampled on :data:`N_PHASE`
+    points, in body weights.
+    """
     phase = np.linspace(0.0, 1.0, N_PHASE)
-    curves = np.empty((strikes.size - 1, N_PHASE, 2))
-    stance = np.empty(strikes.size - 1)
-    for k, (start, end) in enumerate(itertools.pairwise(strikes)):
+    n = starts.size - 1
+    curves, stance, peak = np.empty((n, N_PHASE, 2)), np.empty(n), np.empty(n)
+    for k, (start, end) in enumerate(itertools.pairwise(starts)):
         at = start + phase * (end - start)
         for axis in range(2):
             curves[k, :, axis] = np.interp(at, time, force[:, axis]) / weight_n
-        offs = events.toe_offs_s[(events.toe_offs_s > start) & (events.toe_offs_s < end)]
-        stance[k] = (offs[0] - start) / (end - start) if offs.size else math.nan
-    return FootCycles(curves[..., 0], curves[..., 1], stance), strikes
+        inside = (time >= start) & (time < end)
+        stance[k] = float(np.mean(force[inside, 1] >= DEFAULT_THRESHOLD_N))
+        peak[k] = float(np.max(force[inside, 1])) / weight_n
+    return FootCycles(curves[..., 0], curves[..., 1], stance, peak)
 
 
 def trial_reactions(data_dir: Path) -> Reactions:
@@ -112,9 +119,10 @@ def trial_reactions(data_dir: Path) -> Reactions:
     stride = (grf.time >= right[0]) & (grf.time <= right[1])
     total = forces["left"][:, 1] + forces["right"][:, 1]
     weight = float(np.trapezoid(total[stride], grf.time[stride]) / (right[1] - right[0]))
-    feet: dict[str, FootCycles] = {
-        side: _cycles(grf.time, forces[side], weight)[0] for side in SIDES
-    }
+    feet: dict[str, FootCycles] = {}
+    for side in SIDES:
+        strikes = detect_gait_events(grf.time, forces[side][:, 1]).heel_strikes_s
+        feet[side] = _cycles(grf.time, forces[side], strikes, weight)
     return Reactions(feet, weight, None)
 
 
@@ -127,12 +135,15 @@ class WalkSamples:
         force_n: (n, 2, 2) each foot's (anterior, vertical) reaction, N, [left, right].
         pelvis_speed_m_s: (n,) forward speed of the pelvis, m/s.
         weight_n: the model's weight, N.
+        period_s: the reference gait's period, s (the right foot's reference heel strikes
+            fall at its multiples, the left foot's half a period later).
     """
 
     time_s: FloatArray
     force_n: FloatArray
     pelvis_speed_m_s: FloatArray
     weight_n: float
+    period_s: float
 
 
 def healthy_overground(cfg: EnvConfig | None = None) -> EnvConfig:
@@ -196,24 +207,30 @@ def record_walk(cfg: EnvConfig, duration_s: float) -> WalkSamples:
             speed[k] = math.nan if tx is None else data.qvel[tx]
         weight = float(np.sum(model.body_mass)) * -float(model.opt.gravity[2])
         time = np.arange(n, dtype=np.float64) * walk.sim.timestep_s
-        return WalkSamples(time, force, speed, weight)
+        return WalkSamples(time, force, speed, weight, env.gait.period_s)
     finally:
         env.close()
 
 
 def walk_reactions(samples: WalkSamples, settle_s: float = SETTLE_S) -> Reactions:
-    """The walk's cycles after ``settle_s`` (see the module docstring)."""
-    keep = samples.time_s >= settle_s
-    t, f = samples.time_s[keep], samples.force_n[keep]
+    """The walk's whole cycles after ``settle_s``, each from a reference heel strike.
+
+    The reference's, not the force's: a foot's contact force may cross the threshold
+    several times as it lands (a bouncing contact), and each crossing would start a cycle.
+    """
+    t, f, period = samples.time_s, samples.force_n, samples.period_s
     feet: dict[str, FootCycles] = {}
     strikes: dict[str, FloatArray] = {}
     for i, side in enumerate(SIDES):
-        feet[side], strikes[side] = _cycles(t, f[:, i], samples.weight_n)
+        lag = HALF_CYCLE if side == "left" else 0.0
+        first, last = math.ceil(settle_s / period - lag), math.floor(t[-1] / period - lag)
+        strikes[side] = (np.arange(first, last + 1) + lag) * period
+        feet[side] = _cycles(t, f[:, i], strikes[side], samples.weight_n)
     phase = np.linspace(0.0, 1.0, N_PHASE)
     right = strikes["right"]
     speed = np.stack(
         [
-            np.interp(a + phase * (b - a), t, samples.pelvis_speed_m_s[keep])
+            np.interp(a + phase * (b - a), t, samples.pelvis_speed_m_s)
             for a, b in itertools.pairwise(right)
         ]
     )
@@ -232,10 +249,95 @@ def comparison(walk: Reactions, trial: Reactions) -> dict[str, float]:
         w, tr = walk.feet[side], trial.feet[side]
         diff = np.mean(w.vertical, axis=0) - np.mean(tr.vertical, axis=0)
         out[f"{side}_vertical_rms_bw"] = float(np.sqrt(np.mean(diff**2)))
-        out[f"{side}_vertical_peak_bw"] = float(np.max(w.vertical))
+        out[f"{side}_vertical_peak_bw"] = float(np.max(w.peak_vertical))
         out[f"{side}_braking_peak_bw"] = float(np.min(w.anterior))
         out[f"{side}_propulsion_peak_bw"] = float(np.max(w.anterior))
     if walk.pelvis_speed is not None:
         per_stride = [(np.max(s) - np.min(s)) / 2.0 / np.mean(s) for s in walk.pelvis_speed]
         out["pelvis_speed_variation"] = float(np.mean(per_stride))
     return out
+
+
+def plot_reactions(walk: Reactions, trial: Reactions, path: Path) -> None:
+    """Writes the figure of the reactions to ``path`` (PNG).
+
+    The walk's (mean ± SD over its cycles) beside the trial's, per foot and axis, and the
+    walk's pelvis speed over the right foot's cycle.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    percent = np.linspace(0.0, 100.0, N_PHASE)
+    fig, axes = plt.subplots(3, 2, figsize=(10, 9), sharex=True, constrained_layout=True)
+    for col, side in enumerate(SIDES):
+        for row, (axis, label) in enumerate((("vertical", "vertical"), ("anterior", "anterior"))):
+            ax = axes[row, col]
+            curves = getattr(walk.feet[side], axis)
+            mean, sd = np.mean(curves, axis=0), np.std(curves, axis=0)
+            ax.plot(percent, mean, color="C0", label=f"wearer ({curves.shape[0]} cycles)")
+            ax.fill_between(percent, mean - sd, mean + sd, color="C0", alpha=0.25)
+            for k, cycle in enumerate(getattr(trial.feet[side], axis)):
+                ax.plot(percent, cycle, "k--", label="OpenSim trial" if k == 0 else None)
+            ax.set_ylabel(f"{label} force (body weights)")
+            ax.set_title(f"{side} foot")
+            ax.grid(alpha=0.3)
+        axes[0, col].legend(loc="upper right", fontsize=8)
+    ax = axes[2, 0]
+    if walk.pelvis_speed is not None:
+        mean = np.mean(walk.pelvis_speed, axis=0)
+        ax.plot(percent, mean, color="C0")
+        sd = np.std(walk.pelvis_speed, axis=0)
+        ax.fill_between(percent, mean - sd, mean + sd, color="C0", alpha=0.25)
+    ax.set_ylabel("pelvis forward speed (m/s)")
+    ax.set_title("pelvis, over the right foot's cycle")
+    ax.grid(alpha=0.3)
+    axes[2, 1].axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("gait cycle (%, 0 = heel strike)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m exo_rl.studies.ground_reaction [--data DIR] [--seconds 8] [--out DIR]``.
+
+    Walks the default wearer, healthy, overground without a harness and no exoskeleton
+    torque; prints the figures of :func:`comparison` and writes ``ground_reactions.png``.
+    """
+    import argparse
+    import sys
+
+    from exo_rl.gait.refit import find_trial_dir
+
+    parser = argparse.ArgumentParser(prog="python -m exo_rl.studies.ground_reaction")
+    parser.add_argument("--data", default=None, help="the OpenSim trial's folder")
+    parser.add_argument("--seconds", type=float, default=8.0, help="simulated walk, s (> 4)")
+    parser.add_argument("--out", default="reports/ground_reaction", help="output folder")
+    args = parser.parse_args(argv)
+    prog = parser.prog
+    data = find_trial_dir(args.data)
+    if data is None:
+        print(f"{prog}: error: no OpenSim trial found (give --data DIR)", file=sys.stderr)
+        return 2
+    if not args.seconds > SETTLE_S + 2.0:
+        print(f"{prog}: error: --seconds must be > {SETTLE_S + 2.0:g}", file=sys.stderr)
+        return 2
+    try:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        print(f"{prog}: error: --out {args.out}: {error}", file=sys.stderr)
+        return 2
+    trial = trial_reactions(data)
+    walk = walk_reactions(record_walk(healthy_overground(), args.seconds))
+    for name, value in comparison(walk, trial).items():
+        print(f"{name:28s} {value:8.3f}")
+    plot_reactions(walk, trial, out / "ground_reactions.png")
+    print(f"wrote {out / 'ground_reactions.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+from conftest import run_module
 
 from exo_rl.studies.ground_reaction import (
     N_PHASE,
@@ -28,7 +29,7 @@ def test_the_trials_weight_from_its_stride_is_its_models_mass(opensim_dir):
     for feet in trial.feet.values():
         assert feet.vertical.shape[1] == N_PHASE and feet.vertical.shape[0] >= 1
         # A person: two humps near 1.1 BW, braking then propulsion of about 0.15-0.2 BW.
-        assert 1.0 < np.max(feet.vertical) < 1.3
+        assert 1.0 < np.max(feet.vertical) <= feet.peak_vertical[0] < 1.3
         assert np.min(feet.anterior) < -0.1 and np.max(feet.anterior) > 0.1
         assert np.argmin(feet.anterior[0]) < np.argmax(feet.anterior[0])
         assert 0.55 < feet.stance_fraction[0] < 0.7
@@ -47,6 +48,17 @@ def test_the_walks_feet_carry_its_weight_over_whole_strides(walk):
     assert np.all(walk.force_n[..., 1] >= -1e-6)  # the floor pushes, never pulls
 
 
+def test_the_walks_cycles_start_at_the_reference_heel_strikes(walk):
+    reactions = walk_reactions(walk)
+    span = walk.time_s[-1] - SETTLE_S
+    for feet in reactions.feet.values():
+        whole = int(span / walk.period_s)  # whole cycles in the window, one fewer with a lag
+        assert feet.vertical.shape[1] == N_PHASE and feet.vertical.shape[0] in (whole - 1, whole)
+        assert feet.vertical[:, 0].max() < feet.peak_vertical.max()
+        assert np.all((feet.stance_fraction > 0.4) & (feet.stance_fraction < 0.8))
+    assert reactions.pelvis_speed is not None and np.all(reactions.pelvis_speed > 0.0)
+
+
 def test_the_comparison_reports_every_figure(walk, opensim_dir):
     figures = comparison(walk_reactions(walk), trial_reactions(opensim_dir))
     for side in ("left", "right"):
@@ -58,3 +70,14 @@ def test_the_comparison_reports_every_figure(walk, opensim_dir):
         ):
             assert np.isfinite(figures[f"{side}_{name}"])
     assert 0.0 < figures["pelvis_speed_variation"] < 1.0
+
+
+def test_the_command_prints_the_figures_and_writes_the_plot(tmp_path, opensim_dir):
+    result = run_module(
+        "exo_rl.studies.ground_reaction", "--data", str(opensim_dir), "--out", str(tmp_path)
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "left_vertical_rms_bw" in result.stdout and "pelvis_speed_variation" in result.stdout
+    assert (tmp_path / "ground_reactions.png").stat().st_size > 10_000
+    short = run_module("exo_rl.studies.ground_reaction", "--seconds", "3", "--out", str(tmp_path))
+    assert short.returncode == 2 and "--seconds must be" in short.stderr
