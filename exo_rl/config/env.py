@@ -239,6 +239,12 @@ class SupportConfig(Section):
         description="belt / walking speed, m/s (walking ends near 2.5); None: the gait's own "
         "(stride length / T)",
     )
+    centre_of_pressure: Literal["sole", "rolling"] = Field(
+        "sole",
+        description="where the support synergy's force on a foot acts: sole, a fixed point "
+        "under the ankle; rolling, from under the heel at the foot's reference heel strike to "
+        "under the toes at its reference toe-off (exo_rl.envs.support.centre_of_pressure)",
+    )
 
 
 class GaitConfig(Section):

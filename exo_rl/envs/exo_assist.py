@@ -223,6 +223,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         warnings = d.warning.number
         self._control_data = (
             *(d.qpos, d.qvel, d.qfrc_bias, d.qfrc_passive, d.site_xpos, d.xanchor, d.xaxis),
+            d.geom_xpos,
             *(d.sensordata, warnings, d.ctrl),
         )
         self._observe_data = (d.qpos, d.qvel, d.xpos, d.sensordata, d.actuator_force, warnings)
@@ -249,6 +250,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c = self._constants[0]
         c["qpos"], c["dof"], c["joint"] = index.qpos.ravel(), index.dof.ravel(), p.leg_joints
         c["sole_site"], c["hip_site"] = p.sole_sites, p.hip_sites
+        c["foot_geom"] = index.foot_geom.ravel()
+        c["contact_radius"] = model.geom_size[index.foot_geom[0, 0], 0]
+        c["toe_off_phase"] = self.gait.toe_off_phase
+        c["rolling_cop"] = int(cfg.support.centre_of_pressure == "rolling")
         c["foot_floor_sensor"] = index.foot_floor_sensor
         c["pelvis_body"] = index.pelvis_body
         c["pelvis_tx_dof"] = -1 if index.pelvis_tx_dof is None else index.pelvis_tx_dof

@@ -17,6 +17,7 @@ step part                      compiled definition
 reference angles, velocities   :func:`exo_rl.envs.reference.joint_reference`
 foot contacts                  :func:`exo_rl.envs.physics.foot_contacts`
 support feedforward            :func:`exo_rl.envs.support.support_torques`
+its centre of pressure         :func:`exo_rl.envs.support.centre_of_pressure`
 residual action's base         :mod:`exo_rl.envs.feedforward`
 servo targets                  :func:`exo_rl.envs.wearer_control.servo_target`
 reflex torques                 :func:`exo_rl.envs.wearer_control.resistance_torque`
@@ -53,7 +54,7 @@ from exo_rl.envs.rewards import (
     effort_l2,
     tracking_exp,
 )
-from exo_rl.envs.support import support_torques
+from exo_rl.envs.support import centre_of_pressure, support_torques
 from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
@@ -80,6 +81,10 @@ CONSTANTS = np.dtype(
         ("joint", _i8, (N_LEG,)),
         ("sole_site", _i8, (2,)),
         ("hip_site", _i8, (2,)),
+        ("foot_geom", _i8, (4,)),  # contact spheres [left heel, left toe, right heel, toe]
+        ("contact_radius", _f8),  # of the foot's contact spheres, m
+        ("toe_off_phase", _f8),  # of the reference gait (stance: phase below it)
+        ("rolling_cop", _i8),  # 1: support.centre_of_pressure rolls heel to toe
         ("foot_floor_sensor", _i8, (2,)),  # sensordata address of each foot's contact count
         ("pelvis_body", _i8),
         ("pelvis_tx_dof", _i8),  # -1 where the pelvis has no such slide
@@ -166,6 +171,7 @@ def control(
     site_xpos: FloatArray,
     xanchor: FloatArray,
     xaxis: FloatArray,
+    geom_xpos: FloatArray,
     sensordata: FloatArray,
     warning_number: IntArray,
     ctrl: FloatArray,
@@ -211,7 +217,9 @@ def control(
     support = np.zeros(N_LEG)
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
-    support_torques(p, qfrc_bias, qfrc_passive, site_xpos, xanchor, xaxis, contacts, support)
+    cop = np.empty((2, 3))
+    centre_of_pressure(p, t, site_xpos, geom_xpos, cop)
+    support_torques(p, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, support)
     t_mid = t + 0.5 * p.dt_s
     for k in range(N_LEG):
         q_ref, qd_ref = joint_reference(gait, k, t_mid)

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.envs.compiled import Record, compiled
-from exo_rl.names import N_LEG
+from exo_rl.names import HALF_CYCLE, N_LEG
 
 FloatArray = NDArray[np.float64]
 # Floor of the hip's height above the sole in the strut direction, m: keeps the support
@@ -22,10 +22,39 @@ MIN_STRUT_HEIGHT_M = 0.2
 
 
 @compiled
+def centre_of_pressure(
+    p: Record, t: float, site_xpos: FloatArray, geom_xpos: FloatArray, cop: FloatArray
+) -> None:
+    """Writes where the support force of each foot acts at time ``t`` into ``cop`` (2, 3).
+
+    ``sole`` (``p.rolling_cop`` 0): the foot's sole site, a fixed point under the ankle.
+    ``rolling``: the centre of pressure of walking rolls from the heel to the toes over
+    stance (the heel, ankle and forefoot rockers: Perry & Burnfield, *Gait Analysis*, 2nd
+    ed., 2010, ch. 3). It runs on the line under the foot's heel and toe contact spheres
+    (their lowest points), from under the heel at the foot's reference heel strike to under
+    the toes at its reference toe-off, linear in the foot's own phase of the reference gait
+    (the left foot half a cycle after the right), and stays under the toes in swing.
+    """
+    for side in range(2):
+        if p.rolling_cop == 0:
+            for j in range(3):
+                cop[side, j] = site_xpos[p.sole_site[side], j]
+            continue
+        lag = HALF_CYCLE if side == 0 else 0.0
+        own = (t / p.period_s - lag) % 1.0
+        s = min(own / p.toe_off_phase, 1.0)
+        heel, toe = geom_xpos[p.foot_geom[2 * side]], geom_xpos[p.foot_geom[2 * side + 1]]
+        for j in range(3):
+            cop[side, j] = heel[j] + s * (toe[j] - heel[j])
+        cop[side, 2] -= p.contact_radius
+
+
+@compiled
 def support_torques(
     p: Record,
     qfrc_bias: FloatArray,
     qfrc_passive: FloatArray,
+    cop: FloatArray,
     site_xpos: FloatArray,
     xanchor: FloatArray,
     xaxis: FloatArray,
@@ -35,19 +64,21 @@ def support_torques(
     """Writes the support torque of each leg joint into ``tau``, N·m, flat side-major.
 
     Each foot on the floor carries an equal share W of the supported body weight (less the
-    harness) as a force F along the line from its sole to its hip (the leg as a strut, as the
+    harness) as a force F at its centre of pressure ``cop`` (:func:`centre_of_pressure`)
+    along the line from there to its hip (the leg as a strut, as the
     ground reaction force of walking points roughly at the hip), so that its vertical part is
     W. The torques are τ = c(q, q̇) + g(q) - τ_passive - J_soleᵀ F over the leg joints: the
     generalised gravity and velocity forces less the passive ones (the exoskeleton's ankle
     spring and damper, the harness's lift; a wearer used to the device counters them), minus
     that of these forces. No leg joint moves both feet, and the column of a hinge in the sole's
-    Jacobian is axis × (sole - anchor). Suspended (``carries_weight`` 0), only the first part.
+    Jacobian is axis × (cop - anchor). Suspended (``carries_weight`` 0), only the first part.
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the leg's dofs,
-            joints and sites, ``carries_weight``, ``supported_weight_n``).
+            joints and hip sites, ``carries_weight``, ``supported_weight_n``).
         qfrc_bias: MjData's qfrc_bias.
         qfrc_passive: its qfrc_passive.
+        cop: each foot's centre of pressure (left, right), world frame, shape (2, 3).
         site_xpos: its site_xpos.
         xanchor: its xanchor.
         xaxis: its xaxis.
@@ -63,7 +94,7 @@ def support_torques(
     for side in range(2):
         if contacts[side] == 0.0:
             continue
-        sole, hip = site_xpos[p.sole_site[side]], site_xpos[p.hip_site[side]]
+        sole, hip = cop[side], site_xpos[p.hip_site[side]]
         fx = share * ((hip[0] - sole[0]) / max(hip[2] - sole[2], MIN_STRUT_HEIGHT_M))
         fz = share
         for j in range(3):

@@ -44,6 +44,7 @@ FloatArray = NDArray[np.float64]
 G = 9.81  # m/s², as the model's gravity
 N_PHASE = 101  # samples of a gait cycle, 0-100 %
 SETTLE_S = 2.0  # start of the walk left out, s
+BASE_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "base.yaml"
 # The trial's columns of each foot: (anterior, vertical) force, N (gait.events: unprefixed is
 # the right foot, "1_" the left).
 TRIAL_COLUMNS = {
@@ -301,22 +302,32 @@ def plot_reactions(walk: Reactions, trial: Reactions, path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m exo_rl.studies.ground_reaction [--data DIR] [--seconds 8] [--out DIR]``.
+    """The command: walks the wearer and compares its ground reactions with the trial's.
 
-    Walks the default wearer, healthy, overground without a harness and no exoskeleton
-    torque; prints the figures of :func:`comparison` and writes ``ground_reactions.png``.
+    ``python -m exo_rl.studies.ground_reaction [--config F] [--set k=v] [--data DIR]
+    [--seconds 8] [--out DIR]``. Walks the config's wearer (default ``configs/base.yaml``),
+    healthy, overground without a harness and no exoskeleton torque; prints the figures of
+    :func:`comparison` and writes ``ground_reactions.png``.
     """
     import argparse
     import sys
 
+    from exo_rl.config.loader import ConfigError, load_run_config
     from exo_rl.gait.refit import find_trial_dir
 
     parser = argparse.ArgumentParser(prog="python -m exo_rl.studies.ground_reaction")
+    parser.add_argument("--config", default=str(BASE_CONFIG), help="YAML run config")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--data", default=None, help="the OpenSim trial's folder")
     parser.add_argument("--seconds", type=float, default=8.0, help="simulated walk, s (> 4)")
     parser.add_argument("--out", default="reports/ground_reaction", help="output folder")
     args = parser.parse_args(argv)
     prog = parser.prog
+    try:
+        run = load_run_config(args.config, args.set)
+    except ConfigError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
     data = find_trial_dir(args.data)
     if data is None:
         print(f"{prog}: error: no OpenSim trial found (give --data DIR)", file=sys.stderr)
@@ -331,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: --out {args.out}: {error}", file=sys.stderr)
         return 2
     trial = trial_reactions(data)
-    walk = walk_reactions(record_walk(healthy_overground(), args.seconds))
+    walk = walk_reactions(record_walk(healthy_overground(run.env), args.seconds))
     for name, value in comparison(walk, trial).items():
         print(f"{name:28s} {value:8.3f}")
     plot_reactions(walk, trial, out / "ground_reactions.png")

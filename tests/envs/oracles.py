@@ -171,8 +171,24 @@ def wearer_command(
     return target, reflex
 
 
-def support_by_applyft(physics: Physics, contacts: FloatArray) -> FloatArray:
-    """The support feedforward, N·m, shape (2, 3), with MuJoCo's mj_applyFT for J_soleᵀ F."""
+def centre_of_pressure(physics: Physics, t: float) -> FloatArray:
+    """Each foot's centre of pressure (2, 3): its sole site, or rolling from under the heel
+    sphere at the foot's reference heel strike to under the toe sphere at its toe-off."""
+    d = physics.data
+    if physics.cfg.support.centre_of_pressure == "sole":
+        return np.asarray(d.site_xpos[physics.sole_sites])
+    gait, out = physics.gait, np.empty((2, 3))
+    for side in range(2):
+        own = float(gait.phase(t)) - (0.5 if side == 0 else 0.0)
+        s = min((own % 1.0) / gait.toe_off_phase, 1.0)
+        heel, toe = (d.geom_xpos[g] for g in physics.index.foot_geom[side])
+        radius = physics.model.geom_size[physics.index.foot_geom[side, 0], 0]
+        out[side] = heel + s * (toe - heel) - np.array([0.0, 0.0, radius])
+    return out
+
+
+def support_by_applyft(physics: Physics, contacts: FloatArray, cop: FloatArray) -> FloatArray:
+    """The support feedforward, N·m, shape (2, 3), with MuJoCo's mj_applyFT for J_copᵀ F."""
     model, d, dof = physics.model, physics.data, physics.index.dof
     tau = d.qfrc_bias[dof] - d.qfrc_passive[dof]
     stance = np.flatnonzero(np.ravel(contacts))
@@ -181,7 +197,7 @@ def support_by_applyft(physics: Physics, contacts: FloatArray) -> FloatArray:
     share = physics.supported_weight_n / stance.size
     qfrc = np.zeros(model.nv)  # Σ J_soleᵀ F over the feet on the floor
     for side in stance:
-        sole = d.site_xpos[physics.sole_sites[side]]
+        sole = cop[side]
         strut = d.site_xpos[physics.hip_sites[side]] - sole
         force = share * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
         body = int(model.site_bodyid[physics.sole_sites[side]])

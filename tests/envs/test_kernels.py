@@ -95,8 +95,8 @@ def _contacts_by_loop(env):
     return touching
 
 
-def _support_by_jacobian(env, contacts):
-    """The support feedforward (support.support_torques) with mj_jacSite and arrays."""
+def _support_by_jacobian(env, contacts, cop):
+    """The support feedforward (support.support_torques) with mj_jac and arrays."""
     p, m, d = env.physics, env.model, env.data
     tau = d.qfrc_bias[p.index.dof] - d.qfrc_passive[p.index.dof]
     if contacts.sum() == 0 or p.index.mode == "suspended":
@@ -104,20 +104,28 @@ def _support_by_jacobian(env, contacts):
     share = p.supported_weight_n / contacts.sum()
     jac = np.zeros((3, m.nv))
     for side in np.flatnonzero(contacts):
-        sole = p.index.site[side, LEG_SITES.index("sole")]
-        strut = d.site_xpos[p.index.site[side, LEG_SITES.index("hip")]] - d.site_xpos[sole]
+        strut = d.site_xpos[p.index.site[side, LEG_SITES.index("hip")]] - cop[side]
         force = share * np.array([strut[0] / max(strut[2], MIN_STRUT_HEIGHT_M), 1.0])
-        mujoco.mj_jacSite(m, d, jac, None, sole)
+        mujoco.mj_jac(m, d, jac, None, cop[side], int(p.index.foot_body[side]))
         tau = tau - (force[0] * jac[0] + force[1] * jac[2])[p.index.dof]
     return tau
 
 
-def _support_compiled(env, contacts):
+def _cop_compiled(env):
+    """support.centre_of_pressure at the env's time, shape (2, 3)."""
+    cop = np.empty((2, 3))
+    support.centre_of_pressure(
+        env._constants[0], env._t, env.data.site_xpos, env.data.geom_xpos, cop
+    )
+    return cop
+
+
+def _support_compiled(env, contacts, cop):
     """support.support_torques on the current state, shape (6,)."""
     d, tau = env.data, np.empty(6)
     support.support_torques(
         env._constants[0],
-        *(d.qfrc_bias, d.qfrc_passive, d.site_xpos, d.xanchor, d.xaxis, contacts, tau),
+        *(d.qfrc_bias, d.qfrc_passive, cop, d.site_xpos, d.xanchor, d.xaxis, contacts, tau),
     )
     return tau
 
@@ -177,6 +185,9 @@ SPASTIC_ROM = {
 CASES = {
     "treadmill": {},
     "overground": {"support": {"mode": "overground"}},
+    "overground, rolling centre of pressure": {
+        "support": {"mode": "overground", "centre_of_pressure": "rolling"}
+    },
     "suspended": {"support": {"mode": "suspended"}},
     "impaired motors, spasticity, range": {
         "exo": {"actuated": "impaired"},
@@ -205,10 +216,12 @@ def test_steps_equal_the_definitions(case):
         p = env.physics
         contacts = _contacts_by_loop(env)
         np.testing.assert_array_equal(p.foot_contacts(), contacts)
-        support = _support_by_jacobian(env, contacts)
-        by_applyft = oracles.support_by_applyft(p, contacts)
+        cop = oracles.centre_of_pressure(p, env._t)
+        np.testing.assert_allclose(_cop_compiled(env), cop, rtol=0, atol=1e-12)
+        support = _support_by_jacobian(env, contacts, cop)
+        by_applyft = oracles.support_by_applyft(p, contacts, cop)
         np.testing.assert_allclose(by_applyft, support, rtol=RTOL, atol=1e-9)
-        compiled_support = _support_compiled(env, contacts).reshape(2, 3)
+        compiled_support = _support_compiled(env, contacts, cop).reshape(2, 3)
         np.testing.assert_allclose(compiled_support, support, rtol=RTOL, atol=1e-9)
         stance_steps += contacts.any()
         servo_target, reflex_torque = oracles.wearer_command(

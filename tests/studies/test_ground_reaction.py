@@ -81,3 +81,18 @@ def test_the_command_prints_the_figures_and_writes_the_plot(tmp_path, opensim_di
     assert (tmp_path / "ground_reactions.png").stat().st_size > 10_000
     short = run_module("exo_rl.studies.ground_reaction", "--seconds", "3", "--out", str(tmp_path))
     assert short.returncode == 2 and "--seconds must be" in short.stderr
+
+
+def test_a_rolling_centre_of_pressure_walks_more_like_the_trial(walk, opensim_dir):
+    """support.centre_of_pressure: rolling, against the fixed sole point of v0's default."""
+    trial = trial_reactions(opensim_dir)
+    cfg = healthy_overground()
+    rolling = cfg.model_copy(
+        update={"support": cfg.support.model_copy(update={"centre_of_pressure": "rolling"})}
+    )
+    sole = comparison(walk_reactions(walk), trial)
+    rolled = comparison(walk_reactions(record_walk(rolling, 8.0)), trial)
+    for side in ("left", "right"):
+        assert rolled[f"{side}_vertical_rms_bw"] < sole[f"{side}_vertical_rms_bw"] - 0.1
+        assert rolled[f"{side}_vertical_peak_bw"] < sole[f"{side}_vertical_peak_bw"] / 1.5
+    assert rolled["pelvis_speed_variation"] < 0.1 < sole["pelvis_speed_variation"]
