@@ -66,6 +66,8 @@ env:
     mode: treadmill                 # suspended (pelvis fixed) | treadmill | overground
     body_weight_support: 0.3        # fraction of body weight carried by the harness, 0-1
     walking_speed_m_s: null         # belt / walking speed, m/s; null: the gait's own
+    weight_share: equal             # two feet on the floor: equal halves | phase (passed
+                                    # from the trailing to the leading foot over double support)
     centre_of_pressure: sole        # support force at: sole (under the ankle) | rolling
                                     # (heel to toes over the reference stance)
   gait:

@@ -239,6 +239,12 @@ class SupportConfig(Section):
         description="belt / walking speed, m/s (walking ends near 2.5); None: the gait's own "
         "(stride length / T)",
     )
+    weight_share: Literal["equal", "phase"] = Field(
+        "equal",
+        description="how the support synergy shares the weight between two feet on the floor: "
+        "equal halves; phase, passed from the trailing to the leading foot over double "
+        "support with the reference gait's phase (exo_rl.envs.support.stance_share)",
+    )
     centre_of_pressure: Literal["sole", "rolling"] = Field(
         "sole",
         description="where the support synergy's force on a foot acts: sole, a fixed point "

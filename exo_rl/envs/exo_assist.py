@@ -254,6 +254,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c["contact_radius"] = model.geom_size[index.foot_geom[0, 0], 0]
         c["toe_off_phase"] = self.gait.toe_off_phase
         c["rolling_cop"] = int(cfg.support.centre_of_pressure == "rolling")
+        c["phase_share"] = int(cfg.support.weight_share == "phase")
         c["foot_floor_sensor"] = index.foot_floor_sensor
         c["pelvis_body"] = index.pelvis_body
         c["pelvis_tx_dof"] = -1 if index.pelvis_tx_dof is None else index.pelvis_tx_dof

@@ -85,6 +85,7 @@ CONSTANTS = np.dtype(
         ("contact_radius", _f8),  # of the foot's contact spheres, m
         ("toe_off_phase", _f8),  # of the reference gait (stance: phase below it)
         ("rolling_cop", _i8),  # 1: support.centre_of_pressure rolls heel to toe
+        ("phase_share", _i8),  # 1: two feet share the weight by support.stance_share
         ("foot_floor_sensor", _i8, (2,)),  # sensordata address of each foot's contact count
         ("pelvis_body", _i8),
         ("pelvis_tx_dof", _i8),  # -1 where the pelvis has no such slide
@@ -219,7 +220,9 @@ def control(
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     cop = np.empty((2, 3))
     centre_of_pressure(p, t, site_xpos, geom_xpos, cop)
-    support_torques(p, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, support)
+    support_torques(
+        p, t, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, support
+    )
     t_mid = t + 0.5 * p.dt_s
     for k in range(N_LEG):
         q_ref, qd_ref = joint_reference(gait, k, t_mid)

@@ -22,6 +22,33 @@ MIN_STRUT_HEIGHT_M = 0.2
 
 
 @compiled
+def own_phase(p: Record, t: float, side: int) -> float:
+    """Foot ``side``'s own phase of the reference gait at time ``t``, in [0, 1).
+
+    The left foot runs half a cycle after the right.
+    """
+    lag = HALF_CYCLE if side == 0 else 0.0
+    period: float = p.period_s
+    return (t / period - lag) % 1.0
+
+
+@compiled
+def stance_share(phase: float, toe_off_phase: float) -> float:
+    """The fraction of the supported weight on a leg at ``phase`` of its own cycle.
+
+    1 in single stance, 0 in swing, linear over the two double supports: rising from 0 at
+    heel strike to 1 at the other leg's toe-off (phase ``toe_off_phase - 0.5``), falling from
+    1 at the other leg's heel strike (0.5) to 0 at toe-off. The two legs' shares add up to 1.
+    """
+    if phase >= toe_off_phase:
+        return 0.0
+    double = toe_off_phase - HALF_CYCLE
+    rising = min(max(phase / double, 0.0), 1.0)
+    falling = min(max((toe_off_phase - phase) / double, 0.0), 1.0)
+    return min(rising, falling)
+
+
+@compiled
 def centre_of_pressure(
     p: Record, t: float, site_xpos: FloatArray, geom_xpos: FloatArray, cop: FloatArray
 ) -> None:
@@ -40,9 +67,7 @@ def centre_of_pressure(
             for j in range(3):
                 cop[side, j] = site_xpos[p.sole_site[side], j]
             continue
-        lag = HALF_CYCLE if side == 0 else 0.0
-        own = (t / p.period_s - lag) % 1.0
-        s = min(own / p.toe_off_phase, 1.0)
+        s = min(own_phase(p, t, side) / p.toe_off_phase, 1.0)
         heel, toe = geom_xpos[p.foot_geom[2 * side]], geom_xpos[p.foot_geom[2 * side + 1]]
         for j in range(3):
             cop[side, j] = heel[j] + s * (toe[j] - heel[j])
@@ -52,6 +77,7 @@ def centre_of_pressure(
 @compiled
 def support_torques(
     p: Record,
+    t: float,
     qfrc_bias: FloatArray,
     qfrc_passive: FloatArray,
     cop: FloatArray,
@@ -63,8 +89,10 @@ def support_torques(
 ) -> None:
     """Writes the support torque of each leg joint into ``tau``, N·m, flat side-major.
 
-    Each foot on the floor carries an equal share W of the supported body weight (less the
-    harness) as a force F at its centre of pressure ``cop`` (:func:`centre_of_pressure`)
+    Each foot on the floor carries a share W of the supported body weight (less the harness):
+    all of it alone; with the other foot on the floor too, half (``weight_share: equal``) or
+    its :func:`stance_share` of the two at time ``t`` (``phase``). W acts as a force F at its
+    centre of pressure ``cop`` (:func:`centre_of_pressure`)
     along the line from there to its hip (the leg as a strut, as the
     ground reaction force of walking points roughly at the hip), so that its vertical part is
     W. The torques are τ = c(q, q̇) + g(q) - τ_passive - J_soleᵀ F over the leg joints: the
@@ -75,7 +103,9 @@ def support_torques(
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the leg's dofs,
-            joints and hip sites, ``carries_weight``, ``supported_weight_n``).
+            joints and hip sites, ``carries_weight``, ``supported_weight_n``, the gait's period
+            and toe-off, ``phase_share``).
+        t: time, s (for the phase shares).
         qfrc_bias: MjData's qfrc_bias.
         qfrc_passive: its qfrc_passive.
         cop: each foot's centre of pressure (left, right), world frame, shape (2, 3).
@@ -90,10 +120,17 @@ def support_torques(
     n_stance = contacts[0] + contacts[1]
     if n_stance == 0.0 or p.carries_weight == 0:
         return
-    share = p.supported_weight_n / n_stance
+    weights = np.ones(2)
+    if p.phase_share == 1 and n_stance == 2.0:
+        for side in range(2):
+            weights[side] = stance_share(own_phase(p, t, side), p.toe_off_phase)
+        if weights[0] + weights[1] == 0.0:  # not in a walk's reference: halves
+            weights[:] = 1.0
     for side in range(2):
         if contacts[side] == 0.0:
             continue
+        others = weights[1 - side] * contacts[1 - side]
+        share = p.supported_weight_n * weights[side] / (weights[side] + others)
         sole, hip = cop[side], site_xpos[p.hip_site[side]]
         fx = share * ((hip[0] - sole[0]) / max(hip[2] - sole[2], MIN_STRUT_HEIGHT_M))
         fz = share

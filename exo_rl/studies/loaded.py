@@ -44,6 +44,7 @@ from exo_rl import names
 from exo_rl.body import anthropometry as anth
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.config.env import EnvConfig
+from exo_rl.envs.support import stance_share
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import SIDES
 from exo_rl.sim.index import ModelIndex
@@ -61,17 +62,15 @@ SAMPLES_PER_CYCLE = 500
 def weight_share(phase: FloatArray, toe_off_phase: float) -> FloatArray:
     """Fraction of the supported weight on a leg at phase ``phase`` of its own cycle.
 
-    1 in single stance, 0 in swing, linear over the two double supports: rising from 0 at heel
-    strike to 1 at the other leg's toe-off (phase ``toe_off_phase - 0.5``), falling from 1 at
-    the other leg's heel strike (0.5) to 0 at toe-off. The two legs' shares add up to 1.
+    :func:`exo_rl.envs.support.stance_share` (the env's support synergy with ``weight_share:
+    phase`` shares the weight so) of each phase: 1 in single stance, 0 in swing, linear over
+    the double supports; the two legs' shares add up to 1.
     """
     ph = np.mod(np.asarray(phase, np.float64), 1.0)
-    double = toe_off_phase - 0.5
-    if not 0.0 < double < 0.5:
+    if not 0.5 < toe_off_phase < 1.0:
         raise ValueError(f"toe_off_phase must lie in (0.5, 1) for a walk, got {toe_off_phase}")
-    rising = np.clip(ph / double, 0.0, 1.0)
-    falling = np.clip((toe_off_phase - ph) / double, 0.0, 1.0)
-    return np.asarray(np.where(ph < toe_off_phase, np.minimum(rising, falling), 0.0))
+    shares = [stance_share(float(x), toe_off_phase) for x in ph.ravel()]
+    return np.asarray(shares, dtype=np.float64).reshape(ph.shape)
 
 
 @dataclass(frozen=True)

@@ -187,19 +187,35 @@ def centre_of_pressure(physics: Physics, t: float) -> FloatArray:
     return out
 
 
-def support_by_applyft(physics: Physics, contacts: FloatArray, cop: FloatArray) -> FloatArray:
+def support_shares(physics: Physics, contacts: FloatArray, t: float) -> FloatArray:
+    """Each foot's share of the supported weight, N, (2,): all of it on a foot alone; two feet
+    halves, or (``weight_share: phase``) by the reference phase over double support."""
+    weight, on = physics.supported_weight_n, np.ravel(contacts) > 0.0
+    if on.sum() < 2 or physics.cfg.support.weight_share == "equal":
+        return np.where(on, weight / max(on.sum(), 1), 0.0)
+    gait = physics.gait
+    own = np.mod(float(gait.phase(t)) - np.array([0.5, 0.0]), 1.0)
+    double = gait.toe_off_phase - 0.5
+    rising, falling = own / double, (gait.toe_off_phase - own) / double
+    w = np.where(own < gait.toe_off_phase, np.clip(np.minimum(rising, falling), 0.0, 1.0), 0.0)
+    return weight * w / w.sum() if w.sum() > 0 else np.full(2, weight / 2)
+
+
+def support_by_applyft(
+    physics: Physics, contacts: FloatArray, cop: FloatArray, t: float
+) -> FloatArray:
     """The support feedforward, N·m, shape (2, 3), with MuJoCo's mj_applyFT for J_copᵀ F."""
     model, d, dof = physics.model, physics.data, physics.index.dof
     tau = d.qfrc_bias[dof] - d.qfrc_passive[dof]
     stance = np.flatnonzero(np.ravel(contacts))
     if stance.size == 0 or physics.index.mode == "suspended":
         return np.asarray(tau)
-    share = physics.supported_weight_n / stance.size
+    shares = support_shares(physics, contacts, t)
     qfrc = np.zeros(model.nv)  # Σ J_soleᵀ F over the feet on the floor
     for side in stance:
         sole = cop[side]
         strut = d.site_xpos[physics.hip_sites[side]] - sole
-        force = share * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
+        force = shares[side] * np.array([strut[_X] / max(strut[_Z], MIN_STRUT_HEIGHT_M), 0.0, 1.0])
         body = int(model.site_bodyid[physics.sole_sites[side]])
         mujoco.mj_applyFT(model, d, force, np.zeros(3), sole, body, qfrc)
     return np.asarray(tau - qfrc[dof])

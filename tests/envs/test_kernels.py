@@ -101,11 +101,11 @@ def _support_by_jacobian(env, contacts, cop):
     tau = d.qfrc_bias[p.index.dof] - d.qfrc_passive[p.index.dof]
     if contacts.sum() == 0 or p.index.mode == "suspended":
         return tau
-    share = p.supported_weight_n / contacts.sum()
+    shares = oracles.support_shares(p, contacts, env._t)
     jac = np.zeros((3, m.nv))
     for side in np.flatnonzero(contacts):
         strut = d.site_xpos[p.index.site[side, LEG_SITES.index("hip")]] - cop[side]
-        force = share * np.array([strut[0] / max(strut[2], MIN_STRUT_HEIGHT_M), 1.0])
+        force = shares[side] * np.array([strut[0] / max(strut[2], MIN_STRUT_HEIGHT_M), 1.0])
         mujoco.mj_jac(m, d, jac, None, cop[side], int(p.index.foot_body[side]))
         tau = tau - (force[0] * jac[0] + force[1] * jac[2])[p.index.dof]
     return tau
@@ -125,6 +125,7 @@ def _support_compiled(env, contacts, cop):
     d, tau = env.data, np.empty(6)
     support.support_torques(
         env._constants[0],
+        env._t,
         *(d.qfrc_bias, d.qfrc_passive, cop, d.site_xpos, d.xanchor, d.xaxis, contacts, tau),
     )
     return tau
@@ -188,6 +189,13 @@ CASES = {
     "overground, rolling centre of pressure": {
         "support": {"mode": "overground", "centre_of_pressure": "rolling"}
     },
+    "overground, rolling, phase shares": {
+        "support": {
+            "mode": "overground",
+            "centre_of_pressure": "rolling",
+            "weight_share": "phase",
+        }
+    },
     "suspended": {"support": {"mode": "suspended"}},
     "impaired motors, spasticity, range": {
         "exo": {"actuated": "impaired"},
@@ -219,7 +227,7 @@ def test_steps_equal_the_definitions(case):
         cop = oracles.centre_of_pressure(p, env._t)
         np.testing.assert_allclose(_cop_compiled(env), cop, rtol=0, atol=1e-12)
         support = _support_by_jacobian(env, contacts, cop)
-        by_applyft = oracles.support_by_applyft(p, contacts, cop)
+        by_applyft = oracles.support_by_applyft(p, contacts, cop, env._t)
         np.testing.assert_allclose(by_applyft, support, rtol=RTOL, atol=1e-9)
         compiled_support = _support_compiled(env, contacts, cop).reshape(2, 3)
         np.testing.assert_allclose(compiled_support, support, rtol=RTOL, atol=1e-9)

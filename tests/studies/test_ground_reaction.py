@@ -96,3 +96,10 @@ def test_a_rolling_centre_of_pressure_walks_more_like_the_trial(walk, opensim_di
         assert rolled[f"{side}_vertical_rms_bw"] < sole[f"{side}_vertical_rms_bw"] - 0.1
         assert rolled[f"{side}_vertical_peak_bw"] < sole[f"{side}_vertical_peak_bw"] / 1.5
     assert rolled["pelvis_speed_variation"] < 0.1 < sole["pelvis_speed_variation"]
+    # The weight passed from foot to foot with the phase as well (support.weight_share).
+    phased = rolling.model_copy(
+        update={"support": rolling.support.model_copy(update={"weight_share": "phase"})}
+    )
+    both = comparison(walk_reactions(record_walk(phased, 8.0)), trial)
+    for side in ("left", "right"):
+        assert both[f"{side}_vertical_rms_bw"] < rolled[f"{side}_vertical_rms_bw"] - 0.05
