@@ -79,6 +79,8 @@ env:
     episode_duration_s: 10.0        # time limit, s; a whole multiple of control_dt_s
     integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
     floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
+    contact_time_constant_s: 0.005  # feet-floor contact (MuJoCo solref), s; at least 2 steps
+    contact_damping_ratio: 1.0      # its damping ratio, dimensionless
   reward:
     weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0; 0: off)
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking

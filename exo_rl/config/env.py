@@ -287,6 +287,17 @@ class SimConfig(Section):
     floor_friction: float = Field(
         1.0, ge=0.01, le=10.0, description="sliding friction of the floor/belt"
     )
+    contact_time_constant_s: float = Field(
+        0.005,
+        ge=0.001,
+        le=0.1,
+        description="time constant of the feet's contact with the floor (MuJoCo's solref), s: "
+        "how soft a shod foot lands; MuJoCo raises one shorter than 2 physics steps to that "
+        "(its refsafe flag)",
+    )
+    contact_damping_ratio: float = Field(
+        1.0, ge=0.1, le=10.0, description="damping ratio of that contact (MuJoCo's solref)"
+    )
 
     @model_validator(mode="after")
     def _integral_ratios(self) -> SimConfig:

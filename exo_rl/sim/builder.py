@@ -47,13 +47,13 @@ SOLVER_ITERATIONS = 100
 SOLVER_LS_ITERATIONS = 50
 SOLVER_TOLERANCE = 1e-8
 IMPRATIO = 10.0
-# Contacts and joint stops: time constant 5 ms, critically damped: 2.5 timesteps at the
+# Contacts (by default) and joint stops: time constant 5 ms, critically damped: 2.5 timesteps at the
 # default 2 ms, above MuJoCo's stability bound of 2 (and MuJoCo's refsafe flag raises it to 2
 # timesteps should a coarser timestep be configured). In the stability sweep heel strikes sank
 # 12-21 mm with 10 ms and 7-11 mm with 5 ms (a shod heel pad compresses about as much).
 # solimp: impedance 0.95 -> 0.99 over the first 1 mm (1 mrad at a stop), stiffer than MuJoCo's
 # default (0.9 -> 0.95), so that a foot under load or a joint at its stop yields little.
-CONTACT_SOLREF = (0.005, 1.0)  # (time constant s, damping ratio)
+# The contacts' solref is the config's (sim.contact_time_constant_s, contact_damping_ratio).
 CONTACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 LIMIT_SOLREF = (0.005, 1.0)
 LIMIT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
@@ -176,7 +176,7 @@ def _write_foot(spec: mujoco.MjSpec, side: Side, plan: ModelPlan, cfg: EnvConfig
 def _write_contact(geom: mujoco.MjsGeom, cfg: EnvConfig) -> None:
     # MuJoCo combines two geoms' friction by the maximum: floor and feet carry the same value
     geom.friction = (cfg.sim.floor_friction, geom.friction[1], geom.friction[2])
-    geom.solref = CONTACT_SOLREF
+    geom.solref = (cfg.sim.contact_time_constant_s, cfg.sim.contact_damping_ratio)
     geom.solimp = CONTACT_SOLIMP
 
 
