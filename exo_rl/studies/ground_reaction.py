@@ -39,12 +39,21 @@ from exo_rl.gait.refit import GRF_FILE
 from exo_rl.gait.storage import read_storage
 from exo_rl.names import HALF_CYCLE, SIDES
 from exo_rl.studies.walking import WalkError, walking_config
+from exo_rl.studies.walking import record_walk as record_walk_torques
 
 FloatArray = NDArray[np.float64]
 G = 9.81  # m/s², as the model's gravity
 N_PHASE = 101  # samples of a gait cycle, 0-100 %
 SETTLE_S = 2.0  # start of the walk left out, s
 BASE_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "base.yaml"
+ID_FILE = "subject01_walk1_inverse_dynamics.sto"
+# The trial's inverse-dynamics moment of each side's hip and knee, N·m (flexion +, as OpenSim's
+# hip_flexion and knee_angle coordinates; knee_angle is flexion-negative in gait2354, so its
+# peak is taken in magnitude).
+TRIAL_MOMENTS = {
+    "left": ("hip_flexion_l_moment", "knee_angle_l_moment"),
+    "right": ("hip_flexion_r_moment", "knee_angle_r_moment"),
+}
 # The trial's columns of each foot: (anterior, vertical) force, N (gait.events: unprefixed is
 # the right foot, "1_" the left).
 TRIAL_COLUMNS = {
@@ -238,6 +247,25 @@ def walk_reactions(samples: WalkSamples, settle_s: float = SETTLE_S) -> Reaction
     return Reactions(feet, samples.weight_n, speed)
 
 
+def trial_peak_torques(data_dir: Path) -> FloatArray:
+    """The trial's peak |moment| of each side's hip and knee, N·m, (2, 2) [side, joint]."""
+    moments = read_storage(Path(data_dir) / ID_FILE)
+    return np.array(
+        [[np.max(np.abs(moments.column(c))) for c in TRIAL_MOMENTS[side]] for side in SIDES]
+    )
+
+
+def walk_peak_torques(cfg: EnvConfig, duration_s: float, settle_s: float = SETTLE_S) -> FloatArray:
+    """The contact walk's peak |joint torque| of each side's hip and knee, N·m, (2, 2).
+
+    After ``settle_s``; :func:`exo_rl.studies.walking.record_walk`'s torque, the wearer's whole
+    joint torque.
+    """
+    run = record_walk_torques(cfg, 0.0, duration_s)
+    keep = run.time_s >= settle_s
+    return np.asarray(np.max(np.abs(run.torque_nm[keep]), axis=0))
+
+
 def comparison(walk: Reactions, trial: Reactions) -> dict[str, float]:
     """The figures issue 13 sets goals on, by name.
 
@@ -307,7 +335,9 @@ def main(argv: list[str] | None = None) -> int:
     ``python -m exo_rl.studies.ground_reaction [--config F] [--set k=v] [--data DIR]
     [--seconds 8] [--out DIR]``. Walks the config's wearer (default ``configs/base.yaml``),
     healthy, overground without a harness and no exoskeleton torque; prints the figures of
-    :func:`comparison` and writes ``ground_reactions.png``.
+    :func:`comparison`, the contact walk's peak hip and knee torques against the trial's
+    inverse dynamics (:func:`walk_peak_torques`, :func:`trial_peak_torques`), and writes
+    ``ground_reactions.png``.
     """
     import argparse
     import sys
@@ -342,8 +372,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: --out {args.out}: {error}", file=sys.stderr)
         return 2
     trial = trial_reactions(data)
-    walk = walk_reactions(record_walk(healthy_overground(run.env), args.seconds))
-    for name, value in comparison(walk, trial).items():
+    cfg = healthy_overground(run.env)
+    walk = walk_reactions(record_walk(cfg, args.seconds))
+    figures = comparison(walk, trial)
+    walked, measured = walk_peak_torques(cfg, args.seconds), trial_peak_torques(data)
+    for j, joint in enumerate(("hip", "knee")):
+        figures[f"{joint}_peak_torque_nm"] = float(np.max(walked[:, j]))
+        figures[f"trial_{joint}_peak_torque_nm"] = float(np.max(measured[:, j]))
+        figures[f"{joint}_peak_torque_ratio"] = float(np.max(walked[:, j]) / np.max(measured[:, j]))
+    for name, value in figures.items():
         print(f"{name:28s} {value:8.3f}")
     plot_reactions(walk, trial, out / "ground_reactions.png")
     print(f"wrote {out / 'ground_reactions.png'}")

@@ -12,7 +12,9 @@ from exo_rl.studies.ground_reaction import (
     comparison,
     healthy_overground,
     record_walk,
+    trial_peak_torques,
     trial_reactions,
+    walk_peak_torques,
     walk_reactions,
 )
 
@@ -103,3 +105,13 @@ def test_a_rolling_centre_of_pressure_walks_more_like_the_trial(walk, opensim_di
     both = comparison(walk_reactions(record_walk(phased, 8.0)), trial)
     for side in ("left", "right"):
         assert both[f"{side}_vertical_rms_bw"] < rolled[f"{side}_vertical_rms_bw"] - 0.05
+
+
+def test_peak_joint_torques_of_the_trial_and_of_the_walk(opensim_dir):
+    """The trial's inverse dynamics: adult walking peaks of about 0.7-1.2 N·m/kg at hip and
+    knee (Winter, Biomechanics and Motor Control of Human Movement, 4th ed., ch. 5)."""
+    trial = trial_peak_torques(opensim_dir)
+    mass = trial_reactions(opensim_dir).weight_n / 9.81
+    assert np.all((trial / mass > 0.5) & (trial / mass < 1.5))
+    walk = walk_peak_torques(healthy_overground(), 6.0)
+    assert walk.shape == (2, 2) and np.all(np.isfinite(walk)) and np.all(walk > 10.0)
