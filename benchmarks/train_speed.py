@@ -16,7 +16,9 @@ Prints:
    The pipeline's clock (``training.json``) also holds the final checkpoint's and agent's
    saves, which bare SB3 does not make (about 1 % here); its torch runs on one thread while
    collecting (``TorchThreads``), bare SB3's on torch's own count.
-3. **Time to target** (``--ttt``): the default config trained from scratch until its
+3. **Gradient phase** (``--gradient``): seconds of PPO's ``train()`` on one rollout for
+   minibatches of 256, 512 and 1024 on 1 torch thread and on every core.
+4. **Time to target** (``--ttt``): the default config trained from scratch until its
    policy's impaired-leg hip and knee tracking RMSE on the evaluation seeds
    (``evaluation.seed``, ``evaluation.episodes`` episodes, the report's metric) are both at or
    below the best analytic baseline's (the baseline with the lower mean of the two, measured
@@ -50,8 +52,9 @@ import mujoco
 import numpy as np
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
@@ -67,8 +70,9 @@ from exo_rl.evaluation.runner import evaluation_seeds
 from exo_rl.training.logs import read_training_time
 from exo_rl.training.policy import TrainedPolicy
 from exo_rl.training.residual import base_torque_for, feedforward_for
+from exo_rl.training.threaded_vec_env import available_cores
 from exo_rl.training.trainer import train
-from exo_rl.training.vec_env import vec_env_for
+from exo_rl.training.vec_env import normalized, vec_env_for
 
 BASE = Path(__file__).resolve().parent.parent / "configs" / "base.yaml"
 # Today's settings before issue 12 (the config keys it tuned).
@@ -219,6 +223,38 @@ def pipeline_rate(run: RunConfig, steps: int) -> float:
         return result.steps / clock["wall_time_s"]
 
 
+def gradient_phase(batches: Sequence[int], repeats: int) -> dict[tuple[int, int], float]:
+    """Seconds of PPO's gradient phase per (minibatch size, torch threads).
+
+    ``train()``, ``ppo.n_epochs`` over one rollout of the default config; the median of
+    ``repeats`` alternated runs on the same rollout.
+    """
+    run = config()
+    venv = normalized(run, vec_env_for(run, run.train.n_envs, 0), training=True)
+    agent = _ppo(run, venv)
+    agent.set_logger(configure(None, []))
+    agent._setup_learn(run.rollout_steps, None)
+    callback = CallbackList([])
+    callback.init_callback(agent)
+    threads = torch.get_num_threads()
+    seconds: dict[tuple[int, int], list[float]] = {}
+    try:
+        torch.set_num_threads(1)
+        agent.collect_rollouts(agent.env, callback, agent.rollout_buffer, run.ppo.n_steps)
+        for _ in range(repeats):
+            for n_threads in (1, available_cores()):
+                for batch in batches:
+                    torch.set_num_threads(n_threads)
+                    agent.batch_size = batch
+                    start = time.perf_counter()
+                    agent.train()
+                    seconds.setdefault((batch, n_threads), []).append(time.perf_counter() - start)
+    finally:
+        torch.set_num_threads(threads)
+        venv.close()
+    return {key: float(np.median(values)) for key, values in seconds.items()}
+
+
 def impaired_rmse(run: RunConfig, records: Sequence[Any]) -> tuple[float, float]:
     """Mean (hip, knee) tracking RMSE of the impaired leg over the records, deg."""
     legs = aggregate([episode_metrics(r) for r in records])["legs"]
@@ -324,6 +360,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--settings", nargs="+", default=["old", "new"], help="settings compared")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
     parser.add_argument("--skip-speed", action="store_true", help="only the time to target")
+    parser.add_argument(
+        "--gradient", action="store_true", help="time the gradient phase per batch and threads"
+    )
     args = parser.parse_args(argv)
     settings = _settings(args.settings)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads by default", flush=True)
@@ -355,6 +394,13 @@ def main(argv: Sequence[str] | None = None) -> None:
             f"pipeline new / old: {newer / piped:.2f}; "
             f"ExoAssist / Walker2d (bare): {bare / walker:.2f}"
         )
+
+    if args.gradient:
+        print("\n## Gradient phase, one rollout of the default config (median of 3)", flush=True)
+        print(_row(["minibatch", "torch threads", "seconds"]))
+        print(_row(["---"] * 3))
+        for (batch, n_threads), seconds in gradient_phase((256, 512, 1024), 3).items():
+            print(_row([batch, n_threads, f"{seconds:.2f}"]), flush=True)
 
     if args.ttt:
         base = config()

@@ -11,7 +11,7 @@ def test_train_speed_prints_its_tables():
     result = run_script(
         "benchmarks/train_speed.py",
         *("--blocks", "1", "--block-steps", "5", "--ppo-steps", "8192"),
-        *("--ttt", "--ttt-every", "8192", "--ttt-max", "8192", "--settings", "new"),
+        *("--ttt", "--ttt-every", "8192", "--ttt-max", "8192", "--settings", "new", "--gradient"),
     )
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout

@@ -92,14 +92,14 @@ def support_torques(
     Each foot on the floor carries a share W of the supported body weight (less the harness):
     all of it alone; with the other foot on the floor too, half (``weight_share: equal``) or
     its :func:`stance_share` of the two at time ``t`` (``phase``). W acts as a force F at its
-    centre of pressure ``cop`` (:func:`centre_of_pressure`)
-    along the line from there to its hip (the leg as a strut, as the
-    ground reaction force of walking points roughly at the hip), so that its vertical part is
-    W. The torques are τ = c(q, q̇) + g(q) - τ_passive - J_soleᵀ F over the leg joints: the
-    generalised gravity and velocity forces less the passive ones (the exoskeleton's ankle
-    spring and damper, the harness's lift; a wearer used to the device counters them), minus
-    that of these forces. No leg joint moves both feet, and the column of a hinge in the sole's
-    Jacobian is axis × (cop - anchor). Suspended (``carries_weight`` 0), only the first part.
+    centre of pressure ``cop`` (:func:`centre_of_pressure`) along the line from there to its
+    hip (the leg as a strut, as the ground reaction force of walking points roughly at the
+    hip), so that its vertical part is W. The torques are τ = c(q, q̇) + g(q) - τ_passive -
+    J_copᵀ F over the leg joints: the generalised gravity and velocity forces less the passive
+    ones (the exoskeleton's ankle spring and damper, the harness's lift; a wearer used to the
+    device counters them), minus that of these forces. No leg joint moves both feet, and the
+    column of a hinge in the cop's Jacobian is axis × (cop - anchor). Suspended
+    (``carries_weight`` 0), only the first part.
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the leg's dofs,
@@ -131,12 +131,12 @@ def support_torques(
             continue
         others = weights[1 - side] * contacts[1 - side]
         share = p.supported_weight_n * weights[side] / (weights[side] + others)
-        sole, hip = cop[side], site_xpos[p.hip_site[side]]
-        fx = share * ((hip[0] - sole[0]) / max(hip[2] - sole[2], MIN_STRUT_HEIGHT_M))
+        at, hip = cop[side], site_xpos[p.hip_site[side]]
+        fx = share * ((hip[0] - at[0]) / max(hip[2] - at[2], MIN_STRUT_HEIGHT_M))
         fz = share
         for j in range(3):
             k = 3 * side + j
             axis, anchor = xaxis[p.joint[k]], xanchor[p.joint[k]]
-            rx, ry, rz = sole[0] - anchor[0], sole[1] - anchor[1], sole[2] - anchor[2]
+            rx, ry, rz = at[0] - anchor[0], at[1] - anchor[1], at[2] - anchor[2]
             # F · (axis × r) with F = (fx, 0, fz).
             tau[k] -= fx * (axis[1] * rz - axis[2] * ry) + fz * (axis[0] * ry - axis[1] * rx)

@@ -42,7 +42,6 @@ from exo_rl.studies.walking import WalkError, walking_config
 from exo_rl.studies.walking import record_walk as record_walk_torques
 
 FloatArray = NDArray[np.float64]
-G = 9.81  # m/s², as the model's gravity
 N_PHASE = 101  # samples of a gait cycle, 0-100 %
 SETTLE_S = 2.0  # start of the walk left out, s
 BASE_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "base.yaml"
@@ -144,6 +143,7 @@ class WalkSamples:
         time_s: (n,) time, s.
         force_n: (n, 2, 2) each foot's (anterior, vertical) reaction, N, [left, right].
         pelvis_speed_m_s: (n,) forward speed of the pelvis, m/s.
+        penetration_m: (n,) deepest penetration of a foot sphere into the floor, m (0 off it).
         weight_n: the model's weight, N.
         period_s: the reference gait's period, s (the right foot's reference heel strikes
             fall at its multiples, the left foot's half a period later).
@@ -152,6 +152,7 @@ class WalkSamples:
     time_s: FloatArray
     force_n: FloatArray
     pelvis_speed_m_s: FloatArray
+    penetration_m: FloatArray
     weight_n: float
     period_s: float
 
@@ -159,9 +160,8 @@ class WalkSamples:
 def healthy_overground(cfg: EnvConfig | None = None) -> EnvConfig:
     """``cfg`` (default: the default env) walking overground with no harness."""
     base = cfg or EnvConfig()
-    support = SupportConfig(**{**base.support.model_dump(), "mode": "overground"})
-    support = support.model_copy(update={"body_weight_support": 0.0})
-    return base.model_copy(update={"support": support})
+    support = {**base.support.model_dump(), "mode": "overground", "body_weight_support": 0.0}
+    return base.model_copy(update={"support": SupportConfig(**support)})
 
 
 def foot_forces(model: mujoco.MjModel, data: mujoco.MjData, env: ExoAssistEnv) -> FloatArray:
@@ -204,7 +204,7 @@ def record_walk(cfg: EnvConfig, duration_s: float) -> WalkSamples:
         env.reset(seed=0, options={"phase": 0.0})
         model, data, index = env.model, env.data, env.physics.index
         n = walk.sim.max_episode_steps
-        force, speed = np.empty((n, 2, 2)), np.empty(n)
+        force, speed, depth = np.empty((n, 2, 2)), np.empty(n), np.zeros(n)
         idle = np.zeros(env.action_space.shape or (), np.float32)
         for k in range(n):
             _, _, terminated, _, info = env.step(idle)
@@ -213,11 +213,13 @@ def record_walk(cfg: EnvConfig, duration_s: float) -> WalkSamples:
             # After mj_step, data's contacts are the step's start state's, and the forces
             # the ones the step applied.
             force[k] = foot_forces(model, data, env)
+            if data.ncon:
+                depth[k] = max(0.0, -min(data.contact[c].dist for c in range(data.ncon)))
             tx = index.pelvis_tx_dof
             speed[k] = math.nan if tx is None else data.qvel[tx]
         weight = float(np.sum(model.body_mass)) * -float(model.opt.gravity[2])
         time = np.arange(n, dtype=np.float64) * walk.sim.timestep_s
-        return WalkSamples(time, force, speed, weight, env.gait.period_s)
+        return WalkSamples(time, force, speed, depth, weight, env.gait.period_s)
     finally:
         env.close()
 
@@ -373,8 +375,11 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     trial = trial_reactions(data)
     cfg = healthy_overground(run.env)
-    walk = walk_reactions(record_walk(cfg, args.seconds))
+    samples = record_walk(cfg, args.seconds)
+    walk = walk_reactions(samples)
     figures = comparison(walk, trial)
+    settled = samples.time_s >= SETTLE_S
+    figures["max_penetration_mm"] = 1000.0 * float(np.max(samples.penetration_m[settled]))
     walked, measured = walk_peak_torques(cfg, args.seconds), trial_peak_torques(data)
     for j, joint in enumerate(("hip", "knee")):
         figures[f"{joint}_peak_torque_nm"] = float(np.max(walked[:, j]))
