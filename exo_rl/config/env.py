@@ -219,6 +219,23 @@ class NeuralConfig(Section):
     damping_ratio: float = Field(
         1.0, ge=0.01, le=10.0, description="of the wearer's joint tracking"
     )
+    knee_floor_deg: float | None = Field(
+        None,
+        ge=0.0,
+        le=30.0,
+        description="the knee's reference as the wearer's servo follows it is kept above this "
+        "flexion, smoothly (exo_rl.envs.wearer_control.floored_reference): the hamstrings "
+        "brake the extending knee in terminal swing, so that it does not slam into the "
+        "exoskeleton's extension stop at 0 deg; None: the reference as it is (v0)",
+    )
+    knee_floor_width_deg: float = Field(
+        3.0, gt=0.0, le=30.0, description="how gradually the reference bends onto that floor, deg"
+    )
+
+    @property
+    def knee_floor_rad(self) -> float | None:
+        """:attr:`knee_floor_deg` in rad."""
+        return None if self.knee_floor_deg is None else math.radians(self.knee_floor_deg)
 
 
 class SupportConfig(Section):

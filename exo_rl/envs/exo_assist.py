@@ -274,6 +274,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             p.quantities.servo_lead_s.ravel(),
             self.wearer_controller.healthy_kp.ravel(),
         )
+        knee_floor = cfg.neural.knee_floor_rad
+        floors = [-np.inf if knee_floor is None or j != "knee" else knee_floor for j in JOINTS]
+        c["reference_floor"] = floors * len(SIDES)
+        c["floor_width"] = math.radians(cfg.neural.knee_floor_width_deg)
         c["carries_weight"] = int(index.mode != "suspended")
         c["supported_weight_n"] = p.supported_weight_n
         c["spasticity_gain"] = [j.spasticity_nm_s_per_rad for j in imp]

@@ -20,6 +20,7 @@ support feedforward            :func:`exo_rl.envs.support.support_torques`
 its centre of pressure         :func:`exo_rl.envs.support.centre_of_pressure`
 residual action's base         :mod:`exo_rl.envs.feedforward`
 servo targets                  :func:`exo_rl.envs.wearer_control.servo_target`
+their reference's floor        :func:`exo_rl.envs.wearer_control.floored_reference`
 reflex torques                 :func:`exo_rl.envs.wearer_control.resistance_torque`
 observation                    :func:`exo_rl.envs.observations.write_observation`
 reward terms                   :data:`exo_rl.envs.rewards.TERMS` (one function per term)
@@ -55,7 +56,7 @@ from exo_rl.envs.rewards import (
     tracking_exp,
 )
 from exo_rl.envs.support import centre_of_pressure, support_torques
-from exo_rl.envs.wearer_control import resistance_torque, servo_target
+from exo_rl.envs.wearer_control import floored_reference, resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 MAX_WARNINGS = 8  # room for the instability warnings watched (sim.builder.INSTABILITY_WARNINGS)
@@ -106,6 +107,8 @@ CONSTANTS = np.dtype(
         ("period_s", _f8),
         ("lead_s", _f8, (N_LEG,)),
         ("healthy_kp", _f8, (N_LEG,)),
+        ("reference_floor", _f8, (N_LEG,)),  # of the servos' reference, rad (-inf: none)
+        ("floor_width", _f8),  # how gradually the reference bends onto it, rad
         ("carries_weight", _i8),  # 0 when suspended: no support feedforward
         ("supported_weight_n", _f8),
         ("spasticity_gain", _f8, (N_LEG,)),
@@ -226,6 +229,7 @@ def control(
     t_mid = t + 0.5 * p.dt_s
     for k in range(N_LEG):
         q_ref, qd_ref = joint_reference(gait, k, t_mid)
+        q_ref, qd_ref = floored_reference(q_ref, qd_ref, p.reference_floor[k], p.floor_width)
         u = servo_target(q_ref, qd_ref, p.lead_s[k], support[k], p.healthy_kp[k])
         ctrl[p.servo_actuator[k]] = u
         reflex = resistance_torque(

@@ -86,6 +86,36 @@ def servo_target(
 
 
 @compiled
+def floored_reference(q: float, qd: float, floor: float, width: float) -> tuple[float, float]:
+    """A joint's reference (angle ``q``, velocity ``qd``) bent smoothly onto ``floor``, rad.
+
+    q' = floor + w · softplus((q - floor) / w), q̇' = q̇ · sigmoid((q - floor) / w): q itself
+    well above the floor, approaching the floor (never below it) with the velocity fading as
+    q goes under, so that a servo following it decelerates the joint instead of driving it
+    into the stop behind the floor. Used for the knee in terminal swing, which the hamstrings
+    brake before full extension (Perry & Burnfield, *Gait Analysis*, 2nd ed., 2010, ch. 4;
+    in the OpenSim trial the extending knee slows from about 300 to 130 deg/s over its last
+    5 deg). A ``floor`` of -inf leaves the reference as it is.
+
+    Args:
+        q: reference angle, rad.
+        qd: reference velocity, rad/s.
+        floor: the least angle of the result, rad.
+        width: w, rad (> 0): how gradually the reference bends onto the floor.
+    """
+    if floor == -math.inf:
+        return q, qd
+    z = (q - floor) / width
+    if z > 0.0:
+        softplus = z + math.log1p(math.exp(-z))
+        sigmoid = 1.0 / (1.0 + math.exp(-z))
+    else:
+        softplus = math.log1p(math.exp(z))
+        sigmoid = math.exp(z) / (1.0 + math.exp(z))
+    return floor + width * softplus, qd * sigmoid
+
+
+@compiled
 def resistance_torque(
     q: float,
     qd: float,

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, JointImpairment
+from exo_rl.config.env import NeuralConfig
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.envs.physics import Physics
 from exo_rl.envs.support import MIN_STRUT_HEIGHT_M
@@ -149,15 +150,36 @@ def resistance_torque(impairment: JointImpairment, q: float, qd: float) -> float
     return tau
 
 
+def floored_reference(
+    q: FloatArray, qd: FloatArray, floor: float, width: float
+) -> tuple[FloatArray, FloatArray]:
+    """The reference bent onto ``floor`` (rad): floor + w ln(1 + e^z), q̇ e^z / (1 + e^z)."""
+    z = (np.asarray(q) - floor) / width
+    return floor + width * np.logaddexp(0.0, z), np.asarray(qd) * np.exp(z - np.logaddexp(0.0, z))
+
+
 def wearer_command(
-    wearer: WearerController, t: float, q: FloatArray, qd: FloatArray, support_nm: FloatArray
+    wearer: WearerController,
+    t: float,
+    q: FloatArray,
+    qd: FloatArray,
+    support_nm: FloatArray,
+    neural: NeuralConfig,
 ) -> tuple[FloatArray, FloatArray]:
     """Servo targets (rad) and reflex torques (N·m) at time ``t``, arrays (2, 3) [side, joint].
 
     ``q``, ``qd`` and ``support_nm`` are the joint angles, velocities and support torques,
-    shape (2, 3).
+    shape (2, 3); ``neural`` the config's (its knee floor).
     """
-    q_ref, qd_ref = wearer.reference(t)
+    q_ref, qd_ref = (np.array(a) for a in wearer.reference(t))
+    if neural.knee_floor_deg is not None:
+        knee = JOINTS.index("knee")
+        q_ref[:, knee], qd_ref[:, knee] = floored_reference(
+            q_ref[:, knee],
+            qd_ref[:, knee],
+            math.radians(neural.knee_floor_deg),
+            math.radians(neural.knee_floor_width_deg),
+        )
     target = q_ref + wearer.servo_lead_s * qd_ref + np.asarray(support_nm) / wearer.healthy_kp
     reflex = np.array(
         [

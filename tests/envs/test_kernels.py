@@ -58,6 +58,23 @@ def test_reference_kernel_equals_the_series(preset):
                 np.testing.assert_allclose(got, (q, qd), rtol=1e-10, atol=1e-11)
 
 
+def test_floored_reference_equals_the_definition_and_keeps_off_the_floor():
+    floor, width = math.radians(4.0), math.radians(3.0)
+    q = np.radians(np.linspace(-30.0, 60.0, 181))
+    qd = np.linspace(-6.0, 6.0, q.size)
+    got = np.array([wearer_control.floored_reference(a, b, floor, width) for a, b in zip(q, qd)])
+    want = np.stack(oracles.floored_reference(q, qd, floor, width), axis=1)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+    assert np.all(got[:, 0] > floor)
+    far = q > floor + 12 * width  # well above the floor: the reference itself
+    np.testing.assert_allclose(got[far], np.stack([q, qd], axis=1)[far], rtol=1e-5, atol=1e-6)
+    assert np.all(np.abs(got[q < floor - 6 * width, 1]) < 0.01)  # the velocity fades under it
+    # the angle's derivative is the velocity's factor (one definition of both)
+    dq = np.gradient(got[:, 0], q)
+    np.testing.assert_allclose(dq[1:-1] * qd[1:-1], got[1:-1, 1], rtol=2e-3, atol=1e-3)
+    assert wearer_control.floored_reference(-1.0, 2.0, -math.inf, width) == (-1.0, 2.0)
+
+
 def test_resistance_kernel_equals_the_definition():
     rng = np.random.default_rng(3)
     for _ in range(300):
@@ -196,6 +213,10 @@ CASES = {
             "weight_share": "phase",
         }
     },
+    "overground, knee floor": {
+        "support": {"mode": "overground"},
+        "neural": {"knee_floor_deg": 4.0, "knee_floor_width_deg": 2.0},
+    },
     "suspended": {"support": {"mode": "suspended"}},
     "impaired motors, spasticity, range": {
         "exo": {"actuated": "impaired"},
@@ -238,6 +259,7 @@ def test_steps_equal_the_definitions(case):
             p.joint_angles(),
             p.joint_velocities(),
             support,
+            env.cfg.neural,
         )
         action = rng.uniform(-1.3, 1.3, n_act).astype(np.float32)
         clipped = np.clip(action, -1.0, 1.0).astype(np.float64)
