@@ -62,7 +62,7 @@ def test_floored_reference_equals_the_definition_and_keeps_off_the_floor():
     floor, width = math.radians(4.0), math.radians(3.0)
     q = np.radians(np.linspace(-30.0, 60.0, 181))
     qd = np.linspace(-6.0, 6.0, q.size)
-    got = np.array([wearer_control.floored_reference(a, b, floor, width) for a, b in zip(q, qd)])
+    got = np.array([wearer_control.floored_reference(a, b, floor, width) for a, b in zip(q, qd, strict=True)])
     want = np.stack(oracles.floored_reference(q, qd, floor, width), axis=1)
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
     assert np.all(got[:, 0] > floor)
