@@ -79,16 +79,17 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, sample_impairment
+from exo_rl.body.impairment import sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
+from exo_rl.envs.episode import fill_constants
 from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
 from exo_rl.envs.reference import gait_coefficients
 from exo_rl.envs.wearer_control import WearerController
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES, actuated_motors
+from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 from exo_rl.sim.plan import reference_gait
 
@@ -107,17 +108,6 @@ _PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end wit
 UNSTABLE_TIMESTEP = "unstable_timestep"  # info["physics_error"] of a step too long for the model
 # Views into MjData, rebound after unpickling (pickled, they would be detached copies).
 _DATA_VIEWS = ("_model_and_data", "_control_data", "_observe_data", "_reset_data")
-# Where each observation part starts, by its field in kernels.CONSTANTS.
-_OBS_FIELDS = {
-    "joint_angle_rad": "obs_angle",
-    "joint_velocity_rad_s": "obs_velocity",
-    "pelvis_height_m": "obs_pelvis_height",
-    "pelvis_velocity_m_s": "obs_pelvis_velocity",
-    "gait_phase_sin_cos": "obs_phase",
-    "reference_angle_rad": "obs_reference",
-    "foot_contact": "obs_contact",
-    "previous_action": "obs_action",
-}
 
 
 class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
@@ -235,72 +225,15 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.wearer_controller = WearerController(
             self.gait, p.impairment, p.quantities.servo_lead_s, p.quantities.servo_kp
         )
-        impaired = SIDES.index(p.impairment.side)
-        motor_of_action = list(actuated_motors(cfg.exo.actuated, p.impairment.side))
-        exo = cfg.exo
-        peak, limit = np.array(exo.motor_peaks_nm), np.array(exo.motor_limits_nm)
-        joint_weight = np.ones((len(SIDES), len(MOTORISED_JOINTS)))
-        joint_weight[impaired] = cfg.reward.impaired_leg_weight
-        imp = [p.impairment.joint(side, joint) for side in SIDES for joint in JOINTS]
-        index, model = p.index, p.model
-        tol = cfg.termination.joint_stop_tolerance_rad
-        lo, hi = p.joint_range
-        rate_limit = exo.torque_rate_limit_nm_per_s
-        reflex_lo, reflex_hi = model.actuator_ctrlrange[index.reflex_actuator.ravel()].T
-        c = self._constants[0]
-        c["qpos"], c["dof"], c["joint"] = index.qpos.ravel(), index.dof.ravel(), p.leg_joints
-        c["sole_site"], c["hip_site"] = p.sole_sites, p.hip_sites
-        c["foot_geom"] = index.foot_geom.ravel()
-        c["contact_radius"] = model.geom_size[index.foot_geom[0, 0], 0]
-        c["toe_off_phase"] = self.gait.toe_off_phase
-        c["rolling_cop"] = int(cfg.support.centre_of_pressure == "rolling")
-        c["phase_share"] = int(cfg.support.weight_share == "phase")
-        c["foot_floor_sensor"] = index.foot_floor_sensor
-        c["pelvis_body"] = index.pelvis_body
-        c["pelvis_tx_dof"] = -1 if index.pelvis_tx_dof is None else index.pelvis_tx_dof
-        c["pelvis_tz_dof"] = -1 if index.pelvis_tz_dof is None else index.pelvis_tz_dof
-        c["exo_actuator"] = index.exo_actuator.ravel()
-        c["servo_actuator"] = index.human_actuator.ravel()
-        c["reflex_actuator"] = index.reflex_actuator.ravel()
-        c["n_warnings"] = len(INSTABILITY_WARNINGS)
-        c["warning"][: len(INSTABILITY_WARNINGS)] = [int(w) for w in INSTABILITY_WARNINGS]
-        c["n_actions"] = len(motor_of_action)
-        c["motor_of_action"][: len(motor_of_action)] = motor_of_action
-        c["has_base"] = int(self._base_torque is not None)
-        c["max_delta"] = np.inf if rate_limit is None else rate_limit * self._dt / peak
-        c["exo_gear"] = model.actuator_gear[index.exo_actuator.ravel(), 0]
-        c["dt_s"], c["period_s"] = self._dt, self.gait.period_s
-        c["lead_s"], c["healthy_kp"] = (
-            p.quantities.servo_lead_s.ravel(),
-            self.wearer_controller.healthy_kp.ravel(),
+        fill_constants(
+            self._constants[0],
+            cfg,
+            p,
+            self.gait,
+            self.wearer_controller,
+            self.layout,
+            has_base=self._base_torque is not None,
         )
-        knee_floor = cfg.neural.knee_floor_rad
-        floors = [-np.inf if knee_floor is None or j != "knee" else knee_floor for j in JOINTS]
-        c["reference_floor"] = floors * len(SIDES)
-        c["floor_width"] = math.radians(cfg.neural.knee_floor_width_deg)
-        c["carries_weight"] = int(index.mode != "suspended")
-        c["supported_weight_n"] = p.supported_weight_n
-        c["spasticity_gain"] = [j.spasticity_nm_s_per_rad for j in imp]
-        c["spasticity_threshold"] = [j.spasticity_threshold_rad_s for j in imp]
-        c["spasticity_direction"] = [j.spasticity_direction for j in imp]
-        c["rom_lo"] = [-np.inf if j.rom_rad is None else j.rom_rad[0] for j in imp]
-        c["rom_hi"] = [np.inf if j.rom_rad is None else j.rom_rad[1] for j in imp]
-        c["rom_stiffness"] = ROM_STIFFNESS_NM_PER_RAD
-        c["reflex_lo"], c["reflex_hi"] = reflex_lo, reflex_hi
-        c["joint_weight"] = joint_weight.ravel()
-        c["joint_weight_sum"] = float(np.sum(joint_weight))
-        c["sigma_sq"] = cfg.reward.tracking_sigma_rad**2
-        c["design_limit"][: len(motor_of_action)] = limit[motor_of_action]
-        c["peak_torque"][: len(motor_of_action)] = peak[motor_of_action]
-        c["term_weight"] = cfg.reward.term_weights()
-        c["stop_lo"], c["stop_hi"] = (lo - tol).ravel(), (hi + tol).ravel()
-        c["collapse_height_m"] = (
-            -np.inf
-            if index.mode == "suspended"
-            else cfg.termination.collapse_height_fraction * p.quantities.standing_hip_height_m
-        )
-        for part, field in _OBS_FIELDS.items():
-            c[field] = self.layout.slices[part].start
         self._state[0] = np.zeros((), kernels.STATE)
         self._side = p.impairment.side
         self._unstable = not p.stability.stable
