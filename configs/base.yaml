@@ -12,6 +12,8 @@
 name: default                       # run name (in the run folder name): letters, digits, _ - .
 
 env:
+  version: 1                        # env version (exo_rl/ExoAssist-v1): 1, the overground
+                                    # wearer; 0, the first (keys left out take its values)
   wearer:
     height_m: 1.7                   # stature, m
     mass_kg: 70.0                   # body mass, kg
@@ -62,14 +64,19 @@ env:
     knee_stiffness_nm_per_rad_per_kg: 3.0   # least knee servo stiffness, N·m/rad per kg
     ankle_stiffness_nm_per_rad_per_kg: 5.0  # least ankle servo stiffness, N·m/rad per kg
     damping_ratio: 1.0              # of the wearer's joint tracking, dimensionless
+    feedback_delay_s: 0.04          # latency of its support synergy and spasticity, s
+                                    # (0 or whole control steps; v0: 0)
+    knee_floor_deg: 2.0             # the knee's servo reference bent onto this flexion before
+                                    # the 0-deg stop (terminal swing), deg; null: none (v0)
+    knee_floor_width_deg: 3.0       # how gradually it bends onto the floor, deg
   support:
     mode: treadmill                 # suspended (pelvis fixed) | treadmill | overground
     body_weight_support: 0.3        # fraction of body weight carried by the harness, 0-1
     walking_speed_m_s: null         # belt / walking speed, m/s; null: the gait's own
-    weight_share: equal             # two feet on the floor: equal halves | phase (passed
-                                    # from the trailing to the leading foot over double support)
-    centre_of_pressure: sole        # support force at: sole (under the ankle) | rolling
-                                    # (heel to toes over the reference stance)
+    weight_share: phase             # two feet on the floor: phase (passed from the trailing
+                                    # to the leading foot over double support) | equal (v0)
+    centre_of_pressure: rolling     # support force at: rolling (heel to toes over the
+                                    # reference stance) | sole (under the ankle; v0)
   gait:
     preset: opensim_refit           # reference gait: opensim_refit | paper
     stride_time_s: null             # stride period, s; null: the preset's
@@ -79,8 +86,9 @@ env:
     episode_duration_s: 10.0        # time limit, s; a whole multiple of control_dt_s
     integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
     floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
-    contact_time_constant_s: 0.005  # feet-floor contact (MuJoCo solref), s; at least 2 steps
-    contact_damping_ratio: 1.0      # its damping ratio, dimensionless
+    contact_time_constant_s: 0.02   # feet-floor contact (MuJoCo solref), s; at least 2 steps
+                                    # (v0: 0.005)
+    contact_damping_ratio: 2.0      # its damping ratio, dimensionless (v0: 1)
   reward:
     weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0; 0: off)
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking

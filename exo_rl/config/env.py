@@ -21,6 +21,7 @@ from pydantic import Field, model_validator
 
 from exo_rl.config.reward import RewardConfig
 from exo_rl.config.section import Range, Section, check_range, whole_multiple
+from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, EnvVersion
 
 # Plausible adult statures and body masses (the wearer models scale to these; WearerBody checks).
 HEIGHT_RANGE_M = (1.2, 2.2)
@@ -219,8 +220,17 @@ class NeuralConfig(Section):
     damping_ratio: float = Field(
         1.0, ge=0.01, le=10.0, description="of the wearer's joint tracking"
     )
+    feedback_delay_s: float = Field(
+        0.04,
+        ge=0.0,
+        le=0.2,
+        description="latency of the wearer's neural feedback, s (a whole number of control "
+        "steps): its support synergy and spasticity act on what it sensed this long ago (leg "
+        "stretch reflexes answer in 30-50 ms, load responses in 60-100 ms); the servos' "
+        "impedance, the muscles' intrinsic stiffness, acts at once; 0: none (v0)",
+    )
     knee_floor_deg: float | None = Field(
-        None,
+        2.0,
         ge=0.0,
         le=30.0,
         description="the knee's reference as the wearer's servo follows it is kept above this "
@@ -257,13 +267,13 @@ class SupportConfig(Section):
         "(stride length / T)",
     )
     weight_share: Literal["equal", "phase"] = Field(
-        "equal",
+        "phase",
         description="how the support synergy shares the weight between two feet on the floor: "
         "equal halves; phase, passed from the trailing to the leading foot over double "
         "support with the reference gait's phase (exo_rl.envs.support.stance_share)",
     )
     centre_of_pressure: Literal["sole", "rolling"] = Field(
-        "sole",
+        "rolling",
         description="where the support synergy's force on a foot acts: sole, a fixed point "
         "under the ankle; rolling, from under the heel at the foot's reference heel strike to "
         "under the toes at its reference toe-off (exo_rl.envs.support.centre_of_pressure)",
@@ -305,7 +315,7 @@ class SimConfig(Section):
         1.0, ge=0.01, le=10.0, description="sliding friction of the floor/belt"
     )
     contact_time_constant_s: float = Field(
-        0.005,
+        0.02,
         ge=0.001,
         le=0.1,
         description="time constant of the feet's contact with the floor (MuJoCo's solref), s: "
@@ -313,7 +323,7 @@ class SimConfig(Section):
         "(its refsafe flag)",
     )
     contact_damping_ratio: float = Field(
-        1.0, ge=0.1, le=10.0, description="damping ratio of that contact (MuJoCo's solref)"
+        2.0, ge=0.1, le=10.0, description="damping ratio of that contact (MuJoCo's solref)"
     )
 
     @model_validator(mode="after")
@@ -377,8 +387,17 @@ class TerminationConfig(Section):
 
 
 class EnvConfig(Section):
-    """Everything the assist environment needs."""
+    """Everything the assist environment needs.
 
+    ``version`` is the env version whose dynamics the config describes
+    (:data:`VERSION_DEFAULTS`): keys a config leaves out take that version's values.
+    """
+
+    version: EnvVersion = Field(
+        LATEST_VERSION,
+        description="env version (exo_rl/ExoAssist-v<N>): 0, the first (sole centre of "
+        "pressure, equal shares, stiff contact, no neural delay); 1, the overground wearer",
+    )
     wearer: WearerConfig = WearerConfig()
     exo: ExoConfig = ExoConfig()
     ankle: AnkleConfig = AnkleConfig()
@@ -390,6 +409,36 @@ class EnvConfig(Section):
     reward: RewardConfig = RewardConfig()
     observation: ObservationConfig = ObservationConfig()
     termination: TerminationConfig = TerminationConfig()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _version_defaults(cls, data: object) -> object:
+        """Fills the keys of an older version's dynamics that ``data`` does not set."""
+        if not isinstance(data, dict):
+            return data
+        version = data.get("version", LATEST_VERSION)
+        known = type(version) is int
+        table = next((t for v, t in VERSION_DEFAULTS.items() if known and v == version), None)
+        if not table:  # the latest, or not a version (the field's validation says so)
+            return data
+        data = dict(data)
+        for (section, key), value in table.items():
+            part = data.get(section, {})
+            if isinstance(part, Section) and key not in part.model_fields_set:
+                data[section] = part.model_copy(update={key: value})
+            elif isinstance(part, dict) and key not in part:
+                data[section] = {**part, key: value}
+        return data
+
+    @model_validator(mode="after")
+    def _delay_in_control_steps(self) -> EnvConfig:
+        delay, dt = self.neural.feedback_delay_s, self.sim.control_dt_s
+        if delay != 0.0 and not whole_multiple(delay, dt):
+            raise ValueError(
+                f"neural.feedback_delay_s ({delay}) must be 0 or a whole multiple of "
+                f"sim.control_dt_s ({dt}): the wearer's feedback is delayed by control steps"
+            )
+        return self
 
     @model_validator(mode="after")
     def _motors_follow_a_side(self) -> EnvConfig:

@@ -1,7 +1,12 @@
 """Gymnasium environments of exo_rl; importing this module registers them.
 
-- ``exo_rl/ExoAssist-v0``: :class:`exo_rl.envs.exo_assist.ExoAssistEnv`, constructed with
-  ``gymnasium.make("exo_rl/ExoAssist-v0", config=EnvConfig(...))``.
+- ``exo_rl/ExoAssist-v1`` (:data:`ENV_ID`, the latest) and ``exo_rl/ExoAssist-v0``:
+  :class:`exo_rl.envs.exo_assist.ExoAssistEnv`, constructed with
+  ``gymnasium.make("exo_rl/ExoAssist-v1", config=EnvConfig(...))``. The version is the
+  config's ``env.version`` (:mod:`exo_rl.config.versions`: the dynamics that
+  differ); an id given a config of another version refuses it. v0 is kept, as Gymnasium's
+  convention keeps a version whose dynamics a newer one changed (its results stay
+  reproducible).
 
 The env (:mod:`~exo_rl.envs.exo_assist`) prepares per-episode constants and steps MuJoCo
 through :mod:`~exo_rl.envs.physics`; its arithmetic runs compiled (:mod:`~exo_rl.envs.compiled`)
@@ -13,7 +18,20 @@ records an episode.
 
 import gymnasium
 
-ENV_ID = "exo_rl/ExoAssist-v0"
+from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
 
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="exo_rl.envs.exo_assist:ExoAssistEnv")
+
+def env_id(version: int) -> str:
+    """The Gymnasium id of env version ``version``."""
+    return f"exo_rl/ExoAssist-v{version}"
+
+
+ENV_ID = env_id(LATEST_VERSION)
+
+for _version in VERSION_DEFAULTS:
+    if env_id(_version) not in gymnasium.registry:
+        gymnasium.register(
+            id=env_id(_version),
+            entry_point="exo_rl.envs.exo_assist:ExoAssistEnv",
+            kwargs={"version": _version},
+        )

@@ -97,6 +97,8 @@ def fill_constants(
     floors = [-np.inf if knee_floor is None or j != "knee" else knee_floor for j in JOINTS]
     c["reference_floor"] = floors * len(SIDES)
     c["floor_width"] = math.radians(cfg.neural.knee_floor_width_deg)
+    c["delay_steps"] = round(cfg.neural.feedback_delay_s / cfg.sim.control_dt_s)
+    c["delay_s"] = c["delay_steps"] * cfg.sim.control_dt_s
     c["carries_weight"] = int(index.mode != "suspended")
     c["supported_weight_n"] = p.supported_weight_n
     c["spasticity_gain"] = [j.spasticity_nm_s_per_rad for j in imp]

@@ -63,6 +63,10 @@ Arguments:
     :func:`exo_rl.control.baselines.lagrange_torque`).
 
 Version History:
+    v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls
+    from heel to toes and two feet share the weight by the gait's phase; a softer foot
+    contact; the knee's reference floored before the extension stop; a neural feedback
+    delay (:data:`exo_rl.config.versions.VERSION_DEFAULTS` lists the keys).
     v0: first version.
 """
 
@@ -111,7 +115,7 @@ _DATA_VIEWS = ("_model_and_data", "_control_data", "_observe_data", "_reset_data
 
 
 class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
-    """Gymnasium environment ``exo_rl/ExoAssist-v0`` (see the module docstring).
+    """Gymnasium environment ``exo_rl/ExoAssist-v<N>`` (see the module docstring).
 
     The arithmetic of a step (wearer, observation, reward, failure) runs compiled in
     :mod:`exo_rl.envs.kernels`, which calls the definitions of its parts (the module's table);
@@ -126,14 +130,27 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         config: EnvConfig | None = None,
         render_mode: str | None = None,
         base_torque: PhaseTorque | None = None,
+        version: int | None = None,
     ) -> None:
-        """Builds the model for ``config`` (default :class:`EnvConfig`)."""
-        EzPickle.__init__(self, config, render_mode, base_torque)
+        """Builds the model for ``config`` (default: :class:`EnvConfig` of ``version``).
+
+        ``version`` is the env id's (registration passes it): a config of another
+        ``env.version`` raises ``ValueError``.
+        """
+        EzPickle.__init__(self, config, render_mode, base_torque, version)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
                 f"render_mode must be None, 'human' or 'rgb_array', not {render_mode!r}"
             )
-        self.cfg = config or EnvConfig()
+        if config is None:
+            config = EnvConfig() if version is None else EnvConfig(version=version)
+        elif version is not None and config.version != version:
+            raise ValueError(
+                f"exo_rl/ExoAssist-v{version} was given a config of env version "
+                f"{config.version} (env.version): make exo_rl/ExoAssist-v{config.version}, "
+                f"or build the config with env.version {version}"
+            )
+        self.cfg = config
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
         self._gait_rows = gait_coefficients(self.gait)
@@ -235,6 +252,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             has_base=self._base_torque is not None,
         )
         self._state[0] = np.zeros((), kernels.STATE)
+        n_delay = max(int(self._constants[0]["delay_steps"]), 1)
+        self._delay_line = np.zeros((n_delay, kernels.DELAY_WIDTH))
         self._side = p.impairment.side
         self._unstable = not p.stability.stable
         self._bind_data()
@@ -285,7 +304,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         c, gait = self._constants, self._gait_rows
         state, last_obs = self._state, self._last_obs
         if not kernels.control(
-            c, gait, state, a, *self._base, last_obs, self._t, *self._control_data
+            c, gait, state, a, *self._base, last_obs, self._t, *self._control_data, self._delay_line
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)

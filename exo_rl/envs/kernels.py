@@ -72,6 +72,7 @@ TOTAL, WEIGHTED, RAW, TORQUE = 0, 1, 1 + N_TERMS, 1 + 2 * N_TERMS
 TERMS_SIZE = TORQUE + N_MOTOR
 # Status of a step (observe's return value; the detail is in STATE's "detail").
 OK, WARNING, NON_FINITE, JOINT_STOP, COLLAPSE = 0, 1, 2, 3, 4
+DELAY_WIDTH = 2 * N_LEG  # one row of control()'s delay line: support, then spasticity
 
 _i8, _f8 = np.int64, np.float64
 CONSTANTS = np.dtype(
@@ -109,6 +110,8 @@ CONSTANTS = np.dtype(
         ("healthy_kp", _f8, (N_LEG,)),
         ("reference_floor", _f8, (N_LEG,)),  # of the servos' reference, rad (-inf: none)
         ("floor_width", _f8),  # how gradually the reference bends onto it, rad
+        ("delay_steps", _i8),  # the wearer's feedback delay, control steps (0: none)
+        ("delay_s", _f8),  # the same, s
         ("carries_weight", _i8),  # 0 when suspended: no support feedforward
         ("supported_weight_n", _f8),
         ("spasticity_gain", _f8, (N_LEG,)),
@@ -149,6 +152,8 @@ STATE = np.dtype(
         ("previous_action", _f8, (N_MOTOR,)),
         ("warnings_before", _i8, (MAX_WARNINGS,)),
         ("detail", _i8),  # of a failed step: the warning's position, or the joint
+        ("delay_head", _i8),  # the delay line's slot read and written this step
+        ("delay_filled", _i8),  # 1 once the delay line holds the episode's first values
     ],
     align=True,
 )
@@ -179,6 +184,7 @@ def control(
     sensordata: FloatArray,
     warning_number: IntArray,
     ctrl: FloatArray,
+    delay_line: FloatArray,
 ) -> bool:
     """Writes the ctrl of one control step starting at time ``t`` (s); False on a NaN action.
 
@@ -193,6 +199,14 @@ def control(
     and the support feedforward at its start, the reflex motors the resistance torques
     (:func:`exo_rl.envs.wearer_control.resistance_torque`) in their ctrlrange. Records the
     warning counters that :func:`observe` compares against.
+
+    The wearer's neural feedback (``delay_steps`` > 0) acts ``delay_s`` late: the support
+    feedforward and the spasticity (a stretch reflex) are computed from the state sensed now
+    (the support's clock-driven parts, its phase shares and centre of pressure, for the time
+    they act) and reach the servos and reflex motors ``delay_steps`` control steps later,
+    through ``delay_line`` (delay_steps, DELAY_WIDTH: support, then spasticity), which the
+    episode's first values fill. The servos' own impedance (the muscles' intrinsic stiffness
+    and damping) and the contracture (passive tissue) act without delay.
     """
     p: Record = constants[0]
     s: Record = state[0]
@@ -218,34 +232,68 @@ def control(
         delta = min(max(delta, -p.max_delta[m]), p.max_delta[m])
         s.exo_cmd[m] = s.exo_cmd[m] + delta
         ctrl[p.exo_actuator[m]] = s.exo_cmd[m]
-    support = np.zeros(N_LEG)
+    feedback = np.zeros(DELAY_WIDTH)  # support, then spasticity, as sensed now
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     cop = np.empty((2, 3))
-    centre_of_pressure(p, t, site_xpos, geom_xpos, cop)
+    t_acts = t + p.delay_s
+    centre_of_pressure(p, t_acts, site_xpos, geom_xpos, cop)
     support_torques(
-        p, t, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, support
+        p, t_acts, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, feedback
     )
+    for k in range(N_LEG):
+        feedback[N_LEG + k] = resistance_torque(
+            qpos[p.qpos[k]],
+            qvel[p.dof[k]],
+            p.spasticity_gain[k],
+            p.spasticity_threshold[k],
+            p.spasticity_direction[k],
+            -math.inf,
+            math.inf,
+            p.rom_stiffness,
+        )
+    acting = _delayed(p, s, delay_line, feedback)
     t_mid = t + 0.5 * p.dt_s
     for k in range(N_LEG):
         q_ref, qd_ref = joint_reference(gait, k, t_mid)
         q_ref, qd_ref = floored_reference(q_ref, qd_ref, p.reference_floor[k], p.floor_width)
-        u = servo_target(q_ref, qd_ref, p.lead_s[k], support[k], p.healthy_kp[k])
+        u = servo_target(q_ref, qd_ref, p.lead_s[k], acting[k], p.healthy_kp[k])
         ctrl[p.servo_actuator[k]] = u
-        reflex = resistance_torque(
+        contracture = resistance_torque(
             qpos[p.qpos[k]],
             qvel[p.dof[k]],
-            p.spasticity_gain[k],
+            0.0,
             p.spasticity_threshold[k],
             p.spasticity_direction[k],
             p.rom_lo[k],
             p.rom_hi[k],
             p.rom_stiffness,
         )
+        reflex = acting[N_LEG + k] + contracture
         ctrl[p.reflex_actuator[k]] = min(max(reflex, p.reflex_lo[k]), p.reflex_hi[k])
     for w in range(p.n_warnings):
         s.warnings_before[w] = warning_number[p.warning[w]]
     return True
+
+
+@compiled
+def _delayed(p: Record, s: Record, line: FloatArray, now: FloatArray) -> FloatArray:
+    """What acts this step of the values ``now``: those of ``delay_steps`` steps ago.
+
+    ``line`` is a ring of the last ``delay_steps`` values; the episode's first step fills it
+    with its own. Without a delay, ``now`` itself.
+    """
+    if p.delay_steps == 0:
+        return now
+    if s.delay_filled == 0:
+        for slot in range(p.delay_steps):
+            line[slot, :] = now
+        s.delay_filled = 1
+    head = s.delay_head
+    acting = line[head, :].copy()
+    line[head, :] = now
+    s.delay_head = (head + 1) % p.delay_steps
+    return acting
 
 
 @compiled

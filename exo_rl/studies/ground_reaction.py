@@ -192,13 +192,17 @@ def foot_forces(model: mujoco.MjModel, data: mujoco.MjData, env: ExoAssistEnv) -
     return out
 
 
-def record_walk(cfg: EnvConfig, duration_s: float) -> WalkSamples:
+def record_walk(cfg: EnvConfig, duration_s: float, *, env_control: bool = False) -> WalkSamples:
     """The wearer of ``cfg`` (:func:`walking_config`) walks ``duration_s``; its reactions.
+
+    Sampled at every physics step, the wearer's controller running at each; with
+    ``env_control``, at the env's control step (the controller's rate in training, the
+    forces those of the last physics step of each control step).
 
     Raises:
         WalkError: the walk ends early (a fall, a joint beyond its stop, an instability).
     """
-    walk = walking_config(cfg, duration_s)
+    walk = walking_config(cfg, duration_s, env_control=env_control)
     env = ExoAssistEnv(walk)
     try:
         env.reset(seed=0, options={"phase": 0.0})
@@ -218,7 +222,8 @@ def record_walk(cfg: EnvConfig, duration_s: float) -> WalkSamples:
             tx = index.pelvis_tx_dof
             speed[k] = math.nan if tx is None else data.qvel[tx]
         weight = float(np.sum(model.body_mass)) * -float(model.opt.gravity[2])
-        time = np.arange(n, dtype=np.float64) * walk.sim.timestep_s
+        # a sample is the last physics step of its control step (the forces it applied)
+        time = (np.arange(n, dtype=np.float64) + 1.0) * walk.sim.control_dt_s - walk.sim.timestep_s
         return WalkSamples(time, force, speed, depth, weight, env.gait.period_s)
     finally:
         env.close()
@@ -353,6 +358,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", default=None, help="the OpenSim trial's folder")
     parser.add_argument("--seconds", type=float, default=8.0, help="simulated walk, s (> 4)")
     parser.add_argument("--out", default="reports/ground_reaction", help="output folder")
+    parser.add_argument(
+        "--env-control",
+        action="store_true",
+        help="run the wearer's controller at the env's control step (as in training), "
+        "sampling the reactions there, instead of at every physics step",
+    )
     args = parser.parse_args(argv)
     prog = parser.prog
     try:
@@ -375,7 +386,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     trial = trial_reactions(data)
     cfg = healthy_overground(run.env)
-    samples = record_walk(cfg, args.seconds)
+    samples = record_walk(cfg, args.seconds, env_control=args.env_control)
     walk = walk_reactions(samples)
     figures = comparison(walk, trial)
     settled = samples.time_s >= SETTLE_S

@@ -45,15 +45,17 @@ class WalkError(RuntimeError):
     """The walk failed (a fall, a joint beyond its stop, an instability); names the setting."""
 
 
-def walking_config(cfg: EnvConfig, duration_s: float) -> EnvConfig:
+def walking_config(cfg: EnvConfig, duration_s: float, *, env_control: bool = False) -> EnvConfig:
     """``cfg`` for a recorded walk: healthy and uncapped wearer, one physics step per sample.
 
     Keeps the wearer, exoskeleton, ankle, support, gait, servo gains and contact settings.
+    With ``env_control``, one sample per control step of ``cfg`` instead (the wearer's
+    controller then runs at the env's rate, as in training).
     """
     neural = cfg.neural.model_copy(
         update={f"{j}_peak_nm_per_kg": UNCAPPED_PEAK_NM_PER_KG for j in names.JOINTS}
     )
-    dt = cfg.sim.timestep_s
+    dt = cfg.sim.control_dt_s if env_control else cfg.sim.timestep_s
     steps = math.ceil(duration_s / dt - 1e-9)
     sim = SimConfig(
         **{**cfg.sim.model_dump(), "control_dt_s": dt, "episode_duration_s": steps * dt}

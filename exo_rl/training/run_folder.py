@@ -44,6 +44,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
@@ -328,18 +329,31 @@ def inspect_for_training(run_dir: Path, run: RunConfig, resume: bool) -> Session
 def saved_config(run_dir: Path) -> RunConfig:
     """The config a run folder was trained with (``config.yaml``).
 
+    A run saved before env versions existed has no ``env.version``: it was trained on v0
+    (every key it holds is v0's; the keys v1 added take v0's values).
+
     Raises:
         DamagedArtefact: the file is missing, unreadable or not a valid run config.
     """
     path = Path(run_dir) / CONFIG_FILE
     try:
-        return load_run_config(path)
+        return load_run_config(path, () if _has_env_version(path) else ("env.version=0",))
     except ConfigError as error:
         raise DamagedArtefact(
             path,
             f"not a valid run config ({' '.join(str(error).split())})",
             "restore it from the run's command.txt and configs, or train again into another --out",
         ) from error
+
+
+def _has_env_version(path: Path) -> bool:
+    """Whether the saved config at ``path`` names its env version (unreadable: True)."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return True  # load_run_config reports the problem
+    env = data.get("env") if isinstance(data, dict) else None
+    return not isinstance(env, dict) or "version" in env
 
 
 def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:

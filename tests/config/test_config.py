@@ -27,6 +27,9 @@ def test_timing_must_be_integral():
         SimConfig(timestep_s=0.002, control_dt_s=0.003)
     with pytest.raises(ValidationError, match=r"whole multiple of sim\.control_dt_s"):
         SimConfig(control_dt_s=0.01, episode_duration_s=0.015)
+    with pytest.raises(ValidationError, match=r"feedback_delay_s \(0.03\) must be 0 or a whole"):
+        EnvConfig(neural={"feedback_delay_s": 0.03})
+    assert EnvConfig(neural={"feedback_delay_s": 0.04}).neural.feedback_delay_s == 0.04
 
 
 def test_design_limit_must_not_exceed_the_hardware_peak():

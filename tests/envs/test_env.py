@@ -192,11 +192,29 @@ def test_healthy_wearer_tracks_the_reference(mode):
     assert rms[:, 0].max() < 3.0 and rms[:, 1].max() < 7.0, rms
 
 
-def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows():
-    rms = _tracking_rms_deg(EnvConfig())  # default: left leg impaired
+@pytest.mark.parametrize("version", [0, 1])
+def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows(version):
+    rms = _tracking_rms_deg(EnvConfig(version=version))  # default: left leg impaired
     left, right = rms
     assert right[0] < 3.0 and right[1] < 7.0
-    assert left[1] > 1.5 * right[1] and left[0] > 1.5 * right[0], rms
+    # v1's neural delay costs the healthy hip some tracking (2.3 against 1.8 deg in v0)
+    assert left[1] > 1.5 * right[1] and left[0] > (1.5 if version == 0 else 1.15) * right[0], rms
+
+
+def test_unassisted_impaired_wearer_overground_shows_its_deficits():
+    """v1 overground with the default harness: the impaired knee tracks worse than the
+    healthy wearer's; without the harness the impaired wearer falls."""
+    healthy = {"hip": {}, "knee": {}, "ankle": {}}
+    impaired = _tracking_rms_deg(EnvConfig(support={"mode": "overground"}))
+    reference = _tracking_rms_deg(EnvConfig(impairment=healthy, support={"mode": "overground"}))
+    assert impaired[0, 1] > 1.4 * reference[0, 1], (impaired, reference)
+    env = ExoAssistEnv(EnvConfig(support={"mode": "overground", "body_weight_support": 0.0}))
+    env.reset(seed=0, options={"phase": 0.0})
+    for _ in range(round(4.0 / env.dt)):
+        _, _, terminated, _, info = env.step(np.zeros(4, np.float32))
+        if terminated:
+            break
+    assert terminated and info["failure"] == "collapse"
 
 
 def test_every_step_returns_new_objects():

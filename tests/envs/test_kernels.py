@@ -6,6 +6,7 @@ mj_jacSite and mj_applyFT for the support feedforward, MuJoCo's contact list for
 contacts), on real steps of the environment in every support mode and exoskeleton option.
 """
 
+import dataclasses
 import inspect
 import math
 from pathlib import Path
@@ -203,9 +204,9 @@ SPASTIC_ROM = {
 }
 CASES = {
     "treadmill": {},
-    "overground": {"support": {"mode": "overground"}},
+    "overground, v0": {"version": 0, "support": {"mode": "overground"}},
     "overground, rolling centre of pressure": {
-        "support": {"mode": "overground", "centre_of_pressure": "rolling"}
+        "support": {"mode": "overground", "centre_of_pressure": "rolling", "weight_share": "equal"}
     },
     "overground, rolling, phase shares": {
         "support": {
@@ -216,7 +217,7 @@ CASES = {
     },
     "overground, knee floor": {
         "support": {"mode": "overground"},
-        "neural": {"knee_floor_deg": 4.0, "knee_floor_width_deg": 2.0},
+        "neural": {"knee_floor_deg": 6.0, "knee_floor_width_deg": 2.0},
     },
     "suspended": {"support": {"mode": "suspended"}},
     "impaired motors, spasticity, range": {
@@ -233,7 +234,9 @@ CASES = {
 
 @pytest.mark.parametrize("case", CASES)
 def test_steps_equal_the_definitions(case):
-    env = ExoAssistEnv(EnvConfig(**CASES[case]))
+    # the wearer's feedback without delay (test_the_wearer_feedback_acts_its_delay_late)
+    neural = {"feedback_delay_s": 0.0, **CASES[case].get("neural", {})}
+    env = ExoAssistEnv(EnvConfig(**{**CASES[case], "neural": neural}))
     n_act = env.action_space.shape[0]
     motors = np.asarray(env._constants[0]["motor_of_action"][:n_act])
     obs, _ = env.reset(seed=11)
@@ -291,6 +294,58 @@ def test_steps_equal_the_definitions(case):
     assert over_limit_steps > 0  # the design-limit term was exercised
     if case.startswith("impaired"):
         assert reflex_steps > 0  # spasticity or the range limit acted
+
+
+def test_the_wearer_feedback_acts_its_delay_late():
+    """Support and spasticity reach the motors delay_steps late; impedance, contracture not."""
+    delay_steps = 3
+    cfg = EnvConfig(
+        support={"mode": "overground", "centre_of_pressure": "rolling", "weight_share": "phase"},
+        impairment=SPASTIC_ROM,
+        neural={"feedback_delay_s": delay_steps * 0.02},
+    )
+    env = ExoAssistEnv(cfg)
+    delay = env._constants[0]["delay_s"]
+    assert delay == pytest.approx(0.06)
+    env.reset(seed=5)
+    p = env.physics
+    imp = [p.impairment.joint(side, joint) for side in SIDES for joint in JOINTS]
+    spastic_only = [dataclasses.replace(j, rom_rad=None) for j in imp]
+    contracture_only = [dataclasses.replace(j, spasticity_nm_s_per_rad=0.0) for j in imp]
+    sensed, reflex_steps = [], 0
+    for step in range(80):
+        contacts = _contacts_by_loop(env)
+        cop = oracles.centre_of_pressure(p, env._t + delay)
+        support = oracles.support_by_applyft(p, contacts, cop, env._t + delay)
+        q, qd = p.joint_angles().ravel(), p.joint_velocities().ravel()
+        spastic = [
+            oracles.resistance_torque(j, a, b) for j, a, b in zip(spastic_only, q, qd, strict=True)
+        ]
+        sensed.append((support, np.array(spastic)))
+        acting_support, acting_spastic = sensed[max(step - delay_steps, 0)]
+        contracture = [
+            oracles.resistance_torque(j, a, b)
+            for j, a, b in zip(contracture_only, q, qd, strict=True)
+        ]
+        target, _ = oracles.wearer_command(
+            env.wearer_controller,
+            env._t + env.dt / 2,
+            q.reshape(2, 3),
+            qd.reshape(2, 3),
+            acting_support,
+            cfg.neural,
+        )
+        _, _, terminated, _, info = env.step(np.zeros(4, np.float32))
+        assert not terminated, info["failure"]
+        ctrl = env.data.ctrl
+        np.testing.assert_allclose(ctrl[p.index.human_actuator], target, rtol=RTOL, atol=1e-9)
+        lo, hi = env.model.actuator_ctrlrange[p.index.reflex_actuator].transpose(2, 0, 1)
+        reflex = np.clip((acting_spastic + np.array(contracture)).reshape(2, 3), lo, hi)
+        np.testing.assert_allclose(ctrl[p.index.reflex_actuator], reflex, rtol=RTOL, atol=ATOL)
+        reflex_steps += np.any(acting_spastic != 0.0)
+    assert reflex_steps > 0
+    # the delay is felt: the support acting now differs from the one sensed now
+    assert not np.allclose(sensed[-1][0], sensed[-1 - delay_steps][0])
 
 
 def _first_failure(cfg, n_steps=300):

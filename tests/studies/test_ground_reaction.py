@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from conftest import run_module
 
+from exo_rl.config.env import EnvConfig
 from exo_rl.studies.ground_reaction import (
     N_PHASE,
     SETTLE_S,
@@ -85,14 +86,14 @@ def test_the_command_prints_the_figures_and_writes_the_plot(tmp_path, opensim_di
     assert short.returncode == 2 and "--seconds must be" in short.stderr
 
 
-def test_a_rolling_centre_of_pressure_walks_more_like_the_trial(walk, opensim_dir):
-    """support.centre_of_pressure: rolling, against the fixed sole point of v0's default."""
+def test_each_change_of_v0_brings_the_walk_closer_to_the_trial(opensim_dir):
+    """v0's walk, then its support synergy's rolling centre of pressure, then phase shares."""
     trial = trial_reactions(opensim_dir)
-    cfg = healthy_overground()
+    cfg = healthy_overground(EnvConfig(version=0))
     rolling = cfg.model_copy(
         update={"support": cfg.support.model_copy(update={"centre_of_pressure": "rolling"})}
     )
-    sole = comparison(walk_reactions(walk), trial)
+    sole = comparison(walk_reactions(record_walk(cfg, 8.0)), trial)
     rolled = comparison(walk_reactions(record_walk(rolling, 8.0)), trial)
     for side in ("left", "right"):
         assert rolled[f"{side}_vertical_rms_bw"] < sole[f"{side}_vertical_rms_bw"] - 0.1
@@ -105,6 +106,20 @@ def test_a_rolling_centre_of_pressure_walks_more_like_the_trial(walk, opensim_di
     both = comparison(walk_reactions(record_walk(phased, 8.0)), trial)
     for side in ("left", "right"):
         assert both[f"{side}_vertical_rms_bw"] < rolled[f"{side}_vertical_rms_bw"] - 0.05
+
+
+def test_v1s_walk_as_far_as_it_has_come(walk, opensim_dir):
+    """Where v1 stands against issue 13's goals (RMS 0.15, peak 1.3, pelvis 10 %, hip 1.5x):
+    braking then propulsion are met; the rest is guarded at today's figures."""
+    figures = comparison(walk_reactions(walk), trial_reactions(opensim_dir))
+    for side in ("left", "right"):
+        assert figures[f"{side}_vertical_rms_bw"] < 0.2
+        assert figures[f"{side}_vertical_peak_bw"] < 1.5
+        assert figures[f"{side}_braking_peak_bw"] < -0.1
+        assert figures[f"{side}_propulsion_peak_bw"] > 0.1
+    assert figures["pelvis_speed_variation"] < 0.11
+    hip_knee = walk_peak_torques(healthy_overground(), 6.0)
+    assert np.max(hip_knee[:, 0]) < 2.1 * np.max(trial_peak_torques(opensim_dir)[:, 0])
 
 
 def test_peak_joint_torques_of_the_trial_and_of_the_walk(opensim_dir):

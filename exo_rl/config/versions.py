@@ -1,0 +1,32 @@
+"""The env's versions: which dynamics each ``exo_rl/ExoAssist-v<N>`` has.
+
+:mod:`exo_rl.envs` registers one Gymnasium id per version; a config names its version in
+``env.version`` (:class:`exo_rl.config.env.EnvConfig`). The config fields' defaults are the
+latest version's; an older version's dynamics differ in the keys of its table, which a
+config of that version takes where it does not set them itself. Gymnasium's convention: a
+change that can change learning results is a new version, and the old one is kept so that
+its results stay reproducible.
+
+- v0: the first version.
+- v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls from
+  heel to toes and two feet share the weight by the gait's phase, a softer foot contact, the
+  knee's servo reference floored before the extension stop, a neural feedback delay.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+EnvVersion = Literal[0, 1]
+LATEST_VERSION: EnvVersion = 1
+VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
+    0: {
+        ("support", "centre_of_pressure"): "sole",
+        ("support", "weight_share"): "equal",
+        ("sim", "contact_time_constant_s"): 0.005,
+        ("sim", "contact_damping_ratio"): 1.0,
+        ("neural", "feedback_delay_s"): 0.0,
+        ("neural", "knee_floor_deg"): None,
+    },
+    1: {},
+}

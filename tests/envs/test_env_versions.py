@@ -1,0 +1,84 @@
+"""Env versions: each id builds its version's dynamics, and a config says which it is."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import exo_rl.envs  # noqa: F401  (registers the ids)
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.loader import dump_run_config
+from exo_rl.config.run import RunConfig
+from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
+from exo_rl.envs import ENV_ID, env_id
+from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.training.run_folder import CONFIG_FILE, saved_config
+
+
+def _value(cfg: EnvConfig, section: str, key: str) -> object:
+    return getattr(getattr(cfg, section), key)
+
+
+def test_every_version_is_registered_and_builds_its_own_dynamics():
+    assert env_id(LATEST_VERSION) == ENV_ID == "exo_rl/ExoAssist-v1"
+    latest = EnvConfig()
+    for version, table in VERSION_DEFAULTS.items():
+        env = gym.make(env_id(version)).unwrapped
+        assert env.cfg.version == version
+        for (section, key), value in table.items():
+            assert _value(env.cfg, section, key) == value
+            assert _value(latest, section, key) != value  # a key that differs, differs
+        env.close()
+    # v1's dynamics are the fields' defaults (the v0 table is what differs)
+    assert latest.support.centre_of_pressure == "rolling"
+    assert latest.neural.feedback_delay_s == pytest.approx(0.04)
+
+
+def test_an_id_refuses_a_config_of_another_version():
+    with pytest.raises(ValueError, match=r"ExoAssist-v0 was given a config of env version 1"):
+        gym.make("exo_rl/ExoAssist-v0", config=EnvConfig())
+    with pytest.raises(ValueError, match=r"make exo_rl/ExoAssist-v0"):
+        gym.make(ENV_ID, config=EnvConfig(version=0))
+
+
+def test_keys_a_config_sets_win_over_its_version():
+    cfg = EnvConfig(version=0, support={"centre_of_pressure": "rolling"})
+    assert cfg.support.centre_of_pressure == "rolling"
+    assert cfg.support.weight_share == "equal"  # v0's, not set
+    assert cfg.sim.contact_time_constant_s == pytest.approx(0.005)
+
+
+def test_a_version_is_its_table_of_keys():
+    """v0 by version and v1 with v0's keys set are the same env, step for step."""
+    by_version = EnvConfig(version=0, support={"mode": "overground"})
+    sections: dict[str, dict[str, object]] = {"support": {"mode": "overground"}}
+    for (section, key), value in VERSION_DEFAULTS[0].items():
+        sections.setdefault(section, {})[key] = value
+    by_keys = EnvConfig(version=1, **sections)  # type: ignore[arg-type]
+    rng = np.random.default_rng(2)
+    actions = rng.uniform(-1.0, 1.0, (150, 4)).astype(np.float32)
+    runs = []
+    for cfg in (by_version, by_keys):
+        env = ExoAssistEnv(cfg)
+        obs, _ = env.reset(seed=2)
+        runs.append([obs] + [env.step(a)[0] for a in actions])
+    np.testing.assert_array_equal(np.array(runs[0]), np.array(runs[1]))
+    v1 = ExoAssistEnv(EnvConfig(support={"mode": "overground"}))
+    obs, _ = v1.reset(seed=2)
+    stepped = [obs] + [v1.step(a)[0] for a in actions]
+    assert not np.array_equal(np.array(stepped), np.array(runs[0]))  # v1 is another env
+
+
+def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
+    text = dump_run_config(RunConfig())
+    lines = [line for line in text.splitlines() if not line.strip().startswith("version:")]
+    assert len(lines) == len(text.splitlines()) - 1
+    for key in ("feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg"):
+        lines = [line for line in lines if not line.strip().startswith(f"{key}:")]
+    (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
+    old = saved_config(tmp_path)
+    assert old.env.version == 0
+    assert old.env.neural.feedback_delay_s == 0.0 and old.env.neural.knee_floor_deg is None
+    # the keys it holds are its own (here v1's values, written out)
+    assert old.env.support.centre_of_pressure == "rolling"
+    (tmp_path / CONFIG_FILE).write_text(text)
+    assert saved_config(tmp_path).env.version == 1
