@@ -80,6 +80,8 @@ env:
   gait:
     preset: opensim_refit           # reference gait: opensim_refit | paper
     stride_time_s: null             # stride period, s; null: the preset's
+    stride_time_cv: 0.02            # stride-to-stride variability of the stride time (CV; v0: 0)
+    amplitude_cv: 0.02              # ... of the joints' excursions (CV; v0: 0)
   sim:
     timestep_s: 0.002               # physics step, s
     control_dt_s: 0.02              # policy step, s (50 Hz); a whole multiple of timestep_s

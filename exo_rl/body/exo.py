@@ -28,7 +28,8 @@ from exo_rl.body.anthropometry import (
     segment_parameters,
 )
 from exo_rl.body.planar import PlanarBody
-from exo_rl.config.env import HEIGHT_RANGE_M, ExoConfig
+from exo_rl.config.env import HEIGHT_RANGE_M
+from exo_rl.config.exo import ExoConfig
 
 _FIT_TOLERANCE_M = 1e-9  # so that heights at the fitting_height_range endpoints fit
 _CONFIG_DEFAULTS = ExoConfig()  # the link masses' defaults are the config's

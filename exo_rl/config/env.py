@@ -19,6 +19,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
+from exo_rl.config.exo import AnkleConfig, ExoConfig
 from exo_rl.config.reward import RewardConfig
 from exo_rl.config.section import Range, Section, check_range, whole_multiple
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, EnvVersion
@@ -39,101 +40,6 @@ class WearerConfig(Section):
     )
     sex: Literal["male", "female"] = "male"
     table: Literal["de_leva_1996", "winter_2009", "opensim_gait2354"] = "de_leva_1996"
-
-
-# Bounds of the exoskeleton's numbers: motors of rehabilitation exoskeletons give tens of N·m
-# (the paper sizes 60 / 40 N·m); 500 N·m is beyond any wearable joint. Parts weigh kilograms.
-_MAX_TORQUE_NM = 500.0
-_MIN_LINK_KG = 0.05
-_MAX_PART_KG = 50.0
-
-
-class ExoConfig(Section):
-    """The exoskeleton: motors and link masses.
-
-    The hardware peak is what a motor can deliver (the action scale); the design limit is the
-    torque the device is sized for (the paper's 60 / 40 N·m), which the reward penalises
-    exceeding, so that a policy must learn to respect it.
-    """
-
-    actuated: Literal["both", "impaired"] = Field(
-        "both", description="motors on both legs, or on the impaired leg only"
-    )
-    hip_peak_torque_nm: float = Field(
-        80.0, ge=1.0, le=_MAX_TORQUE_NM, description="hip motor hardware peak, N·m"
-    )
-    knee_peak_torque_nm: float = Field(
-        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="knee motor hardware peak, N·m"
-    )
-    hip_design_limit_nm: float = Field(
-        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's hip sizing, N·m"
-    )
-    knee_design_limit_nm: float = Field(
-        40.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's knee sizing, N·m"
-    )
-    torque_rate_limit_nm_per_s: float | None = Field(
-        None, ge=1.0, le=1e6, description="optional slew-rate limit of each motor, N·m/s"
-    )
-    # A link is a body of its own: it needs a mass (MuJoCo cannot move a massless body).
-    thigh_link_kg: float = Field(
-        1.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="thigh link with cuff and straps, kg"
-    )
-    shank_link_kg: float = Field(
-        1.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="shank link with cuff and adjuster, kg"
-    )
-    foot_kg: float = Field(
-        0.5, ge=_MIN_LINK_KG, le=_MAX_PART_KG, description="foot plate and ankle strut, kg"
-    )
-    hip_motor_kg: float = Field(
-        1.2, ge=0.0, le=_MAX_PART_KG, description="hip actuator (on the waist frame), kg"
-    )
-    knee_motor_kg: float = Field(
-        1.0, ge=0.0, le=_MAX_PART_KG, description="knee actuator (a point mass at the knee), kg"
-    )
-
-    @model_validator(mode="after")
-    def _limits_within_peaks(self) -> ExoConfig:
-        for joint in ("hip", "knee"):
-            limit = getattr(self, f"{joint}_design_limit_nm")
-            peak = getattr(self, f"{joint}_peak_torque_nm")
-            if limit > peak:
-                raise ValueError(
-                    f"{joint}_design_limit_nm ({limit}) must not exceed "
-                    f"{joint}_peak_torque_nm ({peak}): the motor could never reach its limit"
-                )
-        return self
-
-    @property
-    def motor_peaks_nm(self) -> tuple[float, float, float, float]:
-        """Hardware peak of each motor [left hip, left knee, right hip, right knee], N·m."""
-        return (self.hip_peak_torque_nm, self.knee_peak_torque_nm) * 2
-
-    @property
-    def motor_limits_nm(self) -> tuple[float, float, float, float]:
-        """Design limit of each motor [left hip, left knee, right hip, right knee], N·m."""
-        return (self.hip_design_limit_nm, self.knee_design_limit_nm) * 2
-
-
-class AnkleConfig(Section):
-    """The passive ankle of the exoskeleton (no motor): a spring-damper about neutral."""
-
-    stiffness_nm_per_rad: float = Field(
-        20.0, ge=0.0, le=2000.0, description="spring about 0°, N·m/rad"
-    )
-    damping_nm_s_per_rad: float = Field(
-        1.0, ge=0.0, le=200.0, description="viscous damping, N·m·s/rad"
-    )
-    range_deg: Range = Field((-20.0, 45.0), description="dorsiflexion stops, deg (Table 3)")
-
-    @model_validator(mode="after")
-    def _valid_range(self) -> AnkleConfig:
-        check_range("range_deg", self.range_deg, -90.0, 90.0)
-        return self
-
-    @property
-    def range_rad(self) -> Range:
-        """Dorsiflexion stops, rad."""
-        return (math.radians(self.range_deg[0]), math.radians(self.range_deg[1]))
 
 
 class JointImpairmentConfig(Section):
@@ -290,6 +196,20 @@ class GaitConfig(Section):
         le=3.0,
         description="s; None: the preset's stride (adults walk 0.9-1.6 s strides, slower after "
         "stroke)",
+    )
+    stride_time_cv: float = Field(
+        0.02,
+        ge=0.0,
+        le=0.1,
+        description="stride-to-stride variability of the wearer's stride time, coefficient "
+        "of variation (healthy adults 0.01-0.03; exo_rl.envs.reference.gait_clock); v0: 0",
+    )
+    amplitude_cv: float = Field(
+        0.02,
+        ge=0.0,
+        le=0.2,
+        description="stride-to-stride variability of the amplitude of its joints' excursions, "
+        "coefficient of variation; v0: 0",
     )
 
 

@@ -10,7 +10,8 @@ its results stay reproducible.
 - v0: the first version.
 - v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls from
   heel to toes and two feet share the weight by the gait's phase, a softer foot contact, the
-  knee's servo reference floored before the extension stop, a neural feedback delay.
+  knee's servo reference floored before the extension stop, a neural feedback delay, and
+  stride-to-stride variability of the wearer's stride time and amplitude.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("sim", "contact_damping_ratio"): 1.0,
         ("neural", "feedback_delay_s"): 0.0,
         ("neural", "knee_floor_deg"): None,
+        ("gait", "stride_time_cv"): 0.0,
+        ("gait", "amplitude_cv"): 0.0,
     },
     1: {},
 }

@@ -91,7 +91,7 @@ from exo_rl.envs.episode import fill_constants
 from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
-from exo_rl.envs.reference import gait_coefficients
+from exo_rl.envs.reference import gait_clock, gait_coefficients
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
@@ -106,7 +106,10 @@ _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
     f"raw_{name}" for name in TERM_NAMES
 )
 # Every key of a step's info, in the order step() fills them.
-_INFO_KEYS = (*_TERM_KEYS, "exo_torque_nm", "physics_error", "failure", "time_s", "impaired_side")
+_INFO_KEYS = (
+    *_TERM_KEYS,
+    *("exo_torque_nm", "physics_error", "failure", "time_s", "gait_time_s", "impaired_side"),
+)
 _ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _PHYSICS_ERRORS = (kernels.WARNING, kernels.NON_FINITE)  # statuses that end with "instability"
 UNSTABLE_TIMESTEP = "unstable_timestep"  # info["physics_error"] of a step too long for the model
@@ -154,6 +157,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.render_mode = render_mode
         self.gait = reference_gait(self.cfg)
         self._gait_rows = gait_coefficients(self.gait)
+        self._clock = np.zeros((0, 3))  # the wearer's strides; reset() draws an episode's
         self._base_torque = base_torque
         # The base's table as the kernel reads it (an empty table without a base).
         no_base = (np.zeros(1), np.zeros((1, 2)))
@@ -240,7 +244,12 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Per-episode constants of the kernels from the current physics and impairment."""
         p, cfg = self.physics, self.cfg
         self.wearer_controller = WearerController(
-            self.gait, p.impairment, p.quantities.servo_lead_s, p.quantities.servo_kp
+            self.gait,
+            p.impairment,
+            p.quantities.servo_lead_s,
+            p.quantities.servo_kp,
+            self._gait_rows,
+            self._clock,
         )
         fill_constants(
             self._constants[0],
@@ -269,15 +278,26 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         if impairment != self.physics.impairment:
             self.physics = Physics(self.cfg, self.gait, impairment)
             self._close_renderer()
-        self._start_episode()
         phase = (options or {}).get("phase")
         phase = float(self.np_random.uniform()) if phase is None else float(phase)
-        self._t = phase * self.gait.period_s
+        start = phase * self.gait.period_s
+        gait, period = self.cfg.gait, self.gait.period_s
+        ahead = max(self._lookahead, default=0.0) + self.cfg.neural.feedback_delay_s + period
+        self._clock = gait_clock(
+            period,
+            start + self.cfg.sim.episode_duration_s + ahead,
+            gait.stride_time_cv,
+            gait.amplitude_cv,
+            self.np_random,
+        )
+        self._start_episode()
+        self._t = start
         self.physics.reset(self._t)
         obs = np.empty(self._obs_size, np.float32)
         kernels.first_observation(
             self._constants,
             self._gait_rows,
+            self._clock,
             self._lookahead,
             self._obs_low,
             self._obs_high,
@@ -301,10 +321,19 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             if not np.all(np.isfinite(a)):
                 raise ValueError(f"action must be finite, got {a.tolist()}")
             return self._failed_step(UNSTABLE_TIMESTEP)
-        c, gait = self._constants, self._gait_rows
+        c, gait, clock = self._constants, self._gait_rows, self._clock
         state, last_obs = self._state, self._last_obs
         if not kernels.control(
-            c, gait, state, a, *self._base, last_obs, self._t, *self._control_data, self._delay_line
+            c,
+            gait,
+            clock,
+            state,
+            a,
+            *self._base,
+            last_obs,
+            self._t,
+            *self._control_data,
+            self._delay_line,
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
@@ -313,7 +342,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         obs = np.empty(self._obs_size, np.float32)
         terms = self._terms
         status = kernels.observe(
-            *(c, gait, self._lookahead, self._obs_low, self._obs_high, self._state, self._t),
+            *(c, gait, clock, self._lookahead, self._obs_low, self._obs_high, self._state),
+            self._t,
             *self._observe_data,
             obs,
             terms,
@@ -324,7 +354,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         values = terms.tolist()
         failure = "" if status == kernels.OK else self._failure(status)
         info_values: list[Any] = values[kernels.WEIGHTED : kernels.TORQUE]
-        info_values += (terms[kernels.TORQUE :].copy(), "", failure, self._t, self._side)
+        tau = self.wearer_controller.gait_time(self._t)
+        info_values += (terms[kernels.TORQUE :].copy(), "", failure, self._t, tau, self._side)
         info: dict[str, Any] = dict(zip(_INFO_KEYS, info_values, strict=True))
         if self.render_mode == "human":
             self.render()
@@ -354,12 +385,17 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             physics_error=error,
             failure="instability",
             time_s=self._t,
+            gait_time_s=self.wearer_controller.gait_time(self._t),
             impaired_side=self.physics.impairment.side,
         )
         return self._last_obs.copy(), 0.0, True, False, info
 
     def _info_at_reset(self) -> dict[str, Any]:
-        return {"impaired_side": self.physics.impairment.side, "time_s": self._t}
+        return {
+            "impaired_side": self.physics.impairment.side,
+            "time_s": self._t,
+            "gait_time_s": self.wearer_controller.gait_time(self._t),
+        }
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame ("rgb_array") or a window update ("human")."""

@@ -15,6 +15,7 @@ independent numpy oracle or MuJoCo (``tests/envs/test_kernels.py``):
 step part                      compiled definition
 =============================  ==========================================================
 reference angles, velocities   :func:`exo_rl.envs.reference.joint_reference`
+on the wearer's gait clock     :func:`exo_rl.envs.reference.gait_time`, ``varied_reference``
 foot contacts                  :func:`exo_rl.envs.physics.foot_contacts`
 support feedforward            :func:`exo_rl.envs.support.support_torques`
 its centre of pressure         :func:`exo_rl.envs.support.centre_of_pressure`
@@ -46,7 +47,7 @@ from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.feedforward import motor_torques, observed_phase, residual_action, torque_action
 from exo_rl.envs.observations import write_observation
 from exo_rl.envs.physics import foot_contacts
-from exo_rl.envs.reference import joint_reference
+from exo_rl.envs.reference import gait_time, varied_reference
 from exo_rl.envs.rewards import (
     action_rate_l2,
     combine,
@@ -167,6 +168,7 @@ Records = NDArray[np.void]  # a one-record array of CONSTANTS or STATE
 def control(
     constants: Records,
     gait: FloatArray,
+    clock: FloatArray,
     state: Records,
     action: NDArray[np.floating[Any]],
     base_phase: FloatArray,
@@ -236,10 +238,10 @@ def control(
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     cop = np.empty((2, 3))
-    t_acts = t + p.delay_s
-    centre_of_pressure(p, t_acts, site_xpos, geom_xpos, cop)
+    tau_acts = gait_time(clock, p.period_s, t + p.delay_s)[0]
+    centre_of_pressure(p, tau_acts, site_xpos, geom_xpos, cop)
     support_torques(
-        p, t_acts, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, feedback
+        p, tau_acts, qfrc_bias, qfrc_passive, cop, site_xpos, xanchor, xaxis, contacts, feedback
     )
     for k in range(N_LEG):
         feedback[N_LEG + k] = resistance_torque(
@@ -253,9 +255,9 @@ def control(
             p.rom_stiffness,
         )
     acting = _delayed(p, s, delay_line, feedback)
-    t_mid = t + 0.5 * p.dt_s
+    at_mid = gait_time(clock, p.period_s, t + 0.5 * p.dt_s)
     for k in range(N_LEG):
-        q_ref, qd_ref = joint_reference(gait, k, t_mid)
+        q_ref, qd_ref = varied_reference(gait, k, at_mid)
         q_ref, qd_ref = floored_reference(q_ref, qd_ref, p.reference_floor[k], p.floor_width)
         u = servo_target(q_ref, qd_ref, p.lead_s[k], acting[k], p.healthy_kp[k])
         ctrl[p.servo_actuator[k]] = u
@@ -300,6 +302,7 @@ def _delayed(p: Record, s: Record, line: FloatArray, now: FloatArray) -> FloatAr
 def first_observation(
     constants: Records,
     gait: FloatArray,
+    clock: FloatArray,
     lookahead: FloatArray,
     low: Float32Array,
     high: Float32Array,
@@ -314,7 +317,9 @@ def first_observation(
     p: Record = constants[0]
     contacts, action = np.zeros(2), np.zeros(N_MOTOR)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
-    write_observation(p, gait, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, obs)
+    write_observation(
+        p, gait, clock, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, obs
+    )
 
 
 @compiled
@@ -322,6 +327,7 @@ def _reward(
     p: Record,
     s: Record,
     gait: FloatArray,
+    clock: FloatArray,
     t: float,
     qpos: FloatArray,
     actuator_force: FloatArray,
@@ -330,9 +336,10 @@ def _reward(
     """Writes the exo torques, the raw and weighted terms and the reward into ``terms``."""
     n = p.n_actions
     q, q_ref = np.empty(N_MOTOR), np.empty(N_MOTOR)
+    at = gait_time(clock, p.period_s, t)
     for m in range(N_MOTOR):
         q[m] = qpos[p.qpos[MOTOR_JOINT[m]]]
-        q_ref[m] = joint_reference(gait, MOTOR_JOINT[m], t)[0]
+        q_ref[m] = varied_reference(gait, MOTOR_JOINT[m], at)[0]
         terms[TORQUE + m] = actuator_force[p.exo_actuator[m]] * p.exo_gear[m]
     torque = np.empty(n)  # of the actuated motors, in action order
     for i in range(n):
@@ -350,6 +357,7 @@ def _reward(
 def observe(
     constants: Records,
     gait: FloatArray,
+    clock: FloatArray,
     lookahead: FloatArray,
     low: Float32Array,
     high: Float32Array,
@@ -385,8 +393,10 @@ def observe(
             return NON_FINITE
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
-    write_observation(p, gait, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs)
-    _reward(p, s, gait, t, qpos, actuator_force, terms)
+    write_observation(
+        p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs
+    )
+    _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
     for i in range(p.n_actions):
         s.previous_action[i] = s.action[i]
     for k in range(N_LEG):

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.envs.compiled import Record, compiled
-from exo_rl.envs.reference import joint_reference
+from exo_rl.envs.reference import gait_time, varied_reference
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 FloatArray = NDArray[np.float64]
@@ -89,6 +89,7 @@ def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) ->
 def write_observation(
     p: Record,
     gait: FloatArray,
+    clock: FloatArray,
     lookahead: FloatArray,
     low: Float32Array,
     high: Float32Array,
@@ -106,6 +107,8 @@ def write_observation(
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
             addresses, where each part starts, the action count, the gait period).
         gait: the gait's rows (:func:`exo_rl.envs.reference.gait_coefficients`).
+        clock: the wearer's strides (:func:`exo_rl.envs.reference.gait_clock`): the phase
+            and the reference are on its gait clock.
         lookahead: the look-ahead times of the reference angles, s.
         low: the layout's lower bounds.
         high: its upper bounds.
@@ -126,12 +129,15 @@ def write_observation(
         values[p.obs_pelvis_velocity] = qvel[p.pelvis_tx_dof]
     if p.pelvis_tz_dof >= 0:
         values[p.obs_pelvis_velocity + 1] = qvel[p.pelvis_tz_dof]
-    phase = 2.0 * math.pi * ((t / p.period_s) % 1.0)
+    tau = gait_time(clock, p.period_s, t)[0]
+    phase = 2.0 * math.pi * ((tau / p.period_s) % 1.0)
     values[p.obs_phase], values[p.obs_phase + 1] = math.sin(phase), math.cos(phase)
     for i in range(lookahead.shape[0] + 1):
-        ti = t if i == 0 else t + lookahead[i - 1]
+        at = gait_time(clock, p.period_s, t if i == 0 else t + lookahead[i - 1])
         for m in range(N_MOTOR):
-            values[p.obs_reference + N_MOTOR * i + m] = joint_reference(gait, MOTOR_JOINT[m], ti)[0]
+            values[p.obs_reference + N_MOTOR * i + m] = varied_reference(gait, MOTOR_JOINT[m], at)[
+                0
+            ]
     values[p.obs_contact], values[p.obs_contact + 1] = contacts[0], contacts[1]
     for i in range(p.n_actions):
         values[p.obs_action + i] = action[i]

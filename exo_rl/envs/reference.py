@@ -62,3 +62,79 @@ def joint_reference(gait: FloatArray, k: int, t: float) -> tuple[float, float]:
         qd += n * omega * (b * cn - a * sn)
         cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
     return q, qd
+
+
+# A stride's time and amplitude are drawn within this many standard deviations of nominal.
+MAX_DEVIATIONS = 3.0
+
+
+def gait_clock(
+    period_s: float,
+    until_s: float,
+    stride_time_cv: float,
+    amplitude_cv: float,
+    rng: np.random.Generator,
+) -> FloatArray:
+    """The wearer's strides of one episode: rows [start, stride time, amplitude], (n, 3).
+
+    Stride-to-stride variability: each stride (right heel strike to the next) has its own
+    time, nominal × (1 + stride_time_cv · z), and amplitude of every joint's excursion about
+    its mean, 1 + amplitude_cv · z' (z, z' standard normal within ±:data:`MAX_DEVIATIONS`):
+    healthy adults walk with a stride-time coefficient of variation of about 1-3 %, more
+    after a stroke or in older age (Hausdorff et al. 1997, J Appl Physiol 82:262). The first
+    stride (from time 0, the reference heel strike before the episode's start) is nominal,
+    as is the second's amplitude, so that the episode starts on the reference; the rows
+    cover ``until_s``. No variability (both cv 0): no rows (:func:`gait_time` is then the
+    identity).
+    """
+    if stride_time_cv == 0.0 and amplitude_cv == 0.0:
+        return np.zeros((0, 3))
+    rows = [(0.0, period_s, 1.0)]
+    while rows[-1][0] + rows[-1][1] <= until_s:
+        z = np.clip(rng.standard_normal(2), -MAX_DEVIATIONS, MAX_DEVIATIONS)
+        start = rows[-1][0] + rows[-1][1]
+        amplitude = 1.0 if len(rows) == 1 else 1.0 + amplitude_cv * float(z[1])
+        rows.append((start, period_s * (1.0 + stride_time_cv * float(z[0])), amplitude))
+    return np.array(rows, dtype=np.float64)
+
+
+@compiled
+def gait_time(clock: FloatArray, period_s: float, t: float) -> tuple[float, float, float, float]:
+    """The wearer's gait clock at time ``t`` (s): (τ, dτ/dt, a, da/dt).
+
+    τ, the gait time, s: i · T + T (t - S_i) / T_i in stride i (start S_i, time T_i, T the
+    nominal stride), so that τ passes the reference's heel strikes at the wearer's own;
+    a, the amplitude of the joints' excursions, from stride i's A_i at its start to the
+    next stride's at its end, linearly. Without rows (no variability), (t, 1, 1, 0); beyond
+    the last row, nominal strides.
+    """
+    n = clock.shape[0]
+    if n == 0:
+        return t, 1.0, 1.0, 0.0
+    i = max(int(np.searchsorted(clock[:, 0], t, side="right")) - 1, 0)
+    start, stride, amplitude = clock[i, 0], clock[i, 1], clock[i, 2]
+    if t >= start + stride:  # past the rows: nominal strides
+        end = start + stride
+        return (i + 1) * period_s + (t - end), 1.0, clock[n - 1, 2], 0.0
+    following = clock[i + 1, 2] if i + 1 < n else amplitude
+    u = (t - start) / stride
+    a_rate = (following - amplitude) / stride
+    return period_s * (i + u), period_s / stride, amplitude + u * (following - amplitude), a_rate
+
+
+@compiled
+def varied_reference(
+    gait: FloatArray, k: int, clock_at: tuple[float, float, float, float]
+) -> tuple[float, float]:
+    """(angle, velocity) of leg joint ``k`` on the wearer's gait clock ``clock_at``.
+
+    ``clock_at`` is :func:`gait_time`'s (τ, dτ/dt, a, da/dt): the angle a0 + a (q(τ) - a0)
+    about the joint's mean a0, its velocity by the chain rule. The nominal clock (1, 0 for
+    the rates, a = 1) gives :func:`joint_reference` at τ itself.
+    """
+    tau, rate, a, a_rate = clock_at
+    q, qd = joint_reference(gait, k, tau)
+    if rate == 1.0 and a == 1.0 and a_rate == 0.0:
+        return q, qd
+    mean = gait[k, 2]
+    return mean + a * (q - mean), a * qd * rate + a_rate * (q - mean)

@@ -29,8 +29,9 @@ from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.envs.compiled import compiled
+from exo_rl.envs.reference import gait_time, varied_reference
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import JOINTS, SIDES
+from exo_rl.names import JOINTS, N_LEG, SIDES
 from exo_rl.sim.plan import MIN_SERVO_STRENGTH
 from exo_rl.sim.pose import reference_angles
 
@@ -46,6 +47,8 @@ class WearerController:
         impairment: ImpairmentSample,
         servo_lead_s: FloatArray,
         servo_kp: FloatArray,
+        gait_rows: FloatArray,
+        clock: FloatArray,
     ) -> None:
         """Prepares the controller.
 
@@ -54,8 +57,13 @@ class WearerController:
             impairment: this episode's impairment.
             servo_lead_s: k_v / k_p of each servo, s, shape (2, 3).
             servo_kp: k_p of each servo, N·m/rad, shape (2, 3).
+            gait_rows: the gait as the compiled step reads it
+                (:func:`exo_rl.envs.reference.gait_coefficients`).
+            clock: the episode's strides (:func:`exo_rl.envs.reference.gait_clock`).
         """
         self.gait = gait
+        self.gait_rows = gait_rows
+        self.clock = clock
         self.impairment = impairment
         self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
         self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
@@ -65,8 +73,22 @@ class WearerController:
         self.healthy_kp = self.servo_kp / np.maximum(strength, MIN_SERVO_STRENGTH)
 
     def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint]."""
-        return reference_angles(self.gait, t)
+        """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint].
+
+        On the episode's gait clock (:func:`exo_rl.envs.reference.varied_reference`, what
+        the compiled step runs); without stride variability, the gait's own.
+        """
+        if self.clock.shape[0] == 0:
+            return reference_angles(self.gait, t)
+        at = gait_time(self.clock, self.gait.period_s, t)
+        q, qd = np.zeros((len(SIDES), len(JOINTS))), np.zeros((len(SIDES), len(JOINTS)))
+        for k in range(N_LEG):
+            q.flat[k], qd.flat[k] = varied_reference(self.gait_rows, k, at)
+        return q, qd
+
+    def gait_time(self, t: float) -> float:
+        """The gait time τ at ``t`` (s): the reference's clock as the wearer walks it."""
+        return float(gait_time(self.clock, self.gait.period_s, t)[0])
 
 
 @compiled

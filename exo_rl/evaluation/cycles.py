@@ -142,16 +142,26 @@ def contact_edges(on: BoolArray, time_s: FloatArray, dt_s: float) -> tuple[Float
 def _clock_events(
     record: EpisodeRecord, side: Side, t_from: float
 ) -> tuple[FloatArray, FloatArray, BoolArray]:
-    """Heel strikes, toe-offs and stance of one leg from the reference clock."""
+    """Heel strikes, toe-offs and stance of one leg from the reference clock.
+
+    The reference's events on the wearer's gait clock (``gait_time_s``), at the times the
+    wearer reaches them.
+    """
     period, lag = record.period_s, HALF_CYCLE if side == "left" else 0.0
     if record.n_steps == 0:
         return np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.bool_)
     t_end = float(record.time_s[-1])
-    first = math.ceil((t_from - TIME_SLACK_S) / period - lag)
-    last = math.floor((t_end + TIME_SLACK_S) / period - lag)
-    strikes = (np.arange(first, last + 1, dtype=np.float64) + lag) * period
-    toe_offs = strikes + record.toe_off_phase * period
-    phase = np.mod(record.time_s / period - lag, 1.0)
+    tau, t = record.gait_time_s, record.time_s
+
+    def at(gait_time: FloatArray) -> FloatArray:  # the times the gait clock shows these
+        return np.asarray(gait_time + np.interp(gait_time, tau, t - tau))
+
+    tau_from, tau_end = float(np.interp(t_from, t, tau)), float(tau[-1])
+    first = math.ceil((tau_from - TIME_SLACK_S) / period - lag)
+    last = math.floor((tau_end + TIME_SLACK_S) / period - lag)
+    strikes_tau = (np.arange(first, last + 1, dtype=np.float64) + lag) * period
+    strikes, toe_offs = at(strikes_tau), at(strikes_tau + record.toe_off_phase * period)
+    phase = np.mod(tau / period - lag, 1.0)
     return (
         strikes,
         toe_offs[toe_offs <= t_end + TIME_SLACK_S],

@@ -117,11 +117,17 @@ def _joint_metrics(
 def _rmse_vs_healthy_deg(
     record: EpisodeRecord, joint: int, window: BoolArray, t_from: float
 ) -> float:
-    """RMS of the impaired leg's angle against the healthy leg's half a period earlier, deg."""
+    """RMS of the impaired leg's angle against the healthy leg's half a cycle earlier, deg.
+
+    Half a cycle of the wearer's gait clock (``gait_time_s``).
+    """
     impaired = SIDES.index(record.impaired_side)
     healthy = 1 - impaired
-    t = record.time_s[window]
-    earlier = t - HALF_CYCLE * record.period_s
+    tau, time_s = record.gait_time_s, record.time_s
+    if not np.any(window):
+        return math.nan
+    earlier_tau = tau[window] - HALF_CYCLE * record.period_s
+    earlier = earlier_tau + np.interp(earlier_tau, tau, time_s - tau)
     valid = earlier >= t_from - TIME_SLACK_S
     if not np.any(valid):
         return math.nan

@@ -28,6 +28,7 @@ MOTORS_PER_SIDE = len(MOTORISED_JOINTS)  # exo_torque_nm's last axis: (hip, knee
 # Shape of one step's value of each per-step field of EpisodeRecord (terms aside).
 STEP_SHAPES: dict[str, tuple[int, ...]] = {
     "time_s": (),
+    "gait_time_s": (),
     "q": (N_SIDES, N_JOINTS),
     "qd": (N_SIDES, N_JOINTS),
     "q_ref": (N_SIDES, N_JOINTS),
@@ -46,8 +47,11 @@ class EpisodeRecord:
     ``[joint]`` (hip, knee, ankle), ``[motor]`` (hip, knee), ``[segment]`` (thigh, shank, foot).
 
     Attributes:
-        time_s: the gait clock after each step, s since a right heel strike of the reference
+        time_s: the env's clock after each step, s since a right heel strike of the reference
             (the episode starts at a random phase, so time_s[0] = t_reset + dt_s), shape (N,).
+        gait_time_s: the wearer's gait clock then, s (``info["gait_time_s"]``): the
+            reference's time as the wearer walks it (its heel strikes at multiples of
+            ``period_s``); ``time_s`` itself without stride-to-stride variability, (N,).
         q: joint angles, rad, shape (N, 2, 3) [step, side, joint].
         qd: joint velocities, rad/s, shape (N, 2, 3).
         q_ref: the reference angles at time_s, rad, shape (N, 2, 3).
@@ -76,6 +80,7 @@ class EpisodeRecord:
     """
 
     time_s: FloatArray
+    gait_time_s: FloatArray
     q: FloatArray
     qd: FloatArray
     q_ref: FloatArray

@@ -53,6 +53,7 @@ class _Buffers:
         t = float(info["time_s"])
         physics, rows = env.physics, self._rows
         rows["time_s"].append(t)
+        rows["gait_time_s"].append(float(info["gait_time_s"]))
         rows["q"].append(physics.joint_angles().copy())
         rows["qd"].append(physics.joint_velocities().copy())
         rows["q_ref"].append(env.wearer_controller.reference(t)[0])

@@ -48,9 +48,10 @@ class WalkError(RuntimeError):
 def walking_config(cfg: EnvConfig, duration_s: float, *, env_control: bool = False) -> EnvConfig:
     """``cfg`` for a recorded walk: healthy and uncapped wearer, one physics step per sample.
 
-    Keeps the wearer, exoskeleton, ankle, support, gait, servo gains and contact settings.
-    With ``env_control``, one sample per control step of ``cfg`` instead (the wearer's
-    controller then runs at the env's rate, as in training).
+    Keeps the wearer, exoskeleton, ankle, support, gait, servo gains and contact settings;
+    the walk is of the mean gait (no stride-to-stride variability). With ``env_control``,
+    one sample per control step of ``cfg`` instead (the wearer's controller then runs at the
+    env's rate, as in training).
     """
     neural = cfg.neural.model_copy(
         update={f"{j}_peak_nm_per_kg": UNCAPPED_PEAK_NM_PER_KG for j in names.JOINTS}
@@ -61,8 +62,14 @@ def walking_config(cfg: EnvConfig, duration_s: float, *, env_control: bool = Fal
         **{**cfg.sim.model_dump(), "control_dt_s": dt, "episode_duration_s": steps * dt}
     )
     impairment = ImpairmentConfig(side="left", hip=_HEALTHY, knee=_HEALTHY, ankle=_HEALTHY)
+    gait = cfg.gait.model_copy(update={"stride_time_cv": 0.0, "amplitude_cv": 0.0})
     return cfg.model_copy(
-        update={"neural": NeuralConfig(**neural.model_dump()), "sim": sim, "impairment": impairment}
+        update={
+            "neural": NeuralConfig(**neural.model_dump()),
+            "sim": sim,
+            "impairment": impairment,
+            "gait": gait,
+        }
     )
 
 

@@ -1,7 +1,8 @@
 import pytest
 from pydantic import ValidationError
 
-from exo_rl.config.env import EnvConfig, ExoConfig, ImpairmentConfig, SimConfig
+from exo_rl.config.env import EnvConfig, ImpairmentConfig, SimConfig
+from exo_rl.config.exo import ExoConfig
 from exo_rl.config.reward import RewardConfig
 
 

@@ -23,7 +23,9 @@ from exo_rl.envs.observations import ObservationLayout
 from exo_rl.envs.physics import Physics
 from exo_rl.envs.support import MIN_STRUT_HEIGHT_M
 from exo_rl.envs.wearer_control import WearerController
+from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, SIDES
+from exo_rl.sim.pose import reference_angles
 
 FloatArray = NDArray[np.float64]
 Float32Array = NDArray[np.float32]
@@ -158,6 +160,38 @@ def floored_reference(
     return floor + width * np.logaddexp(0.0, z), np.asarray(qd) * np.exp(z - np.logaddexp(0.0, z))
 
 
+def gait_time(clock: FloatArray, period_s: float, t: float) -> tuple[float, float, float, float]:
+    """(τ, dτ/dt, a, da/dt) of the wearer's strides ``clock`` (rows start, time, amplitude).
+
+    τ runs one nominal period per stride, a blends a stride's amplitude to the next's.
+    """
+    if len(clock) == 0:
+        return t, 1.0, 1.0, 0.0
+    for i, (start, stride, amplitude) in enumerate(clock):
+        if start <= t < start + stride:
+            following = clock[i + 1][2] if i + 1 < len(clock) else amplitude
+            u = (t - start) / stride
+            tau = period_s * i + period_s * u
+            return (
+                tau,
+                period_s / stride,
+                amplitude + (following - amplitude) * u,
+                (following - amplitude) / stride,
+            )
+    end = clock[-1][0] + clock[-1][1]
+    assert t >= end
+    return period_s * len(clock) + t - end, 1.0, clock[-1][2], 0.0
+
+
+def reference(gait: GaitReference, clock: FloatArray, t: float) -> tuple[FloatArray, FloatArray]:
+    """Reference (q, qd) (2, 3) on the wearer's clock: GaitReference at τ, scaled about the
+    means of its series by the amplitude, velocities by the chain rule."""
+    tau, rate, a, a_rate = gait_time(clock, gait.period_s, t)
+    q, qd = reference_angles(gait, tau)
+    mean = np.array([gait.hip.a0, gait.knee.a0, 0.0 if gait.ankle is None else gait.ankle.a0])
+    return mean + a * (q - mean), a * qd * rate + a_rate * (q - mean)
+
+
 def wearer_command(
     wearer: WearerController,
     t: float,
@@ -171,7 +205,7 @@ def wearer_command(
     ``q``, ``qd`` and ``support_nm`` are the joint angles, velocities and support torques,
     shape (2, 3); ``neural`` the config's (its knee floor).
     """
-    q_ref, qd_ref = (np.array(a) for a in wearer.reference(t))
+    q_ref, qd_ref = reference(wearer.gait, wearer.clock, t)
     if neural.knee_floor_deg is not None:
         knee = JOINTS.index("knee")
         q_ref[:, knee], qd_ref[:, knee] = floored_reference(

@@ -77,6 +77,37 @@ def test_floored_reference_equals_the_definition_and_keeps_off_the_floor():
     assert wearer_control.floored_reference(-1.0, 2.0, -math.inf, width) == (-1.0, 2.0)
 
 
+def test_the_gait_clock_runs_the_wearers_strides():
+    rng = np.random.default_rng(4)
+    period = 1.2
+    clock = reference.gait_clock(period, 60.0, 0.03, 0.05, rng)
+    starts, strides, amplitudes = clock.T
+    assert starts[0] == 0.0 and strides[0] == period and amplitudes[0] == amplitudes[1] == 1.0
+    np.testing.assert_allclose(starts[1:], np.cumsum(strides)[:-1], rtol=1e-12)
+    assert starts[-1] + strides[-1] > 60.0
+    deviations = strides[1:] / period - 1.0
+    assert 0.02 < np.std(deviations) < 0.04 and np.max(np.abs(deviations)) <= 0.09 + 1e-12
+    assert 0.03 < np.std(amplitudes[2:] - 1.0) < 0.07
+    for t in np.concatenate([rng.uniform(0.0, 62.0, 300), starts[:5], [70.0]]):
+        got = reference.gait_time(clock, period, t)
+        np.testing.assert_allclose(got, oracles.gait_time(clock, period, t), rtol=1e-12, atol=1e-12)
+    # τ passes the reference's heel strikes at the wearer's own
+    taus = [reference.gait_time(clock, period, t)[0] for t in starts[:20]]
+    np.testing.assert_allclose(taus, period * np.arange(20), atol=1e-9)
+    # the varied reference against GaitReference at τ (a compiled and a numpy definition)
+    gait = load_gait("opensim_refit")
+    rows = reference.gait_coefficients(gait)
+    for t in rng.uniform(0.0, 60.0, 50):
+        at = reference.gait_time(clock, gait.period_s, t)
+        got = np.array([reference.varied_reference(rows, k, at) for k in range(6)])
+        q, qd = oracles.reference(gait, clock, t)
+        np.testing.assert_allclose(got[:, 0], q.ravel(), rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got[:, 1], qd.ravel(), rtol=1e-9, atol=1e-10)
+    # none: the identity, no rows drawn
+    assert reference.gait_clock(period, 60.0, 0.0, 0.0, rng).shape == (0, 3)
+    assert reference.gait_time(np.zeros((0, 3)), period, 3.7) == (3.7, 1.0, 1.0, 0.0)
+
+
 def test_resistance_kernel_equals_the_definition():
     rng = np.random.default_rng(3)
     for _ in range(300):
@@ -114,13 +145,14 @@ def _contacts_by_loop(env):
     return touching
 
 
-def _support_by_jacobian(env, contacts, cop):
-    """The support feedforward (support.support_torques) with mj_jac and arrays."""
+def _support_by_jacobian(env, contacts, cop, gait_time_s):
+    """The support feedforward (support.support_torques) with mj_jac and arrays, its phase
+    shares at gait time ``gait_time_s``."""
     p, m, d = env.physics, env.model, env.data
     tau = d.qfrc_bias[p.index.dof] - d.qfrc_passive[p.index.dof]
     if contacts.sum() == 0 or p.index.mode == "suspended":
         return tau
-    shares = oracles.support_shares(p, contacts, env._t)
+    shares = oracles.support_shares(p, contacts, gait_time_s)
     jac = np.zeros((3, m.nv))
     for side in np.flatnonzero(contacts):
         strut = d.site_xpos[p.index.site[side, LEG_SITES.index("hip")]] - cop[side]
@@ -130,21 +162,19 @@ def _support_by_jacobian(env, contacts, cop):
     return tau
 
 
-def _cop_compiled(env):
-    """support.centre_of_pressure at the env's time, shape (2, 3)."""
-    cop = np.empty((2, 3))
-    support.centre_of_pressure(
-        env._constants[0], env._t, env.data.site_xpos, env.data.geom_xpos, cop
-    )
+def _cop_compiled(env, gait_time_s):
+    """support.centre_of_pressure at gait time ``gait_time_s``, shape (2, 3)."""
+    cop, d = np.empty((2, 3)), env.data
+    support.centre_of_pressure(env._constants[0], gait_time_s, d.site_xpos, d.geom_xpos, cop)
     return cop
 
 
-def _support_compiled(env, contacts, cop):
+def _support_compiled(env, contacts, cop, gait_time_s):
     """support.support_torques on the current state, shape (6,)."""
     d, tau = env.data, np.empty(6)
     support.support_torques(
         env._constants[0],
-        env._t,
+        gait_time_s,
         *(d.qfrc_bias, d.qfrc_passive, cop, d.site_xpos, d.xanchor, d.xaxis, contacts, tau),
     )
     return tau
@@ -152,9 +182,9 @@ def _support_compiled(env, contacts, cop):
 
 def _observation_by_definition(env, action):
     """The observation built from the array accessors and the oracle's dict-based build."""
-    p, t = env.physics, env._t
+    p, t, gait, clock = env.physics, env._t, env.gait, env.wearer_controller.clock
     times = [t, *(t + np.asarray(env.cfg.observation.lookahead_s))]
-    phase = 2.0 * np.pi * float(env.gait.phase(t))
+    phase = 2.0 * np.pi * float(gait.phase(oracles.gait_time(clock, gait.period_s, t)[0]))
     return oracles.build_observation(
         env.layout,
         {
@@ -164,7 +194,7 @@ def _observation_by_definition(env, action):
             "pelvis_velocity_m_s": p.pelvis_velocity(),
             "gait_phase_sin_cos": np.array([np.sin(phase), np.cos(phase)]),
             "reference_angle_rad": np.concatenate(
-                [env.wearer_controller.reference(ti)[0][:, :2].ravel() for ti in times]
+                [oracles.reference(gait, clock, ti)[0][:, :2].ravel() for ti in times]
             ),
             "foot_contact": _contacts_by_loop(env),
             "previous_action": action,
@@ -180,7 +210,7 @@ def _reward_by_definition(env, motors, action, previous_action):
     exo = cfg.exo
     x = oracles.RewardInputs(
         q=p.joint_angles()[:, :2].ravel(),
-        q_ref=env.wearer_controller.reference(env._t)[0][:, :2].ravel(),
+        q_ref=oracles.reference(env.gait, env.wearer_controller.clock, env._t)[0][:, :2].ravel(),
         joint_weights=weights.ravel(),
         tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
         exo_torque_nm=oracles.exo_torques(p).ravel()[motors],
@@ -249,12 +279,13 @@ def test_steps_equal_the_definitions(case):
         p = env.physics
         contacts = _contacts_by_loop(env)
         np.testing.assert_array_equal(p.foot_contacts(), contacts)
-        cop = oracles.centre_of_pressure(p, env._t)
-        np.testing.assert_allclose(_cop_compiled(env), cop, rtol=0, atol=1e-12)
-        support = _support_by_jacobian(env, contacts, cop)
-        by_applyft = oracles.support_by_applyft(p, contacts, cop, env._t)
+        tau = oracles.gait_time(env.wearer_controller.clock, env.gait.period_s, env._t)[0]
+        cop = oracles.centre_of_pressure(p, tau)
+        np.testing.assert_allclose(_cop_compiled(env, tau), cop, rtol=0, atol=1e-12)
+        support = _support_by_jacobian(env, contacts, cop, tau)
+        by_applyft = oracles.support_by_applyft(p, contacts, cop, tau)
         np.testing.assert_allclose(by_applyft, support, rtol=RTOL, atol=1e-9)
-        compiled_support = _support_compiled(env, contacts, cop).reshape(2, 3)
+        compiled_support = _support_compiled(env, contacts, cop, tau).reshape(2, 3)
         np.testing.assert_allclose(compiled_support, support, rtol=RTOL, atol=1e-9)
         stance_steps += contacts.any()
         servo_target, reflex_torque = oracles.wearer_command(
@@ -315,8 +346,9 @@ def test_the_wearer_feedback_acts_its_delay_late():
     sensed, reflex_steps = [], 0
     for step in range(80):
         contacts = _contacts_by_loop(env)
-        cop = oracles.centre_of_pressure(p, env._t + delay)
-        support = oracles.support_by_applyft(p, contacts, cop, env._t + delay)
+        tau = oracles.gait_time(env.wearer_controller.clock, env.gait.period_s, env._t + delay)[0]
+        cop = oracles.centre_of_pressure(p, tau)
+        support = oracles.support_by_applyft(p, contacts, cop, tau)
         q, qd = p.joint_angles().ravel(), p.joint_velocities().ravel()
         spastic = [
             oracles.resistance_torque(j, a, b) for j, a, b in zip(spastic_only, q, qd, strict=True)

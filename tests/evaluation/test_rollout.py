@@ -41,16 +41,26 @@ def test_real_unassisted_recording(zero_records):
     json.dumps(to_jsonable(aggregate([episode_metrics(r) for r in zero_records])))
 
 
-def test_real_suspended_recording():
-    cfg = EnvConfig(support={"mode": "suspended"})
+@pytest.mark.parametrize("stride_time_cv", [0.0, 0.05])
+def test_real_suspended_recording(stride_time_cv):
+    """Suspended, the cycles are the reference clock's: the stance is the reference's, to
+    the stride variability (the left leg's stance spans two of the clock's strides)."""
+    gait = {"stride_time_cv": stride_time_cv, "amplitude_cv": 0.0}
+    cfg = EnvConfig(support={"mode": "suspended"}, gait=gait)
     (record,) = record_episodes(cfg, None, [2], episode_duration_s=REAL_SECONDS)
     assert record.mode == "suspended" and not record.contact.any()
     assert record.n_steps == round(REAL_SECONDS / DT)
     m = episode_metrics(record)
+    rel = 1e-6 if stride_time_cv == 0.0 else 0.1
     for side in ("left", "right"):
         assert m["legs"][side]["n_cycles"] >= 2
-        assert m["legs"][side]["stance_percent"] == pytest.approx(100 * record.toe_off_phase)
+        stance = m["legs"][side]["stance_percent"]
+        assert stance == pytest.approx(100 * record.toe_off_phase, rel=rel)
         assert np.isfinite(m["legs"][side]["hip"]["peak_torque_nm"]["swing"])
+    if stride_time_cv:
+        period = record.period_s
+        strides = np.diff(record.time_s[1:][np.diff(np.mod(record.gait_time_s, period)) < 0])
+        assert np.std(strides) > 0.01  # the strides vary
 
 
 def test_record_episode_passes_observations_to_the_policy_and_stops_at_max_steps():

@@ -60,6 +60,7 @@ def make_record(
     terms[TERM_NAMES[0]] = reward
     return EpisodeRecord(
         time_s=t,
+        gait_time_s=t,
         q=q,
         qd=np.gradient(q, DT, axis=0),
         q_ref=q_ref,

@@ -10,14 +10,8 @@ from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import ExoskeletonFitError, exo_links, fitting_height_range
 from exo_rl.body.impairment import ImpairmentSample, JointImpairment, healthy, sample_impairment
 from exo_rl.body.planar import composite
-from exo_rl.config.env import (
-    AnkleConfig,
-    EnvConfig,
-    ExoConfig,
-    SimConfig,
-    SupportConfig,
-    WearerConfig,
-)
+from exo_rl.config.env import EnvConfig, SimConfig, SupportConfig, WearerConfig
+from exo_rl.config.exo import AnkleConfig, ExoConfig
 from exo_rl.robot.dynamics import inverse_dynamics
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
 from exo_rl.robot.legs import combined_leg, leg_link_bodies
