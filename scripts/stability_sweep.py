@@ -10,6 +10,7 @@ warnings, the deepest foot penetration (after each control step), the pelvis hei
 standing, and the wall time.
 
     .venv/bin/python scripts/stability_sweep.py [--duration 5] [--timestep 0.002] [--jobs 2]
+        [--version 1]
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from exo_rl.config.env import (
     SupportConfig,
     WearerConfig,
 )
+from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
 from exo_rl.envs.exo_assist import ExoAssistEnv
 
 TABLES = (("de_leva_1996", "male"), ("winter_2009", "male"), ("opensim_gait2354", "male"))
@@ -54,6 +56,7 @@ class Run:
     strength: float
     timestep_s: float
     duration_s: float
+    version: int = LATEST_VERSION
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,7 @@ def wearers() -> list[WearerConfig]:
 def simulate(run: Run) -> Result:
     weak = JointImpairmentConfig(strength=(run.strength, run.strength))
     cfg = EnvConfig(
+        version=run.version,
         wearer=run.wearer,
         support=SupportConfig(mode=run.mode, body_weight_support=run.support),
         sim=SimConfig(timestep_s=run.timestep_s),
@@ -112,11 +116,11 @@ def simulate(run: Run) -> Result:
     return Result(run, warnings, depth, (low, high), wall, iterations / steps)
 
 
-def cases(timestep_s: float, duration_s: float) -> list[Run]:
+def cases(timestep_s: float, duration_s: float, version: int = LATEST_VERSION) -> list[Run]:
     out = []
     for wearer, mode, strength in itertools.product(wearers(), MODES, STRENGTHS):
         for support in SUPPORTS if mode != "suspended" else (0.0,):
-            out.append(Run(wearer, mode, support, strength, timestep_s, duration_s))
+            out.append(Run(wearer, mode, support, strength, timestep_s, duration_s, version))
     return out
 
 
@@ -161,8 +165,15 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=5.0, help="simulated s per run")
     parser.add_argument("--timestep", type=float, default=0.002, help="physics step, s")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    parser.add_argument(
+        "--version",
+        type=int,
+        default=LATEST_VERSION,
+        choices=sorted(VERSION_DEFAULTS),
+        help="env version whose dynamics are swept",
+    )
     args = parser.parse_args()
-    runs = cases(args.timestep, args.duration)
+    runs = cases(args.timestep, args.duration, args.version)
     start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(simulate, runs, chunksize=8))

@@ -333,21 +333,35 @@ class EnvConfig(Section):
     @model_validator(mode="before")
     @classmethod
     def _version_defaults(cls, data: object) -> object:
-        """Fills the keys of an older version's dynamics that ``data`` does not set."""
+        """Fills an older version's keys that ``data`` leaves out; checks those it sets.
+
+        They may only repeat the version's values: an older version is fixed.
+        """
         if not isinstance(data, dict):
             return data
         version = data.get("version", LATEST_VERSION)
-        known = type(version) is int
-        table = next((t for v, t in VERSION_DEFAULTS.items() if known and v == version), None)
-        if not table:  # the latest, or not a version (the field's validation says so)
+        table = next((t for v, t in VERSION_DEFAULTS.items() if v == version), None)
+        if type(version) is not int or table is None:  # 1.0, True or "1" are not versions
+            raise ValueError(f"version must be one of {sorted(VERSION_DEFAULTS)}, got {version!r}")
+        if not table:  # the latest
             return data
         data = dict(data)
         for (section, key), value in table.items():
             part = data.get(section, {})
-            if isinstance(part, Section) and key not in part.model_fields_set:
+            if isinstance(part, Section):
+                given = getattr(part, key) if key in part.model_fields_set else value
                 data[section] = part.model_copy(update={key: value})
-            elif isinstance(part, dict) and key not in part:
+            elif isinstance(part, dict):
+                given = part.get(key, value)
                 data[section] = {**part, key: value}
+            else:
+                continue  # not a section: its validation says so
+            if given != value:
+                raise ValueError(
+                    f"{section}.{key} is {given!r}, but env.version {version} is fixed at "
+                    f"{value!r}: leave the key out (configs/v{version}.yaml sets the version's "
+                    f"values), or set env.version: {LATEST_VERSION} to choose it"
+                )
         return data
 
     @model_validator(mode="after")

@@ -294,6 +294,50 @@ def comparison(walk: Reactions, trial: Reactions) -> dict[str, float]:
     return out
 
 
+@dataclass(frozen=True)
+class Measured:
+    """The healthy overground walk of a config beside the trial (:func:`measure`).
+
+    Attributes:
+        figures: :func:`comparison`'s, the deepest foot penetration after settling
+            (``max_penetration_mm``), and the contact walk's peak hip and knee torques, the
+            trial's and their ratios (``hip_peak_torque_nm``, ``trial_hip_peak_torque_nm``,
+            ``hip_peak_torque_ratio``, the same for the knee).
+        walk: the walk's reactions.
+        trial: the trial's.
+    """
+
+    figures: dict[str, float]
+    walk: Reactions
+    trial: Reactions
+
+
+def measure(
+    cfg: EnvConfig, data_dir: Path, duration_s: float, *, env_control: bool = False
+) -> Measured:
+    """Walks ``cfg``'s wearer healthy overground (:func:`healthy_overground`), measured.
+
+    Args:
+        cfg: the env config.
+        data_dir: the OpenSim trial's folder.
+        duration_s: simulated walk, s (the first :data:`SETTLE_S` left out).
+        env_control: the wearer's controller at the env's control step (:func:`record_walk`).
+    """
+    trial = trial_reactions(data_dir)
+    walk_cfg = healthy_overground(cfg)
+    samples = record_walk(walk_cfg, duration_s, env_control=env_control)
+    walk = walk_reactions(samples)
+    figures = comparison(walk, trial)
+    settled = samples.time_s >= SETTLE_S
+    figures["max_penetration_mm"] = 1000.0 * float(np.max(samples.penetration_m[settled]))
+    walked, inverse = walk_peak_torques(walk_cfg, duration_s), trial_peak_torques(data_dir)
+    for j, joint in enumerate(("hip", "knee")):
+        figures[f"{joint}_peak_torque_nm"] = float(np.max(walked[:, j]))
+        figures[f"trial_{joint}_peak_torque_nm"] = float(np.max(inverse[:, j]))
+        figures[f"{joint}_peak_torque_ratio"] = float(np.max(walked[:, j]) / np.max(inverse[:, j]))
+    return Measured(figures, walk, trial)
+
+
 def plot_reactions(walk: Reactions, trial: Reactions, path: Path) -> None:
     """Writes the figure of the reactions to ``path`` (PNG).
 
@@ -384,21 +428,10 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as error:
         print(f"{prog}: error: --out {args.out}: {error}", file=sys.stderr)
         return 2
-    trial = trial_reactions(data)
-    cfg = healthy_overground(run.env)
-    samples = record_walk(cfg, args.seconds, env_control=args.env_control)
-    walk = walk_reactions(samples)
-    figures = comparison(walk, trial)
-    settled = samples.time_s >= SETTLE_S
-    figures["max_penetration_mm"] = 1000.0 * float(np.max(samples.penetration_m[settled]))
-    walked, measured = walk_peak_torques(cfg, args.seconds), trial_peak_torques(data)
-    for j, joint in enumerate(("hip", "knee")):
-        figures[f"{joint}_peak_torque_nm"] = float(np.max(walked[:, j]))
-        figures[f"trial_{joint}_peak_torque_nm"] = float(np.max(measured[:, j]))
-        figures[f"{joint}_peak_torque_ratio"] = float(np.max(walked[:, j]) / np.max(measured[:, j]))
-    for name, value in figures.items():
+    measured = measure(run.env, data, args.seconds, env_control=args.env_control)
+    for name, value in measured.figures.items():
         print(f"{name:28s} {value:8.3f}")
-    plot_reactions(walk, trial, out / "ground_reactions.png")
+    plot_reactions(measured.walk, measured.trial, out / "ground_reactions.png")
     print(f"wrote {out / 'ground_reactions.png'}")
     return 0
 

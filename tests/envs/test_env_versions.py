@@ -1,17 +1,22 @@
 """Env versions: each id builds its version's dynamics, and a config says which it is."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 import exo_rl.envs  # noqa: F401  (registers the ids)
-from exo_rl.config.env import EnvConfig
-from exo_rl.config.loader import dump_run_config
+from exo_rl.config.env import EnvConfig, NeuralConfig
+from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
 from exo_rl.envs import ENV_ID, env_id
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.run_folder import CONFIG_FILE, saved_config
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
 def _value(cfg: EnvConfig, section: str, key: str) -> object:
@@ -40,11 +45,24 @@ def test_an_id_refuses_a_config_of_another_version():
         gym.make(ENV_ID, config=EnvConfig(version=0))
 
 
-def test_keys_a_config_sets_win_over_its_version():
-    cfg = EnvConfig(version=0, support={"centre_of_pressure": "rolling"})
-    assert cfg.support.centre_of_pressure == "rolling"
+def test_an_older_versions_keys_are_fixed():
+    cfg = EnvConfig(version=0, support={"centre_of_pressure": "sole"})  # its own value: fine
     assert cfg.support.weight_share == "equal"  # v0's, not set
     assert cfg.sim.contact_time_constant_s == pytest.approx(0.005)
+    with pytest.raises(ValidationError, match=r"support.centre_of_pressure is 'rolling', but"):
+        EnvConfig(version=0, support={"centre_of_pressure": "rolling"})
+    with pytest.raises(ValidationError, match=r"env.version 0 is fixed at 0.0: .*v0.yaml"):
+        EnvConfig(version=0, neural=NeuralConfig(feedback_delay_s=0.04))
+    # the latest chooses freely
+    assert EnvConfig(support={"centre_of_pressure": "sole"}).support.centre_of_pressure == "sole"
+
+
+def test_the_v0_config_file_is_v0_and_base_is_v1():
+    v0 = load_run_config(CONFIGS / "v0.yaml").env
+    assert v0 == EnvConfig(version=0, **{k: getattr(v0, k) for k in ("wearer", "exo", "reward")})
+    assert load_run_config(CONFIGS / "base.yaml").env == EnvConfig()
+    with pytest.raises(ConfigError, match=r"env.version 0 is fixed"):
+        load_run_config(CONFIGS / "base.yaml", ["env.version=0"])
 
 
 def test_a_version_is_its_table_of_keys():
@@ -69,16 +87,14 @@ def test_a_version_is_its_table_of_keys():
 
 
 def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
-    text = dump_run_config(RunConfig())
-    lines = [line for line in text.splitlines() if not line.strip().startswith("version:")]
-    assert len(lines) == len(text.splitlines()) - 1
-    for key in ("feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg"):
-        lines = [line for line in lines if not line.strip().startswith(f"{key}:")]
+    """A run folder of before versions: its config.yaml has no env.version and no v1 keys."""
+    text = dump_run_config(RunConfig(env=EnvConfig(version=0)))
+    new_keys = ("version", "feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg")
+    new_keys += ("stride_time_cv", "amplitude_cv")
+    lines = [line for line in text.splitlines() if line.strip().split(":")[0] not in new_keys]
+    assert len(lines) == len(text.splitlines()) - len(new_keys)
     (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
     old = saved_config(tmp_path)
-    assert old.env.version == 0
-    assert old.env.neural.feedback_delay_s == 0.0 and old.env.neural.knee_floor_deg is None
-    # the keys it holds are its own (here v1's values, written out)
-    assert old.env.support.centre_of_pressure == "rolling"
-    (tmp_path / CONFIG_FILE).write_text(text)
+    assert old.env == EnvConfig(version=0)
+    (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
     assert saved_config(tmp_path).env.version == 1

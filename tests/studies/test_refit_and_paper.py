@@ -1,4 +1,5 @@
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -117,7 +118,14 @@ def test_paper_command_writes_report_and_figures(tmp_path, opensim_dir):
     assert "## 5. MuJoCo: the unloaded run" in report and "## 6. MuJoCo: the loaded run" in report
     assert "| stance range, hip (N·m) | -208..295 |" in report
     assert "OpenSim trial (measured GRF)" in report
-    figures = ("gait_curves.png", "swing_leg_torques.png", "unloaded_run.png")
+    assert "## 7. The wearer's own walk overground, beside the OpenSim trial" in report
+    assert re.search(r"\| vertical peak, left \(BW\) \| ≤ 1.3 \| \d+\.\d+ \| 1\.\d+ \|", report)
+    figures = (
+        "gait_curves.png",
+        "swing_leg_torques.png",
+        "unloaded_run.png",
+        "ground_reactions.png",
+    )
     for figure in (*figures, "loaded_run_opensim_refit.png", "loaded_run_paper.png"):
         assert (tmp_path / "figures" / figure).stat().st_size > 10_000
     assert report in proc.stdout
@@ -130,6 +138,7 @@ def test_report_without_the_trial_says_so(tmp_path):
     assert "swing hip" in report.markdown
     assert "## 6. MuJoCo: the loaded run" in report.markdown  # computed without the trial
     assert "measured inverse dynamics (" not in report.markdown
+    assert "No OpenSim trial found: the comparison needs its ground reactions." in report.markdown
     assert report.path.read_text() == report.markdown
 
 

@@ -3,7 +3,8 @@
 Title and provenance here; the sections, each Markdown with its figures, from
 :mod:`~exo_rl.studies.paper.kinematics_report` (1), :mod:`~exo_rl.studies.paper.gait_report`
 (2), :mod:`~exo_rl.studies.paper.dynamics_report` (3, 4),
-:mod:`~exo_rl.studies.paper.simulation` (5) and :mod:`~exo_rl.studies.paper.loaded_report` (6).
+:mod:`~exo_rl.studies.paper.simulation` (5), :mod:`~exo_rl.studies.paper.loaded_report` (6) and
+:mod:`~exo_rl.studies.paper.overground_report` (7).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from exo_rl.studies.paper.dynamics_report import torque_section, trial_id_sectio
 from exo_rl.studies.paper.gait_report import gait_section
 from exo_rl.studies.paper.kinematics_report import kinematics_section
 from exo_rl.studies.paper.loaded_report import loaded_section
+from exo_rl.studies.paper.overground_report import overground_section
 from exo_rl.studies.paper.simulation import unloaded_section
 
 
@@ -51,6 +53,7 @@ def write_paper_report(out_dir: Path, data_dir: Path | None) -> Report:
     sections = [header(), kinematics_section(), gait_section(data_dir, figures)]
     sections += [torque_section(figures, data_dir), trial_id_section(data_dir)]
     sections += [unloaded_section(figures), loaded_section(figures, data_dir)]
+    sections += [overground_section(figures, data_dir)]
     markdown = "\n\n".join(sections) + "\n"
     path = out_dir / "report.md"
     path.write_text(markdown, encoding="utf-8")

@@ -1,0 +1,21 @@
+# ExoAssist-v0's dynamics (exo_rl/config/versions.py), for results of the first env version:
+# the support synergy's force at a fixed point under the ankle, equal shares over double
+# support, the stiff foot contact, no neural delay, no knee floor, no stride variability.
+# A key below may only hold v0's value; set env.version: 1 to choose another.
+extends: base.yaml
+name: v0
+
+env:
+  version: 0
+  neural:
+    feedback_delay_s: 0.0
+    knee_floor_deg: null
+  support:
+    weight_share: equal
+    centre_of_pressure: sole
+  gait:
+    stride_time_cv: 0.0
+    amplitude_cv: 0.0
+  sim:
+    contact_time_constant_s: 0.005
+    contact_damping_ratio: 1.0
