@@ -31,10 +31,10 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-import exo_rl.envs  # noqa: F401  (registers exo_rl/ExoAssist-v0)
 from exo_rl.config.env import EnvConfig
+from exo_rl.envs import ENV_ID  # registers the ids
 
-EXO_ID = "exo_rl/ExoAssist-v0"
+EXO_ID = ENV_ID  # the latest version
 WALKER_ID = "Walker2d-v5"
 RAW_GOAL = 1.3  # env step cost / raw physics cost, at most (issue 3)
 
