@@ -354,8 +354,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         values = terms.tolist()
         failure = "" if status == kernels.OK else self._failure(status)
         info_values: list[Any] = values[kernels.WEIGHTED : kernels.TORQUE]
-        tau = self.wearer_controller.gait_time(self._t)
-        info_values += (terms[kernels.TORQUE :].copy(), "", failure, self._t, tau, self._side)
+        torque, tau = terms[kernels.TORQUE : kernels.GAIT_TIME].copy(), values[kernels.GAIT_TIME]
+        info_values += (torque, "", failure, self._t, tau, self._side)
         info: dict[str, Any] = dict(zip(_INFO_KEYS, info_values, strict=True))
         if self.render_mode == "human":
             self.render()

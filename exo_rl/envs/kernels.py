@@ -68,9 +68,10 @@ if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")
 N_TERMS = len(KERNEL_TERMS)
 # Layout of the terms output of observe(): the reward, the weighted terms, the raw terms (both
-# in TERM_NAMES order), the torque of each exo motor (N·m).
+# in TERM_NAMES order), the torque of each exo motor (N·m), the wearer's gait time (s).
 TOTAL, WEIGHTED, RAW, TORQUE = 0, 1, 1 + N_TERMS, 1 + 2 * N_TERMS
-TERMS_SIZE = TORQUE + N_MOTOR
+GAIT_TIME = TORQUE + N_MOTOR
+TERMS_SIZE = GAIT_TIME + 1
 # Status of a step (observe's return value; the detail is in STATE's "detail").
 OK, WARNING, NON_FINITE, JOINT_STOP, COLLAPSE = 0, 1, 2, 3, 4
 DELAY_WIDTH = 2 * N_LEG  # one row of control()'s delay line: support, then spasticity
@@ -397,6 +398,7 @@ def observe(
         p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs
     )
     _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
+    terms[GAIT_TIME] = gait_time(clock, p.period_s, t)[0]
     for i in range(p.n_actions):
         s.previous_action[i] = s.action[i]
     for k in range(N_LEG):

@@ -319,6 +319,8 @@ def test_steps_equal_the_definitions(case):
         for name in TERM_NAMES:
             assert info[f"reward_{name}"] == pytest.approx(weighted[name], rel=RTOL, abs=ATOL)
         np.testing.assert_allclose(info["exo_torque_nm"], oracles.exo_torques(p).ravel(), rtol=RTOL)
+        clock, period = env.wearer_controller.clock, env.gait.period_s
+        assert info["gait_time_s"] == pytest.approx(oracles.gait_time(clock, period, env._t)[0])
         over_limit_steps += info["raw_design_limit_l1"] > 0.0
         previous = clipped
     assert stance_steps > 0 or env.physics.index.mode == "suspended"
