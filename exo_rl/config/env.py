@@ -22,7 +22,7 @@ from pydantic import Field, model_validator
 from exo_rl.config.exo import AnkleConfig, ExoConfig
 from exo_rl.config.reward import RewardConfig
 from exo_rl.config.section import Range, Section, check_range, whole_multiple
-from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, EnvVersion
+from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, VERSION_FIXED, EnvVersion
 
 # Plausible adult statures and body masses (the wearer models scale to these; WearerBody checks).
 HEIGHT_RANGE_M = (1.2, 2.2)
@@ -333,36 +333,34 @@ class EnvConfig(Section):
     @model_validator(mode="before")
     @classmethod
     def _version_defaults(cls, data: object) -> object:
-        """Fills an older version's keys that ``data`` leaves out; checks those it sets.
-
-        They may only repeat the version's values: an older version is fixed.
-        """
+        """Fills the keys of an older version's table that ``data`` leaves out."""
         if not isinstance(data, dict):
             return data
         version = data.get("version", LATEST_VERSION)
         table = next((t for v, t in VERSION_DEFAULTS.items() if v == version), None)
         if type(version) is not int or table is None:  # 1.0, True or "1" are not versions
             raise ValueError(f"version must be one of {sorted(VERSION_DEFAULTS)}, got {version!r}")
-        if not table:  # the latest
-            return data
         data = dict(data)
         for (section, key), value in table.items():
             part = data.get(section, {})
-            if isinstance(part, Section):
-                given = getattr(part, key) if key in part.model_fields_set else value
+            if isinstance(part, Section) and key not in part.model_fields_set:
                 data[section] = part.model_copy(update={key: value})
-            elif isinstance(part, dict):
-                given = part.get(key, value)
+            elif isinstance(part, dict) and key not in part:
                 data[section] = {**part, key: value}
-            else:
-                continue  # not a section: its validation says so
-            if given != value:
-                raise ValueError(
-                    f"{section}.{key} is {given!r}, but env.version {version} is fixed at "
-                    f"{value!r}: leave the key out (configs/v{version}.yaml sets the version's "
-                    f"values), or set env.version: {LATEST_VERSION} to choose it"
-                )
         return data
+
+    @model_validator(mode="after")
+    def _version_fixed(self) -> EnvConfig:
+        """An older version lacks what a later one added: those keys hold its defaults."""
+        for section, key in VERSION_FIXED[self.version]:
+            value, fixed = getattr(getattr(self, section), key), VERSION_DEFAULTS[self.version]
+            if value != fixed[section, key]:
+                raise ValueError(
+                    f"{section}.{key} is {value!r}, but env.version {self.version} has no such "
+                    f"setting (fixed at {fixed[section, key]!r}): leave the key out "
+                    f"(configs/v{self.version}.yaml), or set env.version: {LATEST_VERSION}"
+                )
+        return self
 
     @model_validator(mode="after")
     def _delay_in_control_steps(self) -> EnvConfig:

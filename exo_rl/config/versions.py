@@ -20,6 +20,8 @@ from typing import Literal
 
 EnvVersion = Literal[0, 1]
 LATEST_VERSION: EnvVersion = 1
+# Each older version's defaults: the keys a config of that version takes where it leaves them
+# out.
 VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
     0: {
         ("support", "centre_of_pressure"): "sole",
@@ -32,4 +34,16 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("gait", "amplitude_cv"): 0.0,
     },
     1: {},
+}
+# Of those, the keys an older version does not have (a later one added them): fixed at the
+# defaults above. The others it had as options (v0: rolling and phase shares, any contact), so
+# its configs may choose them, as its run folders did.
+VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
+    0: (
+        ("neural", "feedback_delay_s"),
+        ("neural", "knee_floor_deg"),
+        ("gait", "stride_time_cv"),
+        ("gait", "amplitude_cv"),
+    ),
+    1: (),
 }

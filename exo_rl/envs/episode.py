@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD
 from exo_rl.config.env import EnvConfig
@@ -21,6 +22,7 @@ from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, actuated_motors
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 
+FloatArray = NDArray[np.float64]
 # Where each observation part starts, by its field in kernels.CONSTANTS.
 OBS_FIELDS = {
     "joint_angle_rad": "obs_angle",
@@ -32,6 +34,17 @@ OBS_FIELDS = {
     "foot_contact": "obs_contact",
     "previous_action": "obs_action",
 }
+
+
+def reference_floors(cfg: EnvConfig) -> tuple[FloatArray, float]:
+    """The floors of the wearer's reference (``neural.knee_floor_deg``, ``knee_floor_width_deg``).
+
+    Returns each leg joint's floor, rad, flat side-major (-inf: none), and the width of the
+    bend onto it, rad.
+    """
+    knee = cfg.neural.knee_floor_rad
+    floors = [-math.inf if knee is None or j != "knee" else knee for j in JOINTS]
+    return np.array(floors * len(SIDES)), math.radians(cfg.neural.knee_floor_width_deg)
 
 
 def fill_constants(
@@ -93,10 +106,7 @@ def fill_constants(
         p.quantities.servo_lead_s.ravel(),
         wearer.healthy_kp.ravel(),
     )
-    knee_floor = cfg.neural.knee_floor_rad
-    floors = [-np.inf if knee_floor is None or j != "knee" else knee_floor for j in JOINTS]
-    c["reference_floor"] = floors * len(SIDES)
-    c["floor_width"] = math.radians(cfg.neural.knee_floor_width_deg)
+    c["reference_floor"], c["floor_width"] = wearer.reference_floor, wearer.floor_width
     c["delay_steps"] = round(cfg.neural.feedback_delay_s / cfg.sim.control_dt_s)
     c["delay_s"] = c["delay_steps"] * cfg.sim.control_dt_s
     c["carries_weight"] = int(index.mode != "suspended")

@@ -82,12 +82,13 @@ import numpy as np
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
+from pydantic import ValidationError
 
 from exo_rl.body.impairment import sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
-from exo_rl.envs.episode import fill_constants
+from exo_rl.envs.episode import fill_constants, reference_floors
 from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
@@ -147,7 +148,12 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             )
         if config is None:
             config = EnvConfig() if version is None else EnvConfig(version=version)
-        elif version is not None and config.version != version:
+        try:  # a model_copy of a config skips its validators: its rules are checked here
+            EnvConfig.model_validate(config.model_dump())
+        except ValidationError as error:
+            problems = "; ".join(e["msg"].removeprefix("Value error, ") for e in error.errors())
+            raise ValueError(f"the env's config breaks its rules: {problems}") from None
+        if version is not None and config.version != version:
             raise ValueError(
                 f"exo_rl/ExoAssist-v{version} was given a config of env version "
                 f"{config.version} (env.version): make exo_rl/ExoAssist-v{config.version}, "
@@ -250,6 +256,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             p.quantities.servo_kp,
             self._gait_rows,
             self._clock,
+            *reference_floors(cfg),
         )
         fill_constants(
             self._constants[0],
@@ -280,6 +287,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self._close_renderer()
         phase = (options or {}).get("phase")
         phase = float(self.np_random.uniform()) if phase is None else float(phase)
+        if not 0.0 <= phase < 1.0:
+            raise ValueError(f"options['phase'] must lie in [0, 1), got {phase}")
         start = phase * self.gait.period_s
         gait, period = self.cfg.gait, self.gait.period_s
         ahead = max(self._lookahead, default=0.0) + self.cfg.neural.feedback_delay_s + period

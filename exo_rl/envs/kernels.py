@@ -21,7 +21,7 @@ support feedforward            :func:`exo_rl.envs.support.support_torques`
 its centre of pressure         :func:`exo_rl.envs.support.centre_of_pressure`
 residual action's base         :mod:`exo_rl.envs.feedforward`
 servo targets                  :func:`exo_rl.envs.wearer_control.servo_target`
-their reference's floor        :func:`exo_rl.envs.wearer_control.floored_reference`
+the knee's floor               :func:`exo_rl.envs.reference.floored_reference`
 reflex torques                 :func:`exo_rl.envs.wearer_control.resistance_torque`
 observation                    :func:`exo_rl.envs.observations.write_observation`
 reward terms                   :data:`exo_rl.envs.rewards.TERMS` (one function per term)
@@ -47,7 +47,7 @@ from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.feedforward import motor_torques, observed_phase, residual_action, torque_action
 from exo_rl.envs.observations import write_observation
 from exo_rl.envs.physics import foot_contacts
-from exo_rl.envs.reference import gait_time, varied_reference
+from exo_rl.envs.reference import gait_time, wearer_reference
 from exo_rl.envs.rewards import (
     action_rate_l2,
     combine,
@@ -57,7 +57,7 @@ from exo_rl.envs.rewards import (
     tracking_exp,
 )
 from exo_rl.envs.support import centre_of_pressure, support_torques
-from exo_rl.envs.wearer_control import floored_reference, resistance_torque, servo_target
+from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 MAX_WARNINGS = 8  # room for the instability warnings watched (sim.builder.INSTABILITY_WARNINGS)
@@ -258,8 +258,7 @@ def control(
     acting = _delayed(p, s, delay_line, feedback)
     at_mid = gait_time(clock, p.period_s, t + 0.5 * p.dt_s)
     for k in range(N_LEG):
-        q_ref, qd_ref = varied_reference(gait, k, at_mid)
-        q_ref, qd_ref = floored_reference(q_ref, qd_ref, p.reference_floor[k], p.floor_width)
+        q_ref, qd_ref = wearer_reference(gait, k, at_mid, p.reference_floor[k], p.floor_width)
         u = servo_target(q_ref, qd_ref, p.lead_s[k], acting[k], p.healthy_kp[k])
         ctrl[p.servo_actuator[k]] = u
         contracture = resistance_torque(
@@ -340,7 +339,8 @@ def _reward(
     at = gait_time(clock, p.period_s, t)
     for m in range(N_MOTOR):
         q[m] = qpos[p.qpos[MOTOR_JOINT[m]]]
-        q_ref[m] = varied_reference(gait, MOTOR_JOINT[m], at)[0]
+        k = MOTOR_JOINT[m]
+        q_ref[m] = wearer_reference(gait, k, at, p.reference_floor[k], p.floor_width)[0]
         terms[TORQUE + m] = actuator_force[p.exo_actuator[m]] * p.exo_gear[m]
     torque = np.empty(n)  # of the actuated motors, in action order
     for i in range(n):

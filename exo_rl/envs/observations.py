@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.envs.compiled import Record, compiled
-from exo_rl.envs.reference import gait_time, varied_reference
+from exo_rl.envs.reference import gait_time, wearer_reference
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
 FloatArray = NDArray[np.float64]
@@ -108,7 +108,8 @@ def write_observation(
             addresses, where each part starts, the action count, the gait period).
         gait: the gait's rows (:func:`exo_rl.envs.reference.gait_coefficients`).
         clock: the wearer's strides (:func:`exo_rl.envs.reference.gait_clock`): the phase
-            and the reference are on its gait clock.
+            and the reference are on its gait clock, the reference the wearer's
+            (:func:`exo_rl.envs.reference.wearer_reference`).
         lookahead: the look-ahead times of the reference angles, s.
         low: the layout's lower bounds.
         high: its upper bounds.
@@ -135,9 +136,9 @@ def write_observation(
     for i in range(lookahead.shape[0] + 1):
         at = gait_time(clock, p.period_s, t if i == 0 else t + lookahead[i - 1])
         for m in range(N_MOTOR):
-            values[p.obs_reference + N_MOTOR * i + m] = varied_reference(gait, MOTOR_JOINT[m], at)[
-                0
-            ]
+            k = MOTOR_JOINT[m]
+            q_ref = wearer_reference(gait, k, at, p.reference_floor[k], p.floor_width)[0]
+            values[p.obs_reference + N_MOTOR * i + m] = q_ref
     values[p.obs_contact], values[p.obs_contact + 1] = contacts[0], contacts[1]
     for i in range(p.n_actions):
         values[p.obs_action + i] = action[i]

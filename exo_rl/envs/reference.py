@@ -1,10 +1,13 @@
 """The reference gait in the compiled step: one row of series coefficients per leg joint.
 
 :func:`gait_coefficients` lays the gait's Fourier series out as an array once per environment;
-:func:`joint_reference` evaluates one joint's row inside the compiled step (the servo targets
-of :mod:`exo_rl.envs.wearer_control`, the observation's reference angles, the tracking term).
-It gives the values of :meth:`exo_rl.gait.reference.GaitReference.state` and
-``ankle_state`` to a few ulp (``tests/envs/test_kernels.py``).
+:func:`joint_reference` evaluates one joint's row inside the compiled step. It gives the values
+of :meth:`exo_rl.gait.reference.GaitReference.state` and ``ankle_state`` to a few ulp
+(``tests/envs/test_kernels.py``). The wearer walks it on its own gait clock (:func:`gait_clock`,
+:func:`gait_time`, :func:`varied_reference`: stride-to-stride variability) with its knee kept
+off the exoskeleton's stop (:func:`floored_reference`): :func:`wearer_reference`, what the
+servo targets of :mod:`exo_rl.envs.wearer_control`, the observation's reference angles and
+the tracking term all use.
 """
 
 from __future__ import annotations
@@ -138,3 +141,51 @@ def varied_reference(
         return q, qd
     mean = gait[k, 2]
     return mean + a * (q - mean), a * qd * rate + a_rate * (q - mean)
+
+
+@compiled
+def floored_reference(q: float, qd: float, floor: float, width: float) -> tuple[float, float]:
+    """A joint's reference (angle ``q``, velocity ``qd``) bent smoothly onto ``floor``, rad.
+
+    q' = floor + w · softplus((q - floor) / w), q̇' = q̇ · sigmoid((q - floor) / w): q itself
+    well above the floor, approaching the floor (never below it) with the velocity fading as
+    q goes under, so that a servo following it decelerates the joint instead of driving it
+    into the stop behind the floor. Used for the knee in terminal swing, which the hamstrings
+    brake before full extension (Perry & Burnfield, *Gait Analysis*, 2nd ed., 2010, ch. 4;
+    in the OpenSim trial the extending knee slows from about 300 to 130 deg/s over its last
+    5 deg). A ``floor`` of -inf leaves the reference as it is.
+
+    Args:
+        q: reference angle, rad.
+        qd: reference velocity, rad/s.
+        floor: the least angle of the result, rad.
+        width: w, rad (> 0): how gradually the reference bends onto the floor.
+    """
+    if floor == -math.inf:
+        return q, qd
+    z = (q - floor) / width
+    if z > 0.0:
+        softplus = z + math.log1p(math.exp(-z))
+        sigmoid = 1.0 / (1.0 + math.exp(-z))
+    else:
+        softplus = math.log1p(math.exp(z))
+        sigmoid = math.exp(z) / (1.0 + math.exp(z))
+    return floor + width * softplus, qd * sigmoid
+
+
+@compiled
+def wearer_reference(
+    gait: FloatArray,
+    k: int,
+    clock_at: tuple[float, float, float, float],
+    floor: float,
+    width: float,
+) -> tuple[float, float]:
+    """(angle, velocity) of leg joint ``k`` as the wearer aims at it.
+
+    The reference on its gait clock (:func:`varied_reference`), bent onto the joint's
+    ``floor`` (:func:`floored_reference`; -inf: none): what the servo targets, the
+    observation's reference and the tracking term all use.
+    """
+    q, qd = varied_reference(gait, k, clock_at)
+    return floored_reference(q, qd, floor, width)

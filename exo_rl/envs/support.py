@@ -23,9 +23,10 @@ MIN_STRUT_HEIGHT_M = 0.2
 
 @compiled
 def own_phase(p: Record, t: float, side: int) -> float:
-    """Foot ``side``'s own phase of the reference gait at time ``t``, in [0, 1).
+    """Foot ``side``'s own phase of the reference gait at gait time ``t``, in [0, 1).
 
-    The left foot runs half a cycle after the right.
+    ``t`` is the wearer's gait time (:func:`exo_rl.envs.reference.gait_time`). The left foot
+    runs half a cycle after the right.
     """
     lag = HALF_CYCLE if side == 0 else 0.0
     period: float = p.period_s
@@ -105,7 +106,7 @@ def support_torques(
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the leg's dofs,
             joints and hip sites, ``carries_weight``, ``supported_weight_n``, the gait's period
             and toe-off, ``phase_share``).
-        t: time, s (for the phase shares).
+        t: the wearer's gait time, s (for the phase shares).
         qfrc_bias: MjData's qfrc_bias.
         qfrc_passive: its qfrc_passive.
         cop: each foot's centre of pressure (left, right), world frame, shape (2, 3).

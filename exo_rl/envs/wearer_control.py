@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.envs.compiled import compiled
-from exo_rl.envs.reference import gait_time, varied_reference
+from exo_rl.envs.reference import gait_time, wearer_reference
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, N_LEG, SIDES
 from exo_rl.sim.plan import MIN_SERVO_STRENGTH
@@ -49,6 +49,8 @@ class WearerController:
         servo_kp: FloatArray,
         gait_rows: FloatArray,
         clock: FloatArray,
+        reference_floor: FloatArray,
+        floor_width: float,
     ) -> None:
         """Prepares the controller.
 
@@ -60,10 +62,15 @@ class WearerController:
             gait_rows: the gait as the compiled step reads it
                 (:func:`exo_rl.envs.reference.gait_coefficients`).
             clock: the episode's strides (:func:`exo_rl.envs.reference.gait_clock`).
+            reference_floor: each leg joint's floor, rad, flat side-major (-inf: none;
+                :func:`exo_rl.envs.reference.floored_reference`).
+            floor_width: how gradually the reference bends onto it, rad.
         """
         self.gait = gait
         self.gait_rows = gait_rows
         self.clock = clock
+        self.reference_floor = np.asarray(reference_floor, dtype=np.float64)
+        self.floor_width = float(floor_width)
         self.impairment = impairment
         self.servo_lead_s = np.asarray(servo_lead_s, dtype=np.float64)
         self.servo_kp = np.asarray(servo_kp, dtype=np.float64)
@@ -73,17 +80,18 @@ class WearerController:
         self.healthy_kp = self.servo_kp / np.maximum(strength, MIN_SERVO_STRENGTH)
 
     def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """Reference angles and velocities at ``t`` (s), shapes (2, 3) [side, joint].
+        """The reference as the wearer aims at it at ``t`` (s), shapes (2, 3) [side, joint].
 
-        On the episode's gait clock (:func:`exo_rl.envs.reference.varied_reference`, what
-        the compiled step runs); without stride variability, the gait's own.
+        Angles and velocities of :func:`exo_rl.envs.reference.wearer_reference`, what the
+        compiled step runs; without stride variability and floors, the gait's own.
         """
-        if self.clock.shape[0] == 0:
+        if self.clock.shape[0] == 0 and np.all(self.reference_floor == -np.inf):
             return reference_angles(self.gait, t)
         at = gait_time(self.clock, self.gait.period_s, t)
         q, qd = np.zeros((len(SIDES), len(JOINTS))), np.zeros((len(SIDES), len(JOINTS)))
+        floor, width = self.reference_floor, self.floor_width
         for k in range(N_LEG):
-            q.flat[k], qd.flat[k] = varied_reference(self.gait_rows, k, at)
+            q.flat[k], qd.flat[k] = wearer_reference(self.gait_rows, k, at, floor[k], width)
         return q, qd
 
     def gait_time(self, t: float) -> float:
@@ -105,36 +113,6 @@ def servo_target(
         healthy_kp: the servo's k_p at full strength (:attr:`WearerController.healthy_kp`).
     """
     return q_ref + lead_s * qd_ref + support_nm / healthy_kp
-
-
-@compiled
-def floored_reference(q: float, qd: float, floor: float, width: float) -> tuple[float, float]:
-    """A joint's reference (angle ``q``, velocity ``qd``) bent smoothly onto ``floor``, rad.
-
-    q' = floor + w · softplus((q - floor) / w), q̇' = q̇ · sigmoid((q - floor) / w): q itself
-    well above the floor, approaching the floor (never below it) with the velocity fading as
-    q goes under, so that a servo following it decelerates the joint instead of driving it
-    into the stop behind the floor. Used for the knee in terminal swing, which the hamstrings
-    brake before full extension (Perry & Burnfield, *Gait Analysis*, 2nd ed., 2010, ch. 4;
-    in the OpenSim trial the extending knee slows from about 300 to 130 deg/s over its last
-    5 deg). A ``floor`` of -inf leaves the reference as it is.
-
-    Args:
-        q: reference angle, rad.
-        qd: reference velocity, rad/s.
-        floor: the least angle of the result, rad.
-        width: w, rad (> 0): how gradually the reference bends onto the floor.
-    """
-    if floor == -math.inf:
-        return q, qd
-    z = (q - floor) / width
-    if z > 0.0:
-        softplus = z + math.log1p(math.exp(-z))
-        sigmoid = 1.0 / (1.0 + math.exp(-z))
-    else:
-        softplus = math.log1p(math.exp(z))
-        sigmoid = math.exp(z) / (1.0 + math.exp(z))
-    return floor + width * softplus, qd * sigmoid
 
 
 @compiled

@@ -8,9 +8,10 @@
   The contact signal is first cleaned by a running majority over ±:data:`DEBOUNCE_S`, so that
   a scuff of the swing foot or a bounce at heel strike shorter than that makes no event (such
   noise within DEBOUNCE_S of a real event can move that event by up to DEBOUNCE_S).
-- Suspended (no contact), per leg from the reference clock: the right leg's phase is
-  ``(t / period_s) % 1``, the left leg's half a cycle later; heel strike at phase 0, stance
-  where phase < ``toe_off_phase``.
+- Suspended (no contact), per leg from the reference clock as the wearer walks it (its gait
+  time ``gait_time_s``, :func:`clock_times`): the right leg's phase is ``(τ / period_s) % 1``,
+  the left leg's half a cycle later; heel strike at phase 0, stance where phase <
+  ``toe_off_phase``.
 - A gait cycle of a leg runs from one of its heel strikes to the next. The first ``settle_s``
   after the reset are ignored (no event before, no sample in the metrics), and so are partial
   cycles at either end, and cycles whose duration differs from the reference's ``period_s`` by
@@ -139,6 +140,15 @@ def contact_edges(on: BoolArray, time_s: FloatArray, dt_s: float) -> tuple[Float
     return time_s[onsets] - half, time_s[ends] - half
 
 
+def clock_times(record: EpisodeRecord, gait_time: FloatArray) -> FloatArray:
+    """The env times at which the wearer's gait clock shows ``gait_time`` (s).
+
+    By linear interpolation over the record's samples (beyond its ends, at the nominal rate).
+    """
+    tau = record.gait_time_s
+    return np.asarray(gait_time + np.interp(gait_time, tau, record.time_s - tau))
+
+
 def _clock_events(
     record: EpisodeRecord, side: Side, t_from: float
 ) -> tuple[FloatArray, FloatArray, BoolArray]:
@@ -153,8 +163,8 @@ def _clock_events(
     t_end = float(record.time_s[-1])
     tau, t = record.gait_time_s, record.time_s
 
-    def at(gait_time: FloatArray) -> FloatArray:  # the times the gait clock shows these
-        return np.asarray(gait_time + np.interp(gait_time, tau, t - tau))
+    def at(gait_time: FloatArray) -> FloatArray:
+        return clock_times(record, gait_time)
 
     tau_from, tau_end = float(np.interp(t_from, t, tau)), float(tau[-1])
     first = math.ceil((tau_from - TIME_SLACK_S) / period - lag)

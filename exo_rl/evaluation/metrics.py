@@ -64,6 +64,7 @@ from exo_rl.evaluation.cycles import (
     BoolArray,
     LegCycles,
     LegEvents,
+    clock_times,
     gait_events,
     resample_cycles,
     window_mask,
@@ -123,11 +124,11 @@ def _rmse_vs_healthy_deg(
     """
     impaired = SIDES.index(record.impaired_side)
     healthy = 1 - impaired
-    tau, time_s = record.gait_time_s, record.time_s
+    tau = record.gait_time_s
     if not np.any(window):
         return math.nan
     earlier_tau = tau[window] - HALF_CYCLE * record.period_s
-    earlier = earlier_tau + np.interp(earlier_tau, tau, time_s - tau)
+    earlier = clock_times(record, earlier_tau)
     valid = earlier >= t_from - TIME_SLACK_S
     if not np.any(valid):
         return math.nan

@@ -128,7 +128,7 @@ class EpisodeRecord:
 
     @property
     def start_time_s(self) -> float:
-        """The gait clock at the reset, s (time_s[0] - dt_s)."""
+        """The env's clock at the reset, s (time_s[0] - dt_s)."""
         if self.n_steps == 0:
             return float("nan")
         return float(self.time_s[0]) - self.dt_s

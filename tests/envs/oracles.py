@@ -183,13 +183,25 @@ def gait_time(clock: FloatArray, period_s: float, t: float) -> tuple[float, floa
     return period_s * len(clock) + t - end, 1.0, clock[-1][2], 0.0
 
 
-def reference(gait: GaitReference, clock: FloatArray, t: float) -> tuple[FloatArray, FloatArray]:
-    """Reference (q, qd) (2, 3) on the wearer's clock: GaitReference at τ, scaled about the
-    means of its series by the amplitude, velocities by the chain rule."""
+def reference(
+    gait: GaitReference, clock: FloatArray, t: float, neural: NeuralConfig | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """Reference (q, qd) (2, 3) as the wearer aims at it: GaitReference at τ of its clock,
+    scaled about the means of its series by the amplitude, velocities by the chain rule, the
+    knee floored by ``neural``'s floor (None: no floor)."""
     tau, rate, a, a_rate = gait_time(clock, gait.period_s, t)
     q, qd = reference_angles(gait, tau)
     mean = np.array([gait.hip.a0, gait.knee.a0, 0.0 if gait.ankle is None else gait.ankle.a0])
-    return mean + a * (q - mean), a * qd * rate + a_rate * (q - mean)
+    q, qd = mean + a * (q - mean), a * qd * rate + a_rate * (q - mean)
+    if neural is not None and neural.knee_floor_deg is not None:
+        knee = JOINTS.index("knee")
+        q[:, knee], qd[:, knee] = floored_reference(
+            q[:, knee],
+            qd[:, knee],
+            math.radians(neural.knee_floor_deg),
+            math.radians(neural.knee_floor_width_deg),
+        )
+    return q, qd
 
 
 def wearer_command(
@@ -205,15 +217,7 @@ def wearer_command(
     ``q``, ``qd`` and ``support_nm`` are the joint angles, velocities and support torques,
     shape (2, 3); ``neural`` the config's (its knee floor).
     """
-    q_ref, qd_ref = reference(wearer.gait, wearer.clock, t)
-    if neural.knee_floor_deg is not None:
-        knee = JOINTS.index("knee")
-        q_ref[:, knee], qd_ref[:, knee] = floored_reference(
-            q_ref[:, knee],
-            qd_ref[:, knee],
-            math.radians(neural.knee_floor_deg),
-            math.radians(neural.knee_floor_width_deg),
-        )
+    q_ref, qd_ref = reference(wearer.gait, wearer.clock, t, neural)
     target = q_ref + wearer.servo_lead_s * qd_ref + np.asarray(support_nm) / wearer.healthy_kp
     reflex = np.array(
         [

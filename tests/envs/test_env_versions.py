@@ -1,5 +1,6 @@
 """Env versions: each id builds its version's dynamics, and a config says which it is."""
 
+import os
 from pathlib import Path
 
 import gymnasium as gym
@@ -17,6 +18,18 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.run_folder import CONFIG_FILE, saved_config
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+# v0's observations over 150 random-action steps in two support modes, recorded at the commit
+# before v1 (5572fc4; the same before and after to the bit). Regenerate only on purpose:
+# EXO_RL_WRITE_V0_GOLDEN=1 pytest tests/envs/test_env_versions.py
+V0_GOLDEN = Path(__file__).with_name("data") / "v0_trajectories.npz"
+V0_CASES = {"treadmill": {}, "overground": {"support": {"mode": "overground"}}}
+
+
+def _v0_rollout(case: dict[str, object]) -> np.ndarray:
+    env = ExoAssistEnv(EnvConfig(version=0, **case))  # type: ignore[arg-type]
+    obs, _ = env.reset(seed=21)
+    actions = np.random.default_rng(21).uniform(-1.0, 1.0, (150, 4)).astype(np.float32)
+    return np.array([obs] + [env.step(a)[0] for a in actions])
 
 
 def _value(cfg: EnvConfig, section: str, key: str) -> object:
@@ -45,23 +58,34 @@ def test_an_id_refuses_a_config_of_another_version():
         gym.make(ENV_ID, config=EnvConfig(version=0))
 
 
-def test_an_older_versions_keys_are_fixed():
-    cfg = EnvConfig(version=0, support={"centre_of_pressure": "sole"})  # its own value: fine
-    assert cfg.support.weight_share == "equal"  # v0's, not set
+def test_an_older_version_fixes_only_what_it_lacked():
+    cfg = EnvConfig(version=0, support={"centre_of_pressure": "rolling"})  # v0 had it
+    assert cfg.support.centre_of_pressure == "rolling"
+    assert cfg.support.weight_share == "equal"  # v0's default, not set
     assert cfg.sim.contact_time_constant_s == pytest.approx(0.005)
-    with pytest.raises(ValidationError, match=r"support.centre_of_pressure is 'rolling', but"):
-        EnvConfig(version=0, support={"centre_of_pressure": "rolling"})
-    with pytest.raises(ValidationError, match=r"env.version 0 is fixed at 0.0: .*v0.yaml"):
+    with pytest.raises(ValidationError, match=r"neural.feedback_delay_s is 0.04, but env.versi"):
         EnvConfig(version=0, neural=NeuralConfig(feedback_delay_s=0.04))
+    with pytest.raises(ValidationError, match=r"gait.stride_time_cv is 0.01, .* \(fixed at 0.0\)"):
+        EnvConfig(version=0, gait={"stride_time_cv": 0.01})
+    assert EnvConfig(version=0, gait={"stride_time_cv": "0e0"}).gait.stride_time_cv == 0.0
     # the latest chooses freely
     assert EnvConfig(support={"centre_of_pressure": "sole"}).support.centre_of_pressure == "sole"
+
+
+def test_a_copied_config_that_breaks_its_version_is_refused_by_the_env():
+    v0 = EnvConfig(version=0)
+    bad = v0.model_copy(update={"neural": NeuralConfig()})  # v1's delay, labelled v0
+    with pytest.raises(ValueError, match=r"breaks its rules: .*feedback_delay_s"):
+        ExoAssistEnv(bad)
+    fine = v0.model_copy(update={"support": v0.support.model_copy(update={"mode": "overground"})})
+    assert ExoAssistEnv(fine).cfg.support.mode == "overground"
 
 
 def test_the_v0_config_file_is_v0_and_base_is_v1():
     v0 = load_run_config(CONFIGS / "v0.yaml").env
     assert v0 == EnvConfig(version=0, **{k: getattr(v0, k) for k in ("wearer", "exo", "reward")})
     assert load_run_config(CONFIGS / "base.yaml").env == EnvConfig()
-    with pytest.raises(ConfigError, match=r"env.version 0 is fixed"):
+    with pytest.raises(ConfigError, match=r"but env.version 0 has no such setting"):
         load_run_config(CONFIGS / "base.yaml", ["env.version=0"])
 
 
@@ -87,14 +111,33 @@ def test_a_version_is_its_table_of_keys():
 
 
 def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
-    """A run folder of before versions: its config.yaml has no env.version and no v1 keys."""
-    text = dump_run_config(RunConfig(env=EnvConfig(version=0)))
+    """A run folder of before versions: its config.yaml has no env.version and none of the
+    keys v1 added; it may have chosen the options v0 had (here rolling, phase, a 20 ms
+    contact)."""
+    options = {
+        "support": {"centre_of_pressure": "rolling", "weight_share": "phase"},
+        "sim": {"contact_time_constant_s": 0.02},
+    }
+    text = dump_run_config(RunConfig(env=EnvConfig(version=0, **options)))
     new_keys = ("version", "feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg")
     new_keys += ("stride_time_cv", "amplitude_cv")
     lines = [line for line in text.splitlines() if line.strip().split(":")[0] not in new_keys]
     assert len(lines) == len(text.splitlines()) - len(new_keys)
     (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
     old = saved_config(tmp_path)
-    assert old.env == EnvConfig(version=0)
+    assert old.env == EnvConfig(version=0, **options)
+    assert old.env.neural.feedback_delay_s == 0.0 and old.env.gait.stride_time_cv == 0.0
     (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
     assert saved_config(tmp_path).env.version == 1
+
+
+def test_v0_walks_as_it_always_did():
+    """Against v0's recorded trajectories: a kernel change that alters v0 fails here."""
+    got = {name: _v0_rollout(case) for name, case in V0_CASES.items()}
+    if os.environ.get("EXO_RL_WRITE_V0_GOLDEN"):
+        V0_GOLDEN.parent.mkdir(exist_ok=True)
+        np.savez_compressed(V0_GOLDEN, **got)
+    stored = np.load(V0_GOLDEN)
+    for name, trajectory in got.items():
+        # float32 observations; a few ulp of drift over 150 steps of MuJoCo is allowed
+        np.testing.assert_allclose(trajectory, stored[name], rtol=0, atol=1e-5)

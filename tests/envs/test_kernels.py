@@ -64,7 +64,7 @@ def test_floored_reference_equals_the_definition_and_keeps_off_the_floor():
     q = np.radians(np.linspace(-30.0, 60.0, 181))
     qd = np.linspace(-6.0, 6.0, q.size)
     pairs = zip(q, qd, strict=True)
-    got = np.array([wearer_control.floored_reference(a, b, floor, width) for a, b in pairs])
+    got = np.array([reference.floored_reference(a, b, floor, width) for a, b in pairs])
     want = np.stack(oracles.floored_reference(q, qd, floor, width), axis=1)
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
     assert np.all(got[:, 0] > floor)
@@ -74,7 +74,7 @@ def test_floored_reference_equals_the_definition_and_keeps_off_the_floor():
     # the angle's derivative is the velocity's factor (one definition of both)
     dq = np.gradient(got[:, 0], q)
     np.testing.assert_allclose(dq[1:-1] * qd[1:-1], got[1:-1, 1], rtol=2e-3, atol=1e-3)
-    assert wearer_control.floored_reference(-1.0, 2.0, -math.inf, width) == (-1.0, 2.0)
+    assert reference.floored_reference(-1.0, 2.0, -math.inf, width) == (-1.0, 2.0)
 
 
 def test_the_gait_clock_runs_the_wearers_strides():
@@ -194,7 +194,10 @@ def _observation_by_definition(env, action):
             "pelvis_velocity_m_s": p.pelvis_velocity(),
             "gait_phase_sin_cos": np.array([np.sin(phase), np.cos(phase)]),
             "reference_angle_rad": np.concatenate(
-                [oracles.reference(gait, clock, ti)[0][:, :2].ravel() for ti in times]
+                [
+                    oracles.reference(gait, clock, ti, env.cfg.neural)[0][:, :2].ravel()
+                    for ti in times
+                ]
             ),
             "foot_contact": _contacts_by_loop(env),
             "previous_action": action,
@@ -210,7 +213,9 @@ def _reward_by_definition(env, motors, action, previous_action):
     exo = cfg.exo
     x = oracles.RewardInputs(
         q=p.joint_angles()[:, :2].ravel(),
-        q_ref=oracles.reference(env.gait, env.wearer_controller.clock, env._t)[0][:, :2].ravel(),
+        q_ref=oracles.reference(env.gait, env.wearer_controller.clock, env._t, cfg.neural)[0][
+            :, :2
+        ].ravel(),
         joint_weights=weights.ravel(),
         tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
         exo_torque_nm=oracles.exo_torques(p).ravel()[motors],

@@ -9,6 +9,7 @@ from synthetic_records import DT, KNEE, LEFT, REAL_SECONDS, RIGHT, ConstantPolic
 from exo_rl.config.env import EnvConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.aggregation import aggregate, to_jsonable
+from exo_rl.evaluation.cycles import gait_events
 from exo_rl.evaluation.metrics import episode_metrics
 from exo_rl.evaluation.rollout import record_episode, record_episodes
 
@@ -74,3 +75,23 @@ def test_record_episode_passes_observations_to_the_policy_and_stops_at_max_steps
     assert np.all(record.exo_torque_nm[:, RIGHT] == 0.0)
     with pytest.raises(ValueError, match="max_steps"):
         record_episode(env, policy, seed=4, max_steps=0)
+
+
+def test_the_evaluation_runs_on_the_wearers_gait_clock():
+    """With stride variability, the reference cycles start at the clock's own strides, and the
+    healthy leg half a cycle earlier is half a cycle of that clock (a healthy wearer's legs
+    then match; on the env's raw clock they would drift apart)."""
+    healthy = {"hip": {}, "knee": {}, "ankle": {}}
+    gait = {"stride_time_cv": 0.05, "amplitude_cv": 0.0}
+    cfg = EnvConfig(support={"mode": "suspended"}, gait=gait, impairment=healthy)
+    env = ExoAssistEnv(cfg)
+    record = record_episode(env, None, seed=3)
+    starts = env.wearer_controller.clock[:, 0]
+    events = gait_events(record, cycles="reference")["right"]
+    inside = starts[(starts >= events.cycle_start_s[0]) & (starts <= events.cycle_end_s[-1])]
+    # to the record's sampling: a stride's kink of the clock falls between two samples
+    np.testing.assert_allclose(events.cycle_start_s, inside[:-1], atol=1e-3)
+    assert np.std(np.diff(inside)) > 0.02  # the strides do vary
+    m = episode_metrics(record)
+    for joint in ("hip", "knee"):
+        assert m["legs"]["left"][joint]["rmse_vs_healthy_deg"] < 1.0

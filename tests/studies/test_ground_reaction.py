@@ -130,3 +130,14 @@ def test_peak_joint_torques_of_the_trial_and_of_the_walk(opensim_dir):
     assert np.all((trial / mass > 0.5) & (trial / mass < 1.5))
     walk = walk_peak_torques(healthy_overground(), 6.0)
     assert walk.shape == (2, 2) and np.all(np.isfinite(walk)) and np.all(walk > 10.0)
+
+
+def test_the_walk_at_the_envs_control_step_samples_each_control_step():
+    samples = record_walk(healthy_overground(), 3.0, env_control=True)
+    cfg = EnvConfig()
+    n = round(3.0 / cfg.sim.control_dt_s)
+    assert samples.time_s.shape == (n,) and samples.force_n.shape == (n, 2, 2)
+    # each sample is its control step's last physics step
+    expected = (np.arange(n) + 1) * cfg.sim.control_dt_s - cfg.sim.timestep_s
+    np.testing.assert_allclose(samples.time_s, expected, rtol=0, atol=1e-12)
+    assert np.all(samples.force_n[..., 1] >= -1e-6) and samples.force_n[..., 1].max() > 100.0

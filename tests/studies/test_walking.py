@@ -31,7 +31,13 @@ def test_the_walk_follows_the_reference_with_the_legs_half_a_cycle_apart(overgro
     dt = cfg.sim.timestep_s
     np.testing.assert_allclose(np.diff(run.time_s), dt, rtol=1e-9)
     gait = reference_gait(cfg)
-    np.testing.assert_allclose(run.q_ref[:, 1, :2], gait.state(run.time_s, "right").q, atol=1e-12)
+    raw = gait.state(run.time_s, "right").q  # (hip, knee)
+    np.testing.assert_allclose(run.q_ref[:, 1, 0], raw[:, 0], atol=1e-12)
+    # the knee as the wearer aims at it: the gait's, bent onto its floor near full extension
+    floor, width = cfg.neural.knee_floor_rad, np.radians(cfg.neural.knee_floor_width_deg)
+    assert floor is not None and np.all(run.q_ref[:, 1, 1] > floor)
+    high = raw[:, 1] > floor + 8 * width
+    np.testing.assert_allclose(run.q_ref[high, 1, 1], raw[high, 1], atol=1e-3)
     err = np.rad2deg(np.sqrt(np.mean((run.q - run.q_ref)[:, :, :2] ** 2, axis=(0, 1))))
     assert np.all(err < 5.0)
     # both feet take turns on the floor, each about as long as the reference's stance

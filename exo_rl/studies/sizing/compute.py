@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.body.exo import fitting_height_range
-from exo_rl.config.env import EnvConfig, GaitConfig
+from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
 from exo_rl.studies.loaded import LoadedCycle, loaded_cycle
@@ -60,7 +60,7 @@ class Case:
                 "wearer": base.wearer.model_copy(
                     update={"height_m": self.height_m, "mass_kg": self.mass_kg}
                 ),
-                "gait": GaitConfig(preset=base.gait.preset, stride_time_s=stride_s),
+                "gait": base.gait.model_copy(update={"stride_time_s": stride_s}),
                 "support": base.support.model_copy(
                     update={"body_weight_support": self.body_weight_support}
                 ),
