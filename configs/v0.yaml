@@ -1,7 +1,9 @@
 # ExoAssist-v0's dynamics (exo_rl/config/versions.py), for results of the first env version:
 # the support synergy's force at a fixed point under the ankle, equal shares over double
 # support, the stiff foot contact, no neural delay, no knee floor, no stride variability.
-# A key below may only hold v0's value; set env.version: 1 to choose another.
+# The neural and gait keys below are settings v0 does not have: they may only hold these values
+# (set env.version: 1 to choose others); the support and sim keys are v0's defaults, options
+# v0 had.
 extends: base.yaml
 name: v0
 
