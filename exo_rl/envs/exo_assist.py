@@ -31,8 +31,9 @@ Info:
 
 Starting State:
     Both legs at the reference at a gait phase drawn uniformly from the env's generator
-    (``options={"phase": x}`` fixes it), the pelvis at the height that puts the lower foot on
-    the floor, the impairment drawn for the episode.
+    (``options={"phase": x}`` fixes it, x in [0, 1)), the pelvis at the height that puts the
+    lower foot on the floor, the impairment and the wearer's strides (``gait.stride_time_cv``,
+    ``amplitude_cv``; the first stride nominal) drawn for the episode.
 
 Episode End:
     Terminated on physical failure only: an instability of the simulation (no NaN reaches the

@@ -15,7 +15,8 @@ independent numpy oracle or MuJoCo (``tests/envs/test_kernels.py``):
 step part                      compiled definition
 =============================  ==========================================================
 reference angles, velocities   :func:`exo_rl.envs.reference.joint_reference`
-on the wearer's gait clock     :func:`exo_rl.envs.reference.gait_time`, ``varied_reference``
+as the wearer aims at it       :func:`exo_rl.envs.reference.wearer_reference` (its clock:
+                               ``gait_time``, ``varied_reference``)
 foot contacts                  :func:`exo_rl.envs.physics.foot_contacts`
 support feedforward            :func:`exo_rl.envs.support.support_torques`
 its centre of pressure         :func:`exo_rl.envs.support.centre_of_pressure`
