@@ -17,6 +17,7 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.envs.compiled import Record
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.envs.physics import Physics
+from exo_rl.envs.reference import gait_clock
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, actuated_motors
@@ -45,6 +46,20 @@ def reference_floors(cfg: EnvConfig) -> tuple[FloatArray, float]:
     knee = cfg.neural.knee_floor_rad
     floors = [-math.inf if knee is None or j != "knee" else knee for j in JOINTS]
     return np.array(floors * len(SIDES)), math.radians(cfg.neural.knee_floor_width_deg)
+
+
+def episode_clock(
+    cfg: EnvConfig, period_s: float, start_s: float, rng: np.random.Generator
+) -> FloatArray:
+    """The wearer's strides of an episode starting at ``start_s`` (s) (:func:`gait_clock`).
+
+    They cover its time limit, the observation's look-ahead, the feedback delay and a
+    stride's margin.
+    """
+    ahead_s = max(cfg.observation.lookahead_s, default=0.0) + cfg.neural.feedback_delay_s
+    until_s = start_s + cfg.sim.episode_duration_s + ahead_s + period_s
+    gait = cfg.gait
+    return gait_clock(period_s, until_s, gait.stride_time_cv, gait.amplitude_cv, rng)
 
 
 def fill_constants(

@@ -89,11 +89,11 @@ from exo_rl.body.impairment import sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
-from exo_rl.envs.episode import fill_constants, reference_floors
+from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
 from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
 from exo_rl.envs.physics import Physics
-from exo_rl.envs.reference import gait_clock, gait_coefficients
+from exo_rl.envs.reference import gait_coefficients
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
@@ -291,15 +291,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         if not 0.0 <= phase < 1.0:
             raise ValueError(f"options['phase'] must lie in [0, 1), got {phase}")
         start = phase * self.gait.period_s
-        gait, period = self.cfg.gait, self.gait.period_s
-        ahead = max(self._lookahead, default=0.0) + self.cfg.neural.feedback_delay_s + period
-        self._clock = gait_clock(
-            period,
-            start + self.cfg.sim.episode_duration_s + ahead,
-            gait.stride_time_cv,
-            gait.amplitude_cv,
-            self.np_random,
-        )
+        self._clock = episode_clock(self.cfg, self.gait.period_s, start, self.np_random)
         self._start_episode()
         self._t = start
         self.physics.reset(self._t)

@@ -334,10 +334,11 @@ def _reward(
     actuator_force: FloatArray,
     terms: FloatArray,
 ) -> None:
-    """Writes the exo torques, the raw and weighted terms and the reward into ``terms``."""
+    """Writes the exo torques, the terms, the reward and the gait time (s) into ``terms``."""
     n = p.n_actions
     q, q_ref = np.empty(N_MOTOR), np.empty(N_MOTOR)
     at = gait_time(clock, p.period_s, t)
+    terms[GAIT_TIME] = at[0]
     for m in range(N_MOTOR):
         q[m] = qpos[p.qpos[MOTOR_JOINT[m]]]
         k = MOTOR_JOINT[m]
@@ -399,7 +400,6 @@ def observe(
         p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs
     )
     _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
-    terms[GAIT_TIME] = gait_time(clock, p.period_s, t)[0]
     for i in range(p.n_actions):
         s.previous_action[i] = s.action[i]
     for k in range(N_LEG):

@@ -130,11 +130,11 @@ def write_observation(
         values[p.obs_pelvis_velocity] = qvel[p.pelvis_tx_dof]
     if p.pelvis_tz_dof >= 0:
         values[p.obs_pelvis_velocity + 1] = qvel[p.pelvis_tz_dof]
-    tau = gait_time(clock, p.period_s, t)[0]
-    phase = 2.0 * math.pi * ((tau / p.period_s) % 1.0)
+    now = gait_time(clock, p.period_s, t)
+    phase = 2.0 * math.pi * ((now[0] / p.period_s) % 1.0)
     values[p.obs_phase], values[p.obs_phase + 1] = math.sin(phase), math.cos(phase)
     for i in range(lookahead.shape[0] + 1):
-        at = gait_time(clock, p.period_s, t if i == 0 else t + lookahead[i - 1])
+        at = now if i == 0 else gait_time(clock, p.period_s, t + lookahead[i - 1])
         for m in range(N_MOTOR):
             k = MOTOR_JOINT[m]
             q_ref = wearer_reference(gait, k, at, p.reference_floor[k], p.floor_width)[0]
