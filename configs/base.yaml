@@ -88,9 +88,10 @@ env:
     episode_duration_s: 10.0        # time limit, s; a whole multiple of control_dt_s
     integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
     floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
-    contact_time_constant_s: 0.02   # feet-floor contact (MuJoCo solref), s; at least 2 steps
+    contact_time_constant_s: 0.015  # feet-floor contact (MuJoCo solref), s; at least 2 steps
                                     # (v0: 0.005)
-    contact_damping_ratio: 2.0      # its damping ratio, dimensionless (v0: 1)
+    heel_time_constant_s: 0.05      # the heel's (heel pad, shoe), s; null: the one above (v0)
+    contact_damping_ratio: 1.5      # the contacts' damping ratio, dimensionless (v0: 1)
   reward:
     weights:                        # reward = Σ weight · term (terms >= 0; penalties < 0; 0: off)
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking

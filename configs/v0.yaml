@@ -1,9 +1,9 @@
 # ExoAssist-v0's dynamics (exo_rl/config/versions.py), for results of the first env version:
 # the support synergy's force at a fixed point under the ankle, equal shares over double
 # support, the stiff foot contact, no neural delay, no knee floor, no stride variability.
-# The neural and gait keys below are settings v0 does not have: they may only hold these values
-# (set env.version: 1 to choose others); the support and sim keys are v0's defaults, options
-# v0 had.
+# The neural and gait keys and sim.heel_time_constant_s are settings v0 does not have: they
+# may only hold these values (set env.version: 1 to choose others); the support keys and the
+# other sim keys are v0's defaults, options v0 had.
 extends: base.yaml
 name: v0
 
@@ -20,4 +20,5 @@ env:
     amplitude_cv: 0.0
   sim:
     contact_time_constant_s: 0.005
+    heel_time_constant_s: null      # fixed: v0 has one contact for heel and toes
     contact_damping_ratio: 1.0

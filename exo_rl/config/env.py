@@ -235,15 +235,22 @@ class SimConfig(Section):
         1.0, ge=0.01, le=10.0, description="sliding friction of the floor/belt"
     )
     contact_time_constant_s: float = Field(
-        0.02,
+        0.015,
         ge=0.001,
         le=0.1,
         description="time constant of the feet's contact with the floor (MuJoCo's solref), s: "
-        "how soft a shod foot lands; MuJoCo raises one shorter than 2 physics steps to that "
-        "(its refsafe flag)",
+        "how soft a shod foot lands (the toes', and the heel's unless heel_time_constant_s "
+        "sets it); MuJoCo raises one shorter than 2 physics steps to that (its refsafe flag)",
+    )
+    heel_time_constant_s: float | None = Field(
+        0.05,
+        ge=0.001,
+        le=0.1,
+        description="the heel's contact time constant, s: the heel pad and a shoe's heel "
+        "cushion the landing, softer than the forefoot; None: contact_time_constant_s; v0: None",
     )
     contact_damping_ratio: float = Field(
-        2.0, ge=0.1, le=10.0, description="damping ratio of that contact (MuJoCo's solref)"
+        1.5, ge=0.1, le=10.0, description="damping ratio of the feet's contact (MuJoCo's solref)"
     )
 
     @model_validator(mode="after")

@@ -9,9 +9,10 @@ its results stay reproducible.
 
 - v0: the first version.
 - v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls from
-  heel to toes and two feet share the weight by the gait's phase, a softer foot contact, the
-  knee's servo reference floored before the extension stop, a neural feedback delay, and
-  stride-to-stride variability of the wearer's stride time and amplitude.
+  heel to toes and two feet share the weight by the gait's phase, a softer foot contact with a
+  heel softer than the forefoot, the knee's servo reference floored before the extension
+  stop, a neural feedback delay, and stride-to-stride variability of the wearer's stride time
+  and amplitude.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("support", "weight_share"): "equal",
         ("sim", "contact_time_constant_s"): 0.005,
         ("sim", "contact_damping_ratio"): 1.0,
+        ("sim", "heel_time_constant_s"): None,
         ("neural", "feedback_delay_s"): 0.0,
         ("neural", "knee_floor_deg"): None,
         ("gait", "stride_time_cv"): 0.0,
@@ -40,6 +42,7 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
 # its configs may choose them, as its run folders did.
 VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
     0: (
+        ("sim", "heel_time_constant_s"),
         ("neural", "feedback_delay_s"),
         ("neural", "knee_floor_deg"),
         ("gait", "stride_time_cv"),

@@ -21,7 +21,7 @@ from exo_rl import names
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.body.planar import PlanarBody
 from exo_rl.config.env import EnvConfig
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, JointName, Side
+from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, FootPoint, JointName, Side
 from exo_rl.robot.dynamics import STANDARD_GRAVITY
 from exo_rl.sim.plan import (
     HIP_RANGE_DEG,
@@ -53,7 +53,9 @@ IMPRATIO = 10.0
 # 12-21 mm with 10 ms and 7-11 mm with 5 ms (a shod heel pad compresses about as much).
 # solimp: impedance 0.95 -> 0.99 over the first 1 mm (1 mrad at a stop), stiffer than MuJoCo's
 # default (0.9 -> 0.95), so that a foot under load or a joint at its stop yields little.
-# The contacts' solref is the config's (sim.contact_time_constant_s, contact_damping_ratio).
+# The contacts' solref is the config's (sim.contact_time_constant_s, contact_damping_ratio), the
+# heel's time constant sim.heel_time_constant_s where set; the foot spheres take precedence
+# over the floor (geom priority), so that a contact has its sphere's solref, not a mix.
 CONTACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 LIMIT_SOLREF = (0.005, 1.0)
 LIMIT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
@@ -163,7 +165,7 @@ def _write_foot(spec: mujoco.MjSpec, side: Side, plan: ModelPlan, cfg: EnvConfig
         sphere = spec.geom(names.foot_contact_geom_name(side, point))
         sphere.size = (feet.contact_radius_m, 0.0, 0.0)
         sphere.pos = (x, 0.0, z)
-        _write_contact(sphere, cfg)
+        _write_contact(sphere, cfg, point)
     mid_x, half_x = (feet.heel_x_m + feet.toe_x_m) / 2.0, (feet.toe_x_m - feet.heel_x_m) / 2.0
     plate = spec.geom(names.exo_link_geom_name(side, "foot"))
     plate.size = (half_x, plate.size[1], plate.size[2])
@@ -173,11 +175,17 @@ def _write_foot(spec: mujoco.MjSpec, side: Side, plan: ModelPlan, cfg: EnvConfig
     skin.pos = (mid_x, 0.0, -l3 + 2.0 * plate.size[2] + skin.size[2])
 
 
-def _write_contact(geom: mujoco.MjsGeom, cfg: EnvConfig) -> None:
-    # MuJoCo combines two geoms' friction by the maximum: floor and feet carry the same value
+def _write_contact(geom: mujoco.MjsGeom, cfg: EnvConfig, point: FootPoint | None = None) -> None:
+    """The contact parameters of the floor (``point`` None) or a foot's contact sphere."""
+    # floor and feet carry the same friction (MuJoCo takes the priority geom's, else the larger)
     geom.friction = (cfg.sim.floor_friction, geom.friction[1], geom.friction[2])
-    geom.solref = (cfg.sim.contact_time_constant_s, cfg.sim.contact_damping_ratio)
+    time_constant = cfg.sim.contact_time_constant_s
+    if point == "heel" and cfg.sim.heel_time_constant_s is not None:
+        time_constant = cfg.sim.heel_time_constant_s
+    geom.solref = (time_constant, cfg.sim.contact_damping_ratio)
     geom.solimp = CONTACT_SOLIMP
+    if point is not None:
+        geom.priority = 1
 
 
 def _write_pelvis(spec: mujoco.MjSpec, cfg: EnvConfig, plan: ModelPlan) -> None:

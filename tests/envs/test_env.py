@@ -1,3 +1,4 @@
+import math
 import pickle
 import warnings
 
@@ -203,18 +204,29 @@ def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows(ver
 
 def test_unassisted_impaired_wearer_overground_shows_its_deficits():
     """v1 overground with the default harness: the impaired knee tracks worse than the
-    healthy wearer's; without the harness the impaired wearer falls."""
+    healthy wearer's while it walks, and it falls within 5 s, where the healthy wearer walks
+    on; without the harness it falls sooner."""
     healthy = {"hip": {}, "knee": {}, "ankle": {}}
-    impaired = _tracking_rms_deg(EnvConfig(support={"mode": "overground"}))
+    overground = EnvConfig(support={"mode": "overground"})
+    impaired = _tracking_rms_deg(overground, seconds=3.0)
     reference = _tracking_rms_deg(EnvConfig(impairment=healthy, support={"mode": "overground"}))
     assert impaired[0, 1] > 1.4 * reference[0, 1], (impaired, reference)
-    env = ExoAssistEnv(EnvConfig(support={"mode": "overground", "body_weight_support": 0.0}))
+    unheld = EnvConfig(support={"mode": "overground", "body_weight_support": 0.0})
+    fell = {
+        name: _seconds_to_collapse(cfg) for name, cfg in (("held", overground), ("unheld", unheld))
+    }
+    assert fell["unheld"] < fell["held"] < 5.0, fell
+
+
+def _seconds_to_collapse(cfg, seconds=5.0):
+    env = ExoAssistEnv(cfg)
     env.reset(seed=0, options={"phase": 0.0})
-    for _ in range(round(4.0 / env.dt)):
+    for k in range(round(seconds / env.dt)):
         _, _, terminated, _, info = env.step(np.zeros(4, np.float32))
         if terminated:
-            break
-    assert terminated and info["failure"] == "collapse"
+            assert info["failure"] == "collapse"
+            return (k + 1) * env.dt
+    return math.inf
 
 
 def test_every_step_returns_new_objects():

@@ -120,7 +120,7 @@ def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
     }
     text = dump_run_config(RunConfig(env=EnvConfig(version=0, **options)))
     new_keys = ("version", "feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg")
-    new_keys += ("stride_time_cv", "amplitude_cv")
+    new_keys += ("stride_time_cv", "amplitude_cv", "heel_time_constant_s")
     lines = [line for line in text.splitlines() if line.strip().split(":")[0] not in new_keys]
     assert len(lines) == len(text.splitlines()) - len(new_keys)
     (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")

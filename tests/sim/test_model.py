@@ -395,3 +395,31 @@ def test_qpos0_stands_on_the_soles(mode):
     standing_m = ModelQuantities.from_model(model, index).standing_hip_height_m
     np.testing.assert_allclose(data.site_xpos[hips, 2], standing_m, atol=1e-12)
     assert abs(lowest_foot_point(model, data, index)[0]) < 1e-12
+
+
+@pytest.mark.parametrize("heel", [0.05, None])
+def test_a_foot_contact_has_its_sphere_s_solref(heel):
+    """The heel's contacts with the floor take sim.heel_time_constant_s, the toe's (and the
+    heel's when None) sim.contact_time_constant_s: the spheres' values, not a mix with the
+    floor's."""
+    sim = SimConfig(
+        contact_time_constant_s=0.015, heel_time_constant_s=heel, contact_damping_ratio=1.5
+    )
+    model = build_model(EnvConfig(sim=sim, support=SupportConfig(mode="overground")), healthy())
+    index = ModelIndex.from_model(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    data.qpos[index.pelvis_tz_qpos] -= 0.01  # the soles 1 cm into the floor
+    mujoco.mj_forward(model, data)
+    expected = {}
+    for side in range(2):
+        heel_geom, toe_geom = index.foot_geom[side]
+        expected[int(heel_geom)] = (0.015 if heel is None else heel, 1.5)
+        expected[int(toe_geom)] = (0.015, 1.5)
+    seen = set()
+    for c in range(data.ncon):
+        contact = data.contact[c]
+        foot = ({int(contact.geom1), int(contact.geom2)} - {index.floor_geom}).pop()
+        np.testing.assert_allclose(contact.solref, expected[foot], rtol=1e-12)
+        seen.add(foot)
+    assert seen == set(expected)

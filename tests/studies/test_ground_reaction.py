@@ -108,18 +108,19 @@ def test_each_change_of_v0_brings_the_walk_closer_to_the_trial(opensim_dir):
         assert both[f"{side}_vertical_rms_bw"] < rolled[f"{side}_vertical_rms_bw"] - 0.05
 
 
-def test_v1s_walk_as_far_as_it_has_come(walk, opensim_dir):
-    """Where v1 stands against issue 13's goals (RMS 0.15, peak 1.3, pelvis 10 %, hip 1.5x):
-    braking then propulsion are met; the rest is guarded at today's figures."""
+def test_v1s_walk_meets_issue_13s_goals(walk, opensim_dir):
+    """The healthy wearer overground against the trial: the vertical reaction within 0.15 BW
+    RMS, its peak at most 1.3 BW, braking then propulsion, the pelvis's forward speed within
+    ±10 % over a stride, the contact walk's peak hip torque at most 1.5x the trial's."""
     figures = comparison(walk_reactions(walk), trial_reactions(opensim_dir))
     for side in ("left", "right"):
-        assert figures[f"{side}_vertical_rms_bw"] < 0.2
-        assert figures[f"{side}_vertical_peak_bw"] < 1.5
+        assert figures[f"{side}_vertical_rms_bw"] <= 0.15
+        assert figures[f"{side}_vertical_peak_bw"] <= 1.3
         assert figures[f"{side}_braking_peak_bw"] < -0.1
         assert figures[f"{side}_propulsion_peak_bw"] > 0.1
-    assert figures["pelvis_speed_variation"] < 0.11
-    hip_knee = walk_peak_torques(healthy_overground(), 6.0)
-    assert np.max(hip_knee[:, 0]) < 2.1 * np.max(trial_peak_torques(opensim_dir)[:, 0])
+    assert figures["pelvis_speed_variation"] <= 0.10
+    hip_knee = walk_peak_torques(healthy_overground(), 8.0)
+    assert np.max(hip_knee[:, 0]) <= 1.5 * np.max(trial_peak_torques(opensim_dir)[:, 0])
 
 
 def test_peak_joint_torques_of_the_trial_and_of_the_walk(opensim_dir):
