@@ -198,7 +198,8 @@ def test_unassisted_impaired_leg_fails_to_follow_and_the_healthy_leg_follows(ver
     rms = _tracking_rms_deg(EnvConfig(version=version))  # default: left leg impaired
     left, right = rms
     assert right[0] < 3.0 and right[1] < 7.0
-    # v1's neural delay costs the healthy hip some tracking (2.3 against 1.8 deg in v0)
+    # v1's healthy hip tracks a little worse than v0's (2.0 against 1.8 deg), its impaired hip
+    # better (2.5 against 3.5)
     assert left[1] > 1.5 * right[1] and left[0] > (1.5 if version == 0 else 1.15) * right[0], rms
 
 
