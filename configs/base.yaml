@@ -88,7 +88,7 @@ env:
     episode_duration_s: 10.0        # time limit, s; a whole multiple of control_dt_s
     integrator: implicitfast        # implicitfast | Euler | RK4 | implicit
     floor_friction: 1.0             # sliding friction of the floor / belt, dimensionless
-    contact_time_constant_s: 0.015  # feet-floor contact (MuJoCo solref), s; at least 2 steps
+    contact_time_constant_s: 0.015  # the toes' contact with the floor (MuJoCo solref), s; >= 2 steps
                                     # (v0: 0.005)
     heel_time_constant_s: 0.05      # the heel's (heel pad, shoe), s; null: the one above (v0)
     contact_damping_ratio: 1.5      # the contacts' damping ratio, dimensionless (v0: 1)

@@ -38,7 +38,7 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
     1: {},
 }
 # Of those, the keys an older version does not have (a later one added them): fixed at the
-# defaults above. The others it had as options (v0: rolling and phase shares, any contact), so
+# defaults above. The others it had as options (v0: rolling and phase shares, any single contact), so
 # its configs may choose them, as its run folders did.
 VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
     0: (
@@ -49,4 +49,11 @@ VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
         ("gait", "amplitude_cv"),
     ),
     1: (),
+}
+# Keys a version gained after run folders of it had been saved (v1 changed while issue 13 was
+# open: the soft heel), with the value those folders ran with: a saved config of that version
+# that lacks the key takes it (exo_rl.training.run_folder.saved_config).
+ADDED_LATER: dict[EnvVersion, dict[tuple[str, str], object]] = {
+    0: {},
+    1: {("sim", "heel_time_constant_s"): None},
 }

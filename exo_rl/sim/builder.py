@@ -47,9 +47,9 @@ SOLVER_ITERATIONS = 100
 SOLVER_LS_ITERATIONS = 50
 SOLVER_TOLERANCE = 1e-8
 IMPRATIO = 10.0
-# Contacts (by default) and joint stops: time constant 5 ms, critically damped: 2.5 timesteps at the
+# Joint stops (and v0's contacts): time constant 5 ms, critically damped: 2.5 timesteps at the
 # default 2 ms, above MuJoCo's stability bound of 2 (and MuJoCo's refsafe flag raises it to 2
-# timesteps should a coarser timestep be configured). In the stability sweep heel strikes sank
+# timesteps should a coarser timestep be configured). In v0's stability sweep heel strikes sank
 # 12-21 mm with 10 ms and 7-11 mm with 5 ms (a shod heel pad compresses about as much).
 # solimp: impedance 0.95 -> 0.99 over the first 1 mm (1 mrad at a stop), stiffer than MuJoCo's
 # default (0.9 -> 0.95), so that a foot under load or a joint at its stop yields little.

@@ -321,7 +321,9 @@ def measure(
         cfg: the env config.
         data_dir: the OpenSim trial's folder.
         duration_s: simulated walk, s (the first :data:`SETTLE_S` left out).
-        env_control: the wearer's controller at the env's control step (:func:`record_walk`).
+        env_control: the wearer's controller at the env's control step (:func:`record_walk`)
+            for the reactions; the peak torques are the contact walk's at every physics step
+            either way (:func:`walk_peak_torques`: a 20 ms sample would miss the spikes).
     """
     trial = trial_reactions(data_dir)
     walk_cfg = healthy_overground(cfg)

@@ -2,8 +2,8 @@
 
 The paper's loaded Adams run drives every joint of the wearer + exoskeleton along the gait with the
 waist held upright and the feet on the floor. Driving a floating model's two legs kinematically is
-over-constrained in double support (:mod:`exo_rl.studies.driven` measures torques that grow without
-bound with the drive's stiffness), so exo_rl's loaded run lets the environment's wearer walk
+over-constrained in double support (:mod:`exo_rl.studies.driven` measures torques that do not
+converge as the drive stiffens), so exo_rl's loaded run lets the environment's wearer walk
 instead: its servos track the reference at every physics step with the support synergy that carries
 the body weight (:mod:`exo_rl.envs.wearer_control`), with the strength of a healthy wearer and no
 torque cap, and the exoskeleton's motors off. The hip and knee torque that this takes is the whole

@@ -210,13 +210,13 @@ def test_unassisted_impaired_wearer_overground_shows_its_deficits():
     healthy = {"hip": {}, "knee": {}, "ankle": {}}
     overground = EnvConfig(support={"mode": "overground"})
     impaired = _tracking_rms_deg(overground, seconds=3.0)
-    reference = _tracking_rms_deg(EnvConfig(impairment=healthy, support={"mode": "overground"}))
+    healthy_overground = EnvConfig(impairment=healthy, support={"mode": "overground"})
+    reference = _tracking_rms_deg(healthy_overground)
     assert impaired[0, 1] > 1.4 * reference[0, 1], (impaired, reference)
     unheld = EnvConfig(support={"mode": "overground", "body_weight_support": 0.0})
-    fell = {
-        name: _seconds_to_collapse(cfg) for name, cfg in (("held", overground), ("unheld", unheld))
-    }
-    assert fell["unheld"] < fell["held"] < 5.0, fell
+    cases = (("held", overground), ("unheld", unheld), ("healthy", healthy_overground))
+    fell = {name: _seconds_to_collapse(cfg) for name, cfg in cases}
+    assert fell["unheld"] < fell["held"] < 5.0 and fell["healthy"] == math.inf, fell
 
 
 def _seconds_to_collapse(cfg, seconds=5.0):

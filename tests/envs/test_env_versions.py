@@ -141,3 +141,18 @@ def test_v0_walks_as_it_always_did():
     for name, trajectory in got.items():
         # float32 observations; a few ulp of drift over 150 steps of MuJoCo is allowed
         np.testing.assert_allclose(trajectory, stored[name], rtol=0, atol=1e-5)
+
+
+def test_a_v1_run_saved_before_the_soft_heel_keeps_its_single_contact(tmp_path):
+    """v1 gained sim.heel_time_constant_s while issue 13 was open: a v1 run folder without
+    the key ran with one contact for heel and toes, and is read so."""
+    sim = {"contact_time_constant_s": 0.02, "contact_damping_ratio": 2.0}
+    text = dump_run_config(RunConfig(env=EnvConfig(sim=sim)))
+    lines = [line for line in text.splitlines() if "heel_time_constant_s" not in line]
+    assert len(lines) == len(text.splitlines()) - 1
+    (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
+    old = saved_config(tmp_path).env
+    assert old.version == 1 and old.sim.heel_time_constant_s is None
+    assert old.sim.contact_time_constant_s == 0.02
+    (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
+    assert saved_config(tmp_path).env.sim.heel_time_constant_s == 0.05

@@ -423,3 +423,7 @@ def test_a_foot_contact_has_its_sphere_s_solref(heel):
         np.testing.assert_allclose(contact.solref, expected[foot], rtol=1e-12)
         seen.add(foot)
     assert seen == set(expected)
+    # the precedence that gives a contact its sphere's solref: the spheres outrank the floor
+    for geom in expected:
+        assert model.geom_priority[geom] == 1
+    assert model.geom_priority[index.floor_geom] == 0

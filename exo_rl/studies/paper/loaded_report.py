@@ -302,7 +302,7 @@ def loaded_section(figures: Path, data_dir: Path | None) -> str:
             "**Why a kinematic drive is not used for the loaded run.** Driving both legs of a "
             "floating model against foot-floor contact, as Adams does, is over-constrained in "
             "double support: the two legs' prescribed angles put the pelvis in two places, and "
-            "the contact turns the mismatch into forces that grow with the drive's stiffness. "
+            "the contact turns the mismatch into forces that do not converge as the drive stiffens. "
             "The contact walk is compliant, and its torques depend on that compliance too "
             f"(stance hip {_range(walk_hips[1])} to {_range(walk_hips[2])} N·m between "
             f"{BANDWIDTHS_HZ[1]:g} and {BANDWIDTHS_HZ[2]:g} Hz; the kinematic drive "
