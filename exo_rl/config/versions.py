@@ -38,8 +38,8 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
     1: {},
 }
 # Of those, the keys an older version does not have (a later one added them): fixed at the
-# defaults above. The others it had as options (v0: rolling and phase shares, any single contact), so
-# its configs may choose them, as its run folders did.
+# defaults above. The others it had as options (v0: rolling and phase shares, any single
+# contact), so its configs may choose them, as its run folders did.
 VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
     0: (
         ("sim", "heel_time_constant_s"),

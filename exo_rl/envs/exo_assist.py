@@ -66,8 +66,9 @@ Arguments:
 Version History:
     v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls
     from heel to toes and two feet share the weight by the gait's phase; a softer foot
-    contact, the heel softer than the toes; the knee's reference floored before the extension stop; a neural feedback
-    delay (:data:`exo_rl.config.versions.VERSION_DEFAULTS` lists the keys).
+    contact, the heel softer than the toes; the knee's reference floored before the
+    extension stop; a neural feedback delay
+    (:data:`exo_rl.config.versions.VERSION_DEFAULTS` lists the keys).
     v0: first version.
 """
 

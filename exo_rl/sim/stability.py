@@ -35,7 +35,8 @@ eigenvalues of its 2×2 step map on ẍ + r ẋ + ω² x = 0, by Jury's criterio
   model (ankle stiffness swept), failures start just above ω h = 2.
 
 Contacts and joint stops are not assessed: they are constraints, which MuJoCo's ``refsafe``
-keeps stable by softening any time constant below two steps (a time constant of, say, 5 ms becomes 2 h at a coarse step).
+keeps stable by softening any time constant below two steps (at a coarse step h, a time
+constant of, say, 5 ms becomes 2 h).
 Tests (``tests/sim/test_stability.py``): on a single hinge the figures equal sqrt(kp / I) and
 kv / I, and MuJoCo's free response holds just below each bound and grows just above it; on the
 wearer, the spectral radius of MuJoCo's one-step map (finite differences of ``mj_step``) stays

@@ -3,10 +3,10 @@
 The question the paper's loaded Adams run answers is which hip and knee torque walking takes with
 the wearer on the exoskeleton. Driving a floating model kinematically against foot-floor contact
 does not answer it well (:mod:`exo_rl.studies.driven`: over-constrained in double support, the
-torques do not converge as the drive stiffens); a walk of the wearer model does, but carries the impacts
-of its own contacts (:mod:`exo_rl.studies.walking`). This module computes the torque directly, as
-gait analysis does: inverse dynamics of the model along the reference, with the ground reaction
-applied to the foot, and the waist held upright (the paper's waist constraint).
+torques do not converge as the drive stiffens); a walk of the wearer model does, but carries the
+impacts of its own contacts (:mod:`exo_rl.studies.walking`). This module computes the torque
+directly, as gait analysis does: inverse dynamics of the model along the reference, with the ground
+reaction applied to the foot, and the waist held upright (the paper's waist constraint).
 
 **The ground reaction** (in :func:`loaded_cycle`), per leg, at phase φ of the leg's own cycle:
 

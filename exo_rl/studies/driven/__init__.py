@@ -41,13 +41,13 @@ The method:
 
 Times are on the gait's clock: seconds since the right heel strike of the reference.
 
-**Known limit: loaded walking.** Driving both legs of the floating model (pelvis free, feet on
-the floor) is kinematically over-constrained in double support: the two legs' prescribed
-angles put the pelvis in two places, and a stiff drive against a stiff foot-floor contact turns
-the mismatch into forces that do not converge as the drive stiffens. Measured (v0's contact,
-one 5 ms time constant for heel and toes) for the paper's wearer overground along the refit gait, the ankle following the gait (damping
-200 N·m·s/rad, 2.5 s from left heel strike): right stance hip -361..411, -526..671 and
--1832..2273 N·m and swing peaks 113, 261 and 1003 N·m at 3·10⁴, 10⁵ and 10⁶ N·m/rad, against
-the free leg's 57 N·m; with a passive ankle the model hops (pelvis up to 1.4-1.7 m). Loaded runs
+**Known limit: loaded walking.** Driving both legs of the floating model (pelvis free, feet on the
+floor) is kinematically over-constrained in double support: the two legs' prescribed angles put the
+pelvis in two places, and a stiff drive against a stiff foot-floor contact turns the mismatch into
+forces that do not converge as the drive stiffens. Measured (v0's contact, one 5 ms time constant
+for heel and toes) for the paper's wearer overground along the refit gait, the ankle following the
+gait (damping 200 N·m·s/rad, 2.5 s from left heel strike): right stance hip -361..411, -526..671 and
+-1832..2273 N·m and swing peaks 113, 261 and 1003 N·m at 3·10⁴, 10⁵ and 10⁶ N·m/rad, against the
+free leg's 57 N·m; with a passive ankle the model hops (pelvis up to 1.4-1.7 m). Loaded runs
 therefore need a compliant method; this package's loaded runs are for study, not for sizing.
 """

@@ -10,8 +10,8 @@ gives the
   accelerations, the phase between the legs;
 * the torque of the loaded legs by inverse dynamics with a quasi-static ground reaction
   (:mod:`exo_rl.studies.loaded`), free of contact transients, which motor sizing uses;
-* the kinematic drive of :mod:`exo_rl.studies.driven` (the Adams method itself), whose loaded torques
-  do not converge as it stiffens: the reason for the other two.
+* the kinematic drive of :mod:`exo_rl.studies.driven` (the Adams method itself), whose loaded
+  torques do not converge as it stiffens: the reason for the other two.
 
 :mod:`exo_rl.studies.paper.loaded_report` lays the numbers out beside the paper's and draws the
 figures.
