@@ -14,13 +14,14 @@ if ! "$py" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
 fi
 # Offscreen rendering (MUJOCO_GL=egl) needs Mesa's EGL from Debian's packages; the test of
 # render_mode="human" opens its window on a virtual screen (xvfb).
-gl_packages="libegl1 libegl-mesa0 libgl1-mesa-dri xvfb"
-if command -v dpkg >/dev/null 2>&1 && ! dpkg -s $gl_packages >/dev/null 2>&1; then
+# The sweeps' test of a shared study starts a throwaway PostgreSQL server (postgresql).
+debian_packages="libegl1 libegl-mesa0 libgl1-mesa-dri xvfb postgresql"
+if command -v dpkg >/dev/null 2>&1 && ! dpkg -s $debian_packages >/dev/null 2>&1; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "[setup] installing $gl_packages (rendering)"
-    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $gl_packages >/dev/null
+    echo "[setup] installing $debian_packages (rendering, PostgreSQL)"
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $debian_packages >/dev/null
   else
-    echo "[setup] note: install $gl_packages for rendering and its tests (needs root)" >&2
+    echo "[setup] note: install $debian_packages for rendering, PostgreSQL and their tests (needs root)" >&2
   fi
 fi
 # A venv whose creation was interrupted has a python but no pip: make it again.

@@ -2,8 +2,9 @@
 
 The layers, bottom up (README, Development): the MJCF names and the typed config; the gait; the
 wearer's body; the leg as a robot; the MuJoCo model; the environment; the controllers;
-training; evaluation; the studies. A module may import its own package and the layers below
-it, never one above; command-line entry points (``__main__`` modules) sit on top of all.
+training; evaluation; the sweeps; the studies. A module may import its own package and the
+layers below it, never one above; command-line entry points (``__main__`` modules) sit on top
+of all.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ LAYERS = (
     "exo_rl.control",
     "exo_rl.training",
     "exo_rl.evaluation",
+    "exo_rl.sweeps",
     "exo_rl.studies",
 )
 MAX_MODULE_LINES = 450

@@ -31,14 +31,15 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from exo_rl.config.problems import (
     EXTENDS_KEY,
     KeyPath,
+    Root,
     Sources,
     bool_problems,
     in_schema_order,
@@ -52,6 +53,8 @@ from exo_rl.config.run import RunConfig
 
 MAX_DEPTH = 32  # nesting levels a file may have (the schema needs 5)
 MAX_VALUES = 100_000  # values a file may expand to, each alias counted as what it names
+
+Model = TypeVar("Model", bound=BaseModel)
 
 
 class ConfigError(ValueError):
@@ -74,10 +77,18 @@ class ConfigError(ValueError):
 
 
 def load_run_config(path: str | os.PathLike[str], overrides: Iterable[str] = ()) -> RunConfig:
-    """Loads, merges and validates a run configuration file.
+    """Loads, merges and validates a run configuration file (:func:`load_config`)."""
+    return load_config(path, RunConfig, overrides)
+
+
+def load_config(
+    path: str | os.PathLike[str], root: type[Model], overrides: Iterable[str] = ()
+) -> Model:
+    """Loads, merges and validates a configuration file of the schema ``root``.
 
     Args:
         path: the YAML file.
+        root: the schema (:class:`~exo_rl.config.run.RunConfig`, or a sweep's).
         overrides: ``dotted.key=value`` strings applied after the file (and what it extends),
             the value parsed as YAML.
 
@@ -91,15 +102,15 @@ def load_run_config(path: str | os.PathLike[str], overrides: Iterable[str] = ())
     """
     source = os.fspath(path)
     sources: Sources = {}
-    data = _read_with_extends(Path(source), (), sources)
-    data = _apply_overrides(data, tuple(overrides), source, sources)
-    problems = bool_problems(data)
+    data = _read_with_extends(Path(source), (), sources, root)
+    data = _apply_overrides(data, tuple(overrides), source, sources, root)
+    problems = bool_problems(data, root)
     try:
-        config = RunConfig.model_validate(data)
+        config = root.model_validate(data)
     except ValidationError as error:
-        problems += validation_problems(error, source, sources)
+        problems += validation_problems(error, source, sources, root)
     if problems:
-        raise ConfigError(source, in_schema_order(problems))
+        raise ConfigError(source, in_schema_order(problems, root))
     return config
 
 
@@ -136,9 +147,11 @@ _Dumper.add_representer(tuple, _represent_sequence)
 # --- reading files -------------------------------------------------------------------------
 
 
-def _read_with_extends(path: Path, chain: tuple[Path, ...], sources: Sources) -> dict[str, Any]:
+def _read_with_extends(
+    path: Path, chain: tuple[Path, ...], sources: Sources, root: Root
+) -> dict[str, Any]:
     """The file's mapping merged over what it extends (recursively); records value sources."""
-    data = _read_mapping(path)
+    data = _read_mapping(path, root)
     parent = data.pop(EXTENDS_KEY, None)
     merged: dict[str, Any] = {}
     if parent is not None:
@@ -156,11 +169,11 @@ def _read_with_extends(path: Path, chain: tuple[Path, ...], sources: Sources) ->
             raise ConfigError(
                 str(path), [f"{EXTENDS_KEY}: {parent!r}: file not found ({parent_path})"]
             )
-        merged = _read_with_extends(parent_path, seen, sources)
+        merged = _read_with_extends(parent_path, seen, sources, root)
     return _merge(merged, data, str(path), sources, ())
 
 
-def _read_mapping(path: Path) -> dict[str, Any]:
+def _read_mapping(path: Path, root: Root) -> dict[str, Any]:
     """One file's top-level mapping (an empty file is an empty mapping)."""
     if not path.is_file():
         raise ConfigError(str(path), ["file not found"])
@@ -181,7 +194,7 @@ def _read_mapping(path: Path) -> dict[str, Any]:
             ],
         )
     if not isinstance(data, dict):
-        keys = ", ".join(valid_keys(()))
+        keys = ", ".join(valid_keys((), root))
         raise ConfigError(
             str(path),
             [
@@ -196,7 +209,7 @@ def _read_mapping(path: Path) -> dict[str, Any]:
         raise ConfigError(
             str(path), [f"the key {show(key)}{where} is not a name (keys are words; quote it)"]
         )
-    kept: dict[str, Any] = _without_empty(data, ())
+    kept: dict[str, Any] = _without_empty(data, (), root)
     return kept
 
 
@@ -224,16 +237,16 @@ class _Empty:
 _EMPTY = _Empty()
 
 
-def _without_empty(data: Any, at: KeyPath) -> Any:
+def _without_empty(data: Any, at: KeyPath, root: Root) -> Any:
     """``data`` with empty sections dropped and every other empty value None (YAML's null)."""
     if isinstance(data, dict):
         return {
-            key: _without_empty(value, (*at, key))
+            key: _without_empty(value, (*at, key), root)
             for key, value in data.items()
-            if not (value is _EMPTY and is_section((*at, key)))
+            if not (value is _EMPTY and is_section((*at, key), root))
         }
     if isinstance(data, list):
-        return [_without_empty(item, (*at, i)) for i, item in enumerate(data)]
+        return [_without_empty(item, (*at, i), root) for i, item in enumerate(data)]
     return None if data is _EMPTY else data
 
 
@@ -374,7 +387,7 @@ def _note_sources(value: Any, path: KeyPath, label: str, sources: Sources) -> No
 
 
 def _apply_overrides(
-    data: dict[str, Any], overrides: Sequence[str], source: str, sources: Sources
+    data: dict[str, Any], overrides: Sequence[str], source: str, sources: Sources, root: Root
 ) -> dict[str, Any]:
     """``data`` with every ``dotted.key=value`` override merged in (all problems at once)."""
     problems = []
@@ -391,7 +404,7 @@ def _apply_overrides(
             problems.append(f"--set {text!r}: '{EXTENDS_KEY}' can only be given in a file")
             continue
         try:
-            value = _without_empty(yaml.load(raw, Loader=_Loader), tuple(parts))
+            value = _without_empty(yaml.load(raw, Loader=_Loader), tuple(parts), root)
         except yaml.YAMLError as error:
             problems.append(f"--set {text!r}: the value is not valid YAML: {_yaml_problem(error)}")
             continue

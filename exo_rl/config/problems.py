@@ -1,5 +1,8 @@
 """What is wrong with a configuration, in words: one line per problem, in the schema's order.
 
+The schema is a root model (``root``: :class:`~exo_rl.config.run.RunConfig` for run configs,
+:class:`exo_rl.sweeps.config.SweepConfig` for sweeps) whose sections are pydantic models.
+
 Each line names the dotted key (``ppo.net_arch[0]``), the value given in YAML's spelling and
 what was expected, and the file or ``--set`` override that set the value when it is not the
 file loaded (``(from --set train.n_envs=0)``). The lines come from pydantic's validation
@@ -23,8 +26,6 @@ from pydantic import BaseModel, ValidationError
 from pydantic.fields import FieldInfo
 from pydantic_core import ErrorDetails
 
-from exo_rl.config.run import RunConfig
-
 # The key of a file naming the file it extends (see exo_rl.config.loader); top level only.
 EXTENDS_KEY = "extends"
 
@@ -36,6 +37,9 @@ Sources = dict[KeyPath, str]
 
 # A problem: the key path it is about (for sorting) and its line.
 Problem = tuple[KeyPath, str]
+
+# The schema a configuration is checked against: a model whose sections are models.
+Root = type[BaseModel]
 
 # The longest value representation shown in a message, characters.
 _MAX_SHOWN = 80
@@ -68,25 +72,29 @@ _EXPECTED = {
 }
 
 
-def bool_problems(data: Mapping[Any, Any]) -> list[Problem]:
+def bool_problems(data: Mapping[Any, Any], root: Root) -> list[Problem]:
     """true/false given for numeric keys of a merged configuration mapping.
 
     Args:
-        data: the mapping of :class:`~exo_rl.config.run.RunConfig`'s sections, as read.
+        data: the mapping of ``root``'s sections, as read.
+        root: the schema.
 
     Returns:
         One problem per such key, in the order of ``data``.
     """
-    return _bool_problems(data, RunConfig, ())
+    return _bool_problems(data, root, ())
 
 
-def validation_problems(error: ValidationError, source: str, sources: Sources) -> list[Problem]:
-    """The problems of pydantic's validation of :class:`~exo_rl.config.run.RunConfig`.
+def validation_problems(
+    error: ValidationError, source: str, sources: Sources, root: Root
+) -> list[Problem]:
+    """The problems of pydantic's validation of ``root``.
 
     Args:
         error: the validation error.
         source: the file loaded (values it set get no "from" note).
         sources: what set each key path (a file or ``--set KEY=VALUE``).
+        root: the schema validated.
 
     Returns:
         The problems, one or more lines per error, in pydantic's order.
@@ -100,24 +108,26 @@ def validation_problems(error: ValidationError, source: str, sources: Sources) -
         for detail in details
         # pydantic adds "too short" to a list whose items failed (it counts only valid ones).
         if not (detail["type"] == "too_short" and tuple(detail["loc"]) in item_errors)
-        for line in _describe(detail, source, sources)
+        for line in _describe(detail, source, sources, root)
     ]
 
 
-def in_schema_order(problems: Sequence[Problem]) -> list[str]:
+def in_schema_order(problems: Sequence[Problem], root: Root) -> list[str]:
     """The problems' lines sorted by their keys' positions in the schema (unknown keys last)."""
-    return [line for _, line in sorted(problems, key=lambda problem: _schema_order(problem[0]))]
+    return [
+        line for _, line in sorted(problems, key=lambda problem: _schema_order(problem[0], root))
+    ]
 
 
-def valid_keys(at: KeyPath) -> list[str]:
+def valid_keys(at: KeyPath, root: Root) -> list[str]:
     """The keys a file may give at ``at`` (the top level: ``extends`` and the sections)."""
-    model = _model_at(at)
+    model = _model_at(at, root)
     return [*([] if at else [EXTENDS_KEY]), *(model.model_fields if model else ())]
 
 
-def is_section(at: KeyPath) -> bool:
-    """Whether the key path ``at`` names a section of :class:`RunConfig` (``env.wearer``)."""
-    return bool(at) and _model_at(at) is not None
+def is_section(at: KeyPath, root: Root) -> bool:
+    """Whether the key path ``at`` names a section of ``root`` (``env.wearer``)."""
+    return bool(at) and _model_at(at, root) is not None
 
 
 def _bool_problems(data: Mapping[Any, Any], model: type[BaseModel], at: KeyPath) -> list[Problem]:
@@ -136,13 +146,13 @@ def _bool_problems(data: Mapping[Any, Any], model: type[BaseModel], at: KeyPath)
     return problems
 
 
-def _describe(detail: ErrorDetails, source: str, sources: Sources) -> list[str]:
+def _describe(detail: ErrorDetails, source: str, sources: Sources, root: Root) -> list[str]:
     """The problem lines of one pydantic error: dotted key, value given, what was expected."""
     loc = tuple(detail["loc"])
     kind, ctx = detail["type"], detail.get("ctx", {})
     if kind in ("value_error", "assertion_error"):
         messages = str(ctx.get("error", detail["msg"])).split("\n")
-        model = _model_at(loc)
+        model = _model_at(loc, root)
         field = messages[0].split(" ", 1)[0] if len(messages) == 1 else ""
         if model is not None and field in model.model_fields:
             # A section's rule about one of its own keys: name that key, and where it was set.
@@ -151,7 +161,7 @@ def _describe(detail: ErrorDetails, source: str, sources: Sources) -> list[str]:
         else:
             lines = [_rule_line(loc, line) for line in messages]
     elif kind == "extra_forbidden":
-        lines = [_unknown_key_line(loc)]
+        lines = [_unknown_key_line(loc, root)]
     else:
         template = _EXPECTED.get(kind)
         expected = template.format(**ctx) if template else detail["msg"].lower()
@@ -172,9 +182,9 @@ def _rule_line(loc: KeyPath, message: str) -> str:
     return message if message.startswith(f"{key}.") else f"{key}: {message}"
 
 
-def _unknown_key_line(loc: KeyPath) -> str:
+def _unknown_key_line(loc: KeyPath, root: Root) -> str:
     """'x.y: unknown key; did you mean 'z'? Valid keys of x: ...'."""
-    valid = valid_keys(loc[:-1])
+    valid = valid_keys(loc[:-1], root)
     close = difflib.get_close_matches(str(loc[-1]), valid, n=1)
     hint = f"; did you mean {close[0]!r}?" if close else "."
     where = _key(loc[:-1]) if loc[:-1] else "the top level"
@@ -194,26 +204,26 @@ def _origin(loc: KeyPath, sources: Sources) -> str | None:
 # --- the schema ----------------------------------------------------------------------------
 
 
-def _model_at(path: KeyPath) -> type[BaseModel] | None:
-    """The section model at a key path of :class:`RunConfig` (None below the sections)."""
-    model: type[BaseModel] | None = RunConfig
+def _model_at(path: KeyPath, root: Root) -> type[BaseModel] | None:
+    """The section model at a key path of ``root`` (None below the sections)."""
+    model: type[BaseModel] | None = root
     for key in path:
         field = model.model_fields.get(str(key)) if model is not None else None
         model = _section_class(field.annotation) if field is not None else None
     return model
 
 
-def _schema_order(loc: KeyPath) -> tuple[int, ...]:
+def _schema_order(loc: KeyPath, root: Root) -> tuple[int, ...]:
     """Sort key of a problem: its keys' positions in the schema (unknown keys after known)."""
     order: list[int] = []
-    model: type[BaseModel] | None = RunConfig
+    model: type[BaseModel] | None = root
     for key in loc:
         if model is None:
             order.append(key if isinstance(key, int) else 0)
             continue
         names = list(model.model_fields)
         order.append(names.index(key) if key in names else len(names))
-        model = _model_at(loc[: len(order)])
+        model = _model_at(loc[: len(order)], root)
     return tuple(order)
 
 

@@ -131,6 +131,7 @@ def train(
     resume: bool = False,
     argv: Sequence[str] | None = None,
     callbacks: Sequence[BaseCallback] = (),
+    after_evaluation: BaseCallback | None = None,
 ) -> TrainResult:
     """Trains (or resumes) the run of ``run`` in ``run_dir`` (see the module docstring).
 
@@ -148,6 +149,9 @@ def train(
         argv: the command line to record (default ``sys.argv``).
         callbacks: SB3 callbacks to run after the run's own (one that returns False stops
             the session early, as it does in SB3; the agent is saved as at the budget).
+        after_evaluation: an SB3 callback run after each evaluation during training (SB3's
+            ``callback_after_eval``: its ``parent`` is the evaluation, with
+            ``last_mean_reward``; returning False stops the session early, as above).
 
     Raises:
         exo_rl.training.run_folder.TrainingError: the folder is in use, holds another run,
@@ -161,7 +165,7 @@ def train(
         session = inspect_for_training(run_dir, run, resume)
         if session.takes_over:
             log.info("%s holds a start with no checkpoint: training it from step 0", run_dir)
-        return _train_session(run, run_dir, session, command, callbacks)
+        return _train_session(run, run_dir, session, command, callbacks, after_evaluation)
 
 
 def _train_session(
@@ -170,6 +174,7 @@ def _train_session(
     session: Session,
     command: str,
     callbacks: Sequence[BaseCallback],
+    after_evaluation: BaseCallback | None,
 ) -> TrainResult:
     """One session of :func:`train`, in a folder it holds the lock of."""
     t, checkpoint = run.train, session.checkpoint
@@ -203,6 +208,7 @@ def _train_session(
             resumed_at,
             t.n_envs,
             callback_on_new_best=SaveBest(best, best_stats),
+            callback_after_eval=after_evaluation,
             n_eval_episodes=t.eval_episodes,
             eval_freq=max(t.eval_every_steps // t.n_envs, 1),
             deterministic=True,
