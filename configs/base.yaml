@@ -148,11 +148,12 @@ baselines:                          # analytic controllers (and the residual pol
     equations: corrected            # corrected | paper (eqs. 19-20 as printed)
     share: 1.0                      # fraction of the Lagrange torque the exoskeleton gives, 0-1
     phases: all                     # all: whole gait cycle | swing: swing phase only
-  pd:                               # PD feedback on the reference (lagrange_pd baseline)
-    hip_kp_nm_per_rad: 100.0        # hip stiffness, N·m/rad
-    knee_kp_nm_per_rad: 60.0        # knee stiffness, N·m/rad
-    hip_kd_nm_s_per_rad: 5.0        # hip damping, N·m·s/rad
-    knee_kd_nm_s_per_rad: 3.0       # knee damping, N·m·s/rad
+  pd:                               # PD feedback on the reference (lagrange_pd baseline); tuned
+                                    # by configs/sweeps/baselines.yaml (200 trials; README)
+    hip_kp_nm_per_rad: 186.0        # hip stiffness, N·m/rad
+    knee_kp_nm_per_rad: 241.0       # knee stiffness, N·m/rad
+    hip_kd_nm_s_per_rad: 8.4        # hip damping, N·m·s/rad
+    knee_kd_nm_s_per_rad: 13.9      # knee damping, N·m·s/rad
 
 evaluation:                         # after training, on held-out seeds
   episodes: 8                       # episodes per controller

@@ -22,3 +22,10 @@ env:
     contact_time_constant_s: 0.005
     heel_time_constant_s: null      # fixed: v0 has one contact for heel and toes
     contact_damping_ratio: 1.0
+
+baselines:
+  pd:                               # the lagrange_pd gains of v0's results (by hand, before
+    hip_kp_nm_per_rad: 100.0        # configs/sweeps/baselines.yaml tuned the defaults)
+    knee_kp_nm_per_rad: 60.0
+    hip_kd_nm_s_per_rad: 5.0
+    knee_kd_nm_s_per_rad: 3.0

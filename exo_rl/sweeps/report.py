@@ -124,9 +124,17 @@ def _figures(study: optuna.Study, out: Path) -> list[Figure]:
 
     out.mkdir(parents=True, exist_ok=True)
     plots: list[tuple[str, Callable[[optuna.Study], Any], str]] = [
-        ("history", ov.plot_optimization_history, "Each completed trial's objective, the best"),
+        (
+            "history",
+            ov.plot_optimization_history,
+            "Each completed trial's objective and the best so far (grey: infeasible)",
+        ),
         ("importances", ov.plot_param_importances, "Each parameter's importance (fANOVA)"),
-        ("slice", ov.plot_slice, "The objective against each parameter, one point per trial"),
+        (
+            "slice",
+            ov.plot_slice,
+            "The objective against each parameter (the key's last part), one point per trial",
+        ),
     ]
     figures = []
     for name, plot, caption in plots:
@@ -140,6 +148,9 @@ def _figures(study: optuna.Study, out: Path) -> list[Figure]:
             continue
         first = axes.flat[0] if hasattr(axes, "flat") else axes
         figure = first.get_figure()
+        for ax in figure.axes:  # dotted keys side by side overlap: the key's last part
+            if "." in ax.get_xlabel():
+                ax.set_xlabel(ax.get_xlabel().rsplit(".", 1)[-1], fontsize=8)
         figure.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(figure)
         figures.append(Figure(path, f"{FIGURES}/{path.name}", caption))

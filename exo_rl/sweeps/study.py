@@ -11,11 +11,12 @@ start a trial marks it failed and queues it again with the same parameters, up t
 the failed trial's folder and resumes its training from the newest checkpoint
 (:mod:`exo_rl.sweeps.trial`) when that folder is on a disk the worker sees.
 
-**Budget.** ``trials`` counts the trials that completed or were pruned, over all workers; a
-worker stops starting trials once the study has that many and none waits (two workers
-finishing together may overshoot it by one each), after ``timeout_s`` of its own, or when a
-grid is exhausted. A failed trial does not count, and the error that failed it stops its
-worker (the command exits with it); running the command again resumes the study.
+**Budget.** ``trials`` counts the trials that completed or were pruned, over all workers; a worker
+stops starting trials once those and the trials other workers are running reach it and no trial
+waits (two workers starting a trial at the same instant may overshoot it by one), after
+``timeout_s`` of its own, or when a grid is exhausted. A failed trial does not count, and the error
+that failed it stops its worker (the command exits with it); running the command again resumes the
+study.
 
 **Workers.** ``--workers N`` starts N processes on one storage, each training on its share of
 the cores (``train.vec_env_threads`` and ``train.update_threads``: cores // N, at least 1).
@@ -114,20 +115,13 @@ def worker_seed(seed: int | None, workers_share_storage: bool) -> int | None:
 def _sampler(cfg: SweepConfig, seed: int | None) -> optuna.samplers.BaseSampler:
     s = cfg.sampler
     if s.type == "grid":
-        return optuna.samplers.GridSampler(cfg.grid(), seed=seed)
+        # Every worker must order the grid alike (the first trials take grid points by their
+        # numbers): the config's seed, never a worker's own.
+        return optuna.samplers.GridSampler(cfg.grid(), seed=0 if s.seed is None else s.seed)
     if s.type == "random":
         return optuna.samplers.RandomSampler(seed=seed)
-    n = len(cfg.constraints)
-
-    def constraints(trial: FrozenTrial) -> list[float]:
-        values = list(trial.constraints.values())
-        return values if len(values) == n else [1.0] * n  # a pruned trial: infeasible
-
-    return optuna.samplers.TPESampler(
-        seed=seed,
-        n_startup_trials=s.n_startup_trials,
-        constraints_func=constraints if n else None,
-    )
+    # TPE reads the trials' constraints (Trial.set_constraint) itself, Optuna >= 5
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=s.n_startup_trials)
 
 
 def _pruner(cfg: SweepConfig) -> optuna.pruners.BasePruner:
@@ -196,9 +190,14 @@ def counted_trials(study: optuna.Study) -> int:
 
 
 def _finished(study: optuna.Study, budget: int) -> bool:
-    """The budget is reached and no trial waits (a killed trial's retry runs even then)."""
+    """Whether a worker should start no more trials.
+
+    So when no trial waits (a killed trial's retry runs even past the budget) and the trials
+    counted and those other workers are running reach the budget.
+    """
+    running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
     waiting = study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
-    return counted_trials(study) >= budget and not waiting
+    return counted_trials(study) + len(running) >= budget and not waiting
 
 
 class _StopAtBudget:
