@@ -112,7 +112,8 @@ def worker_seed(seed: int | None, workers_share_storage: bool) -> int | None:
     return int(np.random.SeedSequence([seed, os.getpid(), host]).generate_state(1)[0])
 
 
-def _sampler(cfg: SweepConfig, seed: int | None) -> optuna.samplers.BaseSampler:
+def make_sampler(cfg: SweepConfig, seed: int | None) -> optuna.samplers.BaseSampler:
+    """The config's sampler, seeded with ``seed`` (:func:`worker_seed`; a grid: the config's)."""
     s = cfg.sampler
     if s.type == "grid":
         # Every worker must order the grid alike (the first trials take grid points by their
@@ -124,7 +125,8 @@ def _sampler(cfg: SweepConfig, seed: int | None) -> optuna.samplers.BaseSampler:
     return optuna.samplers.TPESampler(seed=seed, n_startup_trials=s.n_startup_trials)
 
 
-def _pruner(cfg: SweepConfig) -> optuna.pruners.BasePruner:
+def make_pruner(cfg: SweepConfig) -> optuna.pruners.BasePruner:
+    """The config's pruner (none: Optuna's NopPruner)."""
     p = cfg.pruner
     if p.type == "median":
         return optuna.pruners.MedianPruner(
@@ -165,8 +167,8 @@ def open_study(
         study = optuna.create_study(
             storage=storage,
             study_name=name,
-            sampler=_sampler(sweep.config, seed),
-            pruner=_pruner(sweep.config),
+            sampler=make_sampler(sweep.config, seed),
+            pruner=make_pruner(sweep.config),
             direction=sweep.config.objective.direction,
             load_if_exists=True,
         )

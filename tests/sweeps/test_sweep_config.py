@@ -7,12 +7,14 @@ import math
 import textwrap
 from pathlib import Path
 
+import optuna
 import pytest
 from conftest import ROOT
 
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.sweeps.config import load_sweep
 from exo_rl.sweeps.objective import episode_value, mean_value, metric_keys
+from exo_rl.sweeps.study import make_pruner, worker_seed
 
 SWEEPS = ROOT / "configs" / "sweeps"
 SMOKE = SWEEPS / "smoke.yaml"
@@ -190,3 +192,24 @@ def test_a_role_reads_each_episode_s_own_leg():
     assert mean_value([left, right], "legs.impaired.x") == 2.0
     assert mean_value([left, right], "episode.fell") == 0.5
     assert math.isnan(mean_value([left, right], "legs.healthy.x"))
+
+
+@pytest.mark.parametrize(
+    ("pruner", "expected"),
+    [
+        ("{type: none}", optuna.pruners.NopPruner),
+        ("{type: median, n_startup_trials: 2}", optuna.pruners.MedianPruner),
+        ("{type: successive_halving, min_resource: 1024}", optuna.pruners.SuccessiveHalvingPruner),
+    ],
+)
+def test_the_pruner_is_the_config_s(pruner, expected, tmp_path):
+    path = _write(tmp_path, SPACE + f"pruner: {pruner}\n")
+    sweep = load_sweep(path)
+    assert isinstance(make_pruner(sweep.config), expected)
+
+
+def test_a_worker_alone_keeps_its_seed_and_workers_together_get_their_own():
+    assert worker_seed(7, workers_share_storage=False) == 7
+    assert worker_seed(None, workers_share_storage=True) is None
+    shared = worker_seed(7, workers_share_storage=True)
+    assert shared is not None and shared != 7

@@ -164,3 +164,35 @@ def test_optuna_dashboard_serves_the_study(smoke):
     finally:
         server.terminate()
         server.wait(timeout=30)
+
+
+def test_a_trial_folder_is_evaluated_and_resumed_with_the_usual_tools(smoke, tmp_path):
+    out, _, _ = smoke
+    folder = out / "trials" / "0000"
+    python = [sys.executable]
+    evaluate = [str(ROOT / "evaluate.py"), "--run", str(folder), "--no-baselines"]
+    evaluated = subprocess.run(
+        [*python, *evaluate, "--episodes", "1", "--seed", "3000", "--out", str(tmp_path / "e")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    assert evaluated.returncode == 0, evaluated.stderr
+    assert (tmp_path / "e" / "metrics.json").is_file()
+    resume = [str(ROOT / "train.py"), "--config", str(folder / "config.yaml"), "--out", str(folder)]
+    resumed = subprocess.run(
+        [*python, *resume, "--resume"], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
+    assert resumed.returncode == 0, resumed.stderr
+    assert "nothing left to train" in resumed.stdout
+
+
+def test_report_only_writes_the_report_without_running_trials(smoke, tmp_path):
+    out, _, _ = smoke
+    storage = f"sqlite:///{out / STUDY_DB}"
+    before = len(optuna.load_study(study_name="smoke", storage=storage).trials)
+    again = _sweep("--out", str(out), "--report", str(tmp_path), "--report-only", "--trials", "99")
+    assert again.returncode == 0, again.stderr
+    assert len(optuna.load_study(study_name="smoke", storage=storage).trials) == before
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "trials.csv").is_file()
