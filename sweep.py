@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
 import sys
 from pathlib import Path
 
@@ -36,6 +37,8 @@ from exo_rl.sweeps.study import (
 )
 from exo_rl.training.run_folder import TrainingError
 
+STUDY_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
 
 def main(argv: list[str] | None = None) -> int:
     """Parses the command line, runs the workers, writes the report; returns the exit code."""
@@ -53,8 +56,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="sweep.py: %(message)s")
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    if args.workers < 1:
-        print(f"sweep.py: --workers: got {args.workers}; expected a number >= 1", file=sys.stderr)
+    for flag, value in (("--workers", args.workers), ("--trials", args.trials)):
+        if value is not None and value < 1:
+            print(f"sweep.py: {flag}: got {value}; expected a number >= 1", file=sys.stderr)
+            return 2
+    if args.study is not None and not STUDY_NAME.fullmatch(args.study):
+        print(
+            f"sweep.py: --study: got {args.study!r}; expected letters, digits, '_', '-', '.' "
+            "(it names folders)",
+            file=sys.stderr,
+        )
         return 2
     overrides = []
     if args.trials is not None:

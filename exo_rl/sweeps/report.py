@@ -18,7 +18,9 @@ of a constrained study); with no such trial there is no best config, and the rep
 from __future__ import annotations
 
 import csv
+import io
 import math
+import os
 import shlex
 import warnings
 from collections.abc import Callable, Sequence
@@ -151,7 +153,9 @@ def _figures(study: optuna.Study, out: Path) -> list[Figure]:
         for ax in figure.axes:  # dotted keys side by side overlap: the key's last part
             if "." in ax.get_xlabel():
                 ax.set_xlabel(ax.get_xlabel().rsplit(".", 1)[-1], fontsize=8)
-        figure.savefig(path, dpi=110, bbox_inches="tight")
+        partial = path.with_name(f".{path.stem}.{os.getpid()}.png")
+        figure.savefig(partial, dpi=110, bbox_inches="tight")
+        os.replace(partial, path)
         plt.close(figure)
         figures.append(Figure(path, f"{FIGURES}/{path.name}", caption))
     return figures
@@ -162,20 +166,22 @@ def seed_summary(
 ) -> Table | None:
     """Mean ± 95 % confidence interval over ``train.seed`` of the completed trials.
 
-    One row per setting of the other parameters (Student's t, n - 1 degrees of freedom);
-    None when the space has no seeds.
+    One row per setting of the other parameters (Student's t, n - 1 degrees of freedom), one
+    trial per seed (a seed run twice counts once, its latest trial); None when the space has
+    no seeds.
     """
     if SEED_KEY not in params:
         return None
     others = [k for k in params if k != SEED_KEY]
-    groups: dict[tuple[str, ...], list[FrozenTrial]] = {}
-    for trial in trials:
+    groups: dict[tuple[str, ...], dict[Any, FrozenTrial]] = {}
+    for trial in sorted(trials, key=lambda t: t.number):
         if trial.state == TrialState.COMPLETE:
             key = tuple(_number(trial.params.get(k)) for k in others)
-            groups.setdefault(key, []).append(trial)
+            groups.setdefault(key, {})[trial.params[SEED_KEY]] = trial
     rows = []
-    for key, members in groups.items():
-        seeds = sorted({m.params[SEED_KEY] for m in members})
+    for key, by_seed in groups.items():
+        members = list(by_seed.values())
+        seeds = sorted(by_seed)
         cells = [*key, ", ".join(map(str, seeds))]
         for read in [lambda m: m.value, *(_metric_reader(k) for k in metrics)]:
             values = np.array([read(m) for m in members], dtype=float)
@@ -201,6 +207,16 @@ def _interval(values: np.ndarray) -> str:
     return f"{mean:.4g} ± {half:.2g} (n = {values.size})"
 
 
+def _replace(path: Path, text: str) -> None:
+    """Writes ``path`` whole or not at all.
+
+    Workers of several machines may write the report at once: each reader sees one writer's.
+    """
+    partial = path.with_name(f".{path.name}.{os.getpid()}")
+    partial.write_text(text, encoding="utf-8")
+    os.replace(partial, path)
+
+
 def _figure_blocks(figures: list[Figure]) -> list[Block]:
     return [Heading("Figures", 2), *figures] if figures else []
 
@@ -216,21 +232,21 @@ def write_study_report(
     header = _header(params, metrics)
     rows = [_row(t, params, metrics) for t in trials]
     paths = {"csv": out_dir / "trials.csv", "markdown": out_dir / "report.md"}
-    with open(paths["csv"], "w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(header)
-        writer.writerows(rows)
+    table = io.StringIO()
+    writer = csv.writer(table)
+    writer.writerow(header)
+    writer.writerows(rows)
+    _replace(paths["csv"], table.getvalue())
     best = best_trial(study)
     if best is not None:
         paths["best_config"] = out_dir / BEST_CONFIG
         best_run = sweep.best_run(dict(best.params))
-        paths["best_config"].write_text(dump_run_config(best_run), encoding="utf-8")
+        _replace(paths["best_config"], dump_run_config(best_run))
     figures = _figures(study, out_dir / FIGURES)
     blocks = _document(study, sweep, trials, header, rows, best, figures, command)
-    paths["markdown"].write_text(markdown_page(blocks), encoding="utf-8")
+    _replace(paths["markdown"], markdown_page(blocks))
     paths["html"] = out_dir / "report.html"
-    title = f"exo_rl sweep: {sweep.config.name}"
-    paths["html"].write_text(html_page(title, blocks), encoding="utf-8")
+    _replace(paths["html"], html_page(f"exo_rl sweep: {sweep.config.name}", blocks))
     return paths
 
 

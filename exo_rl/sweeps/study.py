@@ -11,27 +11,33 @@ start a trial marks it failed and queues it again with the same parameters, up t
 the failed trial's folder and resumes its training from the newest checkpoint
 (:mod:`exo_rl.sweeps.trial`) when that folder is on a disk the worker sees.
 
-**Budget.** ``trials`` counts the trials that completed or were pruned, over all workers; a worker
-stops starting trials once those and the trials other workers are running reach it and no trial
-waits (two workers starting a trial at the same instant may overshoot it by one), after
-``timeout_s`` of its own, or when a grid is exhausted. A failed trial does not count, and the error
-that failed it stops its worker (the command exits with it); running the command again resumes the
-study.
+**Budget.** ``trials`` counts the trials that completed or were pruned, over all workers (a
+grid's at most its points); a worker starts no trial once those and the trials other workers
+are running reach it and no trial waits (workers starting a trial at the same instant may
+overshoot it by up to one each), and stops after ``timeout_s`` of its own. While the last
+trials run elsewhere it waits for them, so that a killed one is rerun here. A trial whose
+parameters the run config refuses, or whose objective is undefined, fails and the worker goes
+on (as many failures as the budget stop the study); any other error stops its worker (the
+command exits with it), and running the command again resumes the study.
 
 **Workers.** ``--workers N`` starts N processes on one storage, each training on its share of
-the cores (``train.vec_env_threads`` and ``train.update_threads``: cores // N, at least 1).
+the cores (``train.vec_env_threads`` and ``train.update_threads`` where the base config leaves
+them None: cores // N, at least 1) with a sampler seed of its own (:func:`worker_seed`).
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import math
 import multiprocessing
 import os
 import socket
+import time
+import uuid
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,14 +48,14 @@ import torch
 from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback, fail_stale_trials
 from optuna.trial import FrozenTrial, TrialState
 
-from exo_rl.config.loader import dump_run_config
 from exo_rl.sweeps.config import Heartbeat, Sweep, SweepConfig, load_sweep
-from exo_rl.sweeps.trial import TrialRunner
+from exo_rl.sweeps.trial import FOLDER_ATTR, TrialFailed, TrialRunner
 from exo_rl.training.threaded_vec_env import available_cores
 
 log = logging.getLogger(__name__)
 
 STUDY_DB = "study.db"
+CAUGHT = (TrialFailed,)  # a trial's own failure: marked failed, and the worker goes on
 COUNTED = (TrialState.COMPLETE, TrialState.PRUNED)
 SQLITE_TIMEOUT_S = 60.0  # how long a worker waits for another's write to the SQLite file
 
@@ -86,7 +92,8 @@ def open_storage(url: str, heartbeat: Heartbeat) -> RDBStorage:
                     max_retry=heartbeat.max_retry
                 ),
             )
-    except (sqlalchemy.exc.SQLAlchemyError, ValueError, ImportError) as error:
+    except (sqlalchemy.exc.SQLAlchemyError, ValueError, ImportError, RuntimeError) as error:
+        # RuntimeError: a database whose schema is another Optuna version's
         first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         raise StudyError(f"--storage {_hide_password(url)}: cannot open it ({first})") from error
 
@@ -99,17 +106,24 @@ def _hide_password(url: str) -> str:
         return url
 
 
-def worker_seed(seed: int | None, workers_share_storage: bool) -> int | None:
-    """The seed of a worker's sampler.
+def worker_seed(seed: int | None, index: int, existing: int, other_machines: bool) -> int | None:
+    """The seed of a worker's sampler, so that no two workers draw the same parameters.
 
-    The config's when the worker runs alone (reproducible); mixed with its host and process id
-    when other workers share the study, which would otherwise draw the same parameters in
-    lockstep.
+    The config's seed for the only worker of a new study; otherwise mixed with the worker's
+    index among this command's workers and the trials the study already has (a resumed study
+    draws new parameters, not its first ones again), and, when the storage may be shared with
+    other machines, with the host and process id. Workers of one machine on SQLite are
+    reproducible; workers on a shared database are not.
     """
-    if seed is None or not workers_share_storage:
+    if seed is None:
+        return None
+    entropy = [seed, index, existing]
+    if other_machines:
+        host = int.from_bytes(socket.gethostname().encode()[:8].ljust(8, b"\0"), "little")
+        entropy += [os.getpid(), host]
+    if entropy == [seed, 0, 0]:
         return seed
-    host = int.from_bytes(socket.gethostname().encode()[:8].ljust(8, b"\0"), "little")
-    return int(np.random.SeedSequence([seed, os.getpid(), host]).generate_state(1)[0])
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
 
 def make_sampler(cfg: SweepConfig, seed: int | None) -> optuna.samplers.BaseSampler:
@@ -143,12 +157,15 @@ def _identity(sweep: Sweep) -> str:
     """What makes two commands the same study: the search, the objective, the base run."""
     cfg = sweep.config
     keep = {"trial", "space", "objective", "constraints", "validation", "sampler", "pruner"}
+    base = sweep.base.model_dump(mode="json")
+    for key in cfg.space:  # the space sets them: a base that changes them is the same study
+        *sections, leaf = key.split(".")
+        node = base
+        for section in sections:
+            node = node[section]
+        node.pop(leaf)
     return json.dumps(
-        {
-            "sweep": cfg.model_dump(mode="json", include=keep),
-            "base_run": dump_run_config(sweep.base),
-        },
-        sort_keys=True,
+        {"sweep": cfg.model_dump(mode="json", include=keep), "base_run": base}, sort_keys=True
     )
 
 
@@ -177,6 +194,8 @@ def open_study(
     if saved is None:
         study.set_user_attr("sweep", identity)
         study.set_user_attr("sweep_file", str(sweep.path))
+        # names this study's trial folders apart from another's of the same name and --out
+        study.set_user_attr(FOLDER_ATTR, f"{name}-{uuid.uuid4().hex[:8]}")
     elif saved != identity:
         raise StudyError(
             f"the study {name!r} on this storage was made by another sweep config (its space, "
@@ -191,14 +210,20 @@ def counted_trials(study: optuna.Study) -> int:
     return len(study.get_trials(deepcopy=False, states=COUNTED))
 
 
+def _in_state(study: optuna.Study, *states: TrialState) -> list[FrozenTrial]:
+    return study.get_trials(deepcopy=False, states=states)
+
+
 def _finished(study: optuna.Study, budget: int) -> bool:
     """Whether a worker should start no more trials.
 
     So when no trial waits (a killed trial's retry runs even past the budget) and the trials
-    counted and those other workers are running reach the budget.
+    counted and those other workers are running reach the budget, or when as many trials as
+    the budget have failed.
     """
-    running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-    waiting = study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
+    if len(_in_state(study, TrialState.FAIL)) >= budget:
+        return True
+    running, waiting = _in_state(study, TrialState.RUNNING), _in_state(study, TrialState.WAITING)
     return counted_trials(study) + len(running) >= budget and not waiting
 
 
@@ -216,16 +241,49 @@ class _StopAtBudget:
             study.stop()
 
 
-def execution_overrides(workers: int, trial: str) -> tuple[str, ...]:
-    """How each of ``workers`` processes runs its trials: its share of the cores, no bar."""
-    if trial != "train":
+def budget_of(cfg: SweepConfig) -> int:
+    """The trials to complete or prune: ``trials``, at most the grid's points."""
+    if cfg.sampler.type != "grid":
+        return cfg.trials
+    return min(cfg.trials, math.prod(len(values) for values in cfg.grid().values()))
+
+
+def _requeue_lost_grid_points(study: optuna.Study, cfg: SweepConfig) -> None:
+    """Queues again the grid points whose every trial failed.
+
+    Optuna's grid takes them as visited: an error, an interrupt, or a killed trial past its
+    retries would leave them out for good.
+    """
+    if cfg.sampler.type != "grid":
+        return
+    keys = list(cfg.space)
+
+    def point(trial: FrozenTrial) -> tuple[Any, ...]:
+        return tuple(trial.params.get(k) for k in keys)
+
+    alive = _in_state(study, *COUNTED, TrialState.RUNNING, TrialState.WAITING)
+    covered = {point(t) for t in alive}
+    lost = {point(t) for t in _in_state(study, TrialState.FAIL)} - covered
+    for values in sorted(lost, key=repr):
+        study.enqueue_trial(dict(zip(keys, values, strict=True)))
+
+
+def execution_overrides(sweep: Sweep, workers: int) -> tuple[str, ...]:
+    """How each of ``workers`` processes runs its trials.
+
+    No progress bar, and its share of the cores for the threads the base run config leaves
+    to the machine (None).
+    """
+    if sweep.config.trial != "train":
         return ()
     share = max(1, available_cores() // workers)
-    return (
-        f"train.vec_env_threads={share}",
-        f"train.update_threads={share}",
-        "train.progress_bar=false",
-    )
+    train = sweep.base.train
+    out = ["train.progress_bar=false"]
+    if train.vec_env_threads is None:
+        out.append(f"train.vec_env_threads={share}")
+    if train.update_threads is None:
+        out.append(f"train.update_threads={share}")
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -239,29 +297,49 @@ class WorkerJob:
     storage: str
     study: str
     workers: int
+    index: int = 0  # this worker's among the command's
 
 
 def work(job: WorkerJob) -> None:
-    """One worker: runs trials until the study's budget, the timeout or the grid's end."""
+    """One worker: runs trials until the study's budget, the timeout or the grid's end.
+
+    When the rest of the budget is running in other workers, it waits for those trials to
+    end (checking their heartbeats every ``heartbeat.interval_s``), so that a killed one is
+    failed and rerun here rather than left running.
+
+    Raises:
+        StudyError: as many trials failed as the budget (the study stops; the errors are in
+            the log and the report).
+    """
     sweep = load_sweep(job.sweep_path, job.overrides, job.base_set)
     cfg = sweep.config
+    budget = budget_of(cfg)
     torch.set_num_threads(max(1, available_cores() // job.workers))
-    # other workers may share the study: this command's others, or another machine's
-    shared = job.workers > 1 or not job.storage.startswith("sqlite")
-    seed = worker_seed(cfg.sampler.seed, shared)
-    study = open_study(sweep, open_storage(job.storage, cfg.heartbeat), job.study, seed)
-    runner = TrialRunner(sweep, Path(job.sweep_dir), execution_overrides(job.workers, cfg.trial))
+    storage = open_storage(job.storage, cfg.heartbeat)
+    existing = len(open_study(sweep, storage, job.study).trials)
+    seed = worker_seed(cfg.sampler.seed, job.index, existing, not job.storage.startswith("sqlite"))
+    study = open_study(sweep, storage, job.study, seed)
+    runner = TrialRunner(sweep, Path(job.sweep_dir), execution_overrides(sweep, job.workers))
+    deadline = None if cfg.timeout_s is None else time.monotonic() + cfg.timeout_s
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        fail_stale_trials(study)  # a killed worker's trials: failed, and queued again
-        if _finished(study, cfg.trials):
-            return
-        study.optimize(
-            runner,
-            timeout=cfg.timeout_s,
-            callbacks=[_StopAtBudget(cfg.trials)],
-            gc_after_trial=True,
-        )
+        _requeue_lost_grid_points(study, cfg)
+        while True:
+            fail_stale_trials(study)  # a killed worker's trials: failed, and queued again
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                return
+            if len(_in_state(study, TrialState.FAIL)) >= budget:
+                raise StudyError(f"{budget} trials of study {job.study!r} failed: see the log")
+            if not _finished(study, budget):
+                callbacks = [_StopAtBudget(budget)]
+                study.optimize(
+                    runner, timeout=left, callbacks=callbacks, gc_after_trial=True, catch=CAUGHT
+                )
+            elif counted_trials(study) >= budget or not _in_state(study, TrialState.RUNNING):
+                return
+            else:  # the budget's last trials run elsewhere: see them end, or go stale
+                time.sleep(cfg.heartbeat.interval_s)
 
 
 def _work_in_child(job: WorkerJob) -> None:
@@ -281,7 +359,9 @@ def run_workers(job: WorkerJob) -> list[int]:
         return [0]
     context = multiprocessing.get_context("spawn")  # no forked MuJoCo or torch state
     processes = [
-        context.Process(target=_work_in_child, args=(job,), name=f"sweep-worker-{k}")
+        context.Process(
+            target=_work_in_child, args=(replace(job, index=k),), name=f"sweep-worker-{k}"
+        )
         for k in range(job.workers)
     ]
     for process in processes:

@@ -1,6 +1,7 @@
 """One trial of a sweep: its run folder, its training (pruned on the way) and its evaluation.
 
-A trial's folder is ``SWEEP_DIR/trials/NNNN`` (NNNN: the trial's number, or the number of the
+A trial's folder is ``SWEEP_DIR/trials/STUDY-TOKEN/NNNN`` (TOKEN: drawn when the study was
+made, so that two studies never share a folder; NNNN: the trial's number, or the number of the
 trial it retries, so that a retry resumes the killed trial's folder from its newest
 checkpoint). It is a normal run folder (:mod:`exo_rl.training.run_folder`): ``config.yaml``,
 ``command.txt`` (the ``train.py`` command that trains the same run), the agents, and
@@ -27,7 +28,7 @@ import optuna
 from optuna.storages import RetryHeartbeatStaleTrialCallback
 from stable_baselines3.common.callbacks import BaseCallback
 
-from exo_rl.config.loader import dump_run_config
+from exo_rl.config.loader import ConfigError, dump_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
@@ -43,6 +44,15 @@ from exo_rl.training.trainer import train
 TRIALS = "trials"
 EVALUATION = "evaluation"
 ATTEMPTS_FILE = "attempts.txt"
+FOLDER_ATTR = "trials_folder"  # the study's user attr naming its folder under TRIALS
+
+
+class TrialFailed(Exception):
+    """A trial that cannot give an objective: Optuna marks it failed and the worker goes on.
+
+    Its parameters refused by the run config (a combination of bounds each valid), or an
+    objective that is undefined for its episodes.
+    """
 
 
 def suggest(trial: optuna.Trial, space: dict[str, Param]) -> dict[str, Scalar]:
@@ -61,10 +71,11 @@ def suggest(trial: optuna.Trial, space: dict[str, Param]) -> dict[str, Scalar]:
     return params
 
 
-def trial_folder(sweep_dir: Path, trial: optuna.trial.FrozenTrial) -> Path:
+def trial_folder(sweep_dir: Path, study: optuna.Study, trial: optuna.trial.FrozenTrial) -> Path:
     """The folder of a trial: its own number's, or that of the trial it retries."""
     first = RetryHeartbeatStaleTrialCallback.retried_trial_number(trial)
-    return sweep_dir / TRIALS / f"{trial.number if first is None else first:04d}"
+    own = str(study.user_attrs.get(FOLDER_ATTR, study.study_name))
+    return sweep_dir / TRIALS / own / f"{trial.number if first is None else first:04d}"
 
 
 class _Pruning(BaseCallback):
@@ -108,17 +119,22 @@ class TrialRunner:
         cfg = self.sweep.config
         params = suggest(trial, cfg.space)
         frozen = next(t for t in trial.study.get_trials(deepcopy=False) if t.number == trial.number)
-        folder = trial_folder(self.sweep_dir, frozen)
+        folder = trial_folder(self.sweep_dir, trial.study, frozen)
+        retry = RetryHeartbeatStaleTrialCallback.retried_trial_number(frozen) is not None
         folder.mkdir(parents=True, exist_ok=True)
         worker = f"{socket.gethostname()}:{os.getpid()}"
         with open(folder / ATTEMPTS_FILE, "a", encoding="utf-8") as attempts:
             attempts.write(f"trial {trial.number} worker {worker} started {time.time():.3f}\n")
         trial.set_user_attr("folder", str(folder))
         trial.set_user_attr("worker", worker)
-        run = self.sweep.trial_run(params, self.execution)
+        try:
+            run = self.sweep.trial_run(params, self.execution)
+        except ConfigError as error:  # each bound was checked, not every combination
+            raise TrialFailed(f"the run config refuses these parameters: {error}") from error
         command = self._command(params, folder)
         if cfg.trial == "train":
-            policy = self._train(trial, run, folder, command)
+            # only a retry resumes: a new trial's folder is its own
+            policy = self._train(trial, run, folder, command, resume=retry)
         else:
             (folder / CONFIG_FILE).write_text(dump_run_config(run), encoding="utf-8")
             (folder / COMMAND_FILE).write_text(command + "\n", encoding="utf-8")
@@ -127,9 +143,11 @@ class TrialRunner:
             )
         return self._evaluate(trial, run, folder, policy, command)
 
-    def _train(self, trial: optuna.Trial, run: RunConfig, folder: Path, command: str) -> Predictor:
+    def _train(
+        self, trial: optuna.Trial, run: RunConfig, folder: Path, command: str, resume: bool
+    ) -> Predictor:
         pruning = _Pruning(trial, self.sweep.config.objective.direction == "minimize")
-        resume = (folder / CONFIG_FILE).is_file()
+        resume = resume and (folder / CONFIG_FILE).is_file()
         train(run, folder, resume=resume, argv=shlex.split(command), after_evaluation=pruning)
         if pruning.pruned_at is not None:
             trial.set_user_attr("pruned_at_step", pruning.pruned_at)
@@ -161,7 +179,7 @@ class TrialRunner:
             trial.set_constraint(key, 1.0 if math.isnan(value) else value - bound)
         objective = sum(cfg.objective.metrics[key] * value for key, value in values.items())
         if math.isnan(objective):
-            raise ValueError(
+            raise TrialFailed(
                 f"trial {trial.number}: the objective is undefined (NaN) for its episodes: "
                 + ", ".join(f"{k} = {v:g}" for k, v in values.items())
             )

@@ -4,8 +4,8 @@ The server is Debian's PostgreSQL (scripts/setup.sh installs it), started in a t
 folder on a free port and stopped at the end. Two ``sweep.py`` processes run one study on it;
 once one of them has a trial with a checkpoint, it gets SIGKILL. The other goes on; Optuna's
 heartbeat finds the killed trial, fails it and queues it again, and the retry resumes the
-killed trial's folder from its checkpoint. Running the command again finishes the study. Every
-trial is recorded once, no trial runs twice, and the study ends with no trial left running.
+killed trial's folder from its checkpoint. Every trial is recorded once, no trial runs twice,
+the study ends with no trial left running, and running the command again runs nothing.
 """
 
 from __future__ import annotations
@@ -29,7 +29,8 @@ import pytest
 from conftest import ROOT
 from optuna.trial import TrialState
 
-HEARTBEAT_S, GRACE_S = 1, 4
+# a grace well above the beat: a trial's beats may come late on 2 busy cores (pytest -n 2)
+HEARTBEAT_S, GRACE_S = 2, 15
 
 
 def _postgres_bin() -> Path | None:
@@ -109,6 +110,7 @@ def _sweep_config(tmp_path: Path) -> Path:
 def _worker(config: Path, url: str, out: Path, report: Path) -> subprocess.Popen[str]:
     command = [sys.executable, str(ROOT / "sweep.py"), "--config", str(config)]
     command += ["--storage", url, "--out", str(out), "--report", str(report)]
+    command += ["--set", "train.vec_env_threads=1", "--set", "train.update_threads=1"]
     return subprocess.Popen(
         command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
@@ -142,18 +144,19 @@ def test_two_workers_share_a_postgresql_study_and_survive_a_sigkill(tmp_path):
         assert killed is not None, "worker A never held a trial with a checkpoint"
         a.send_signal(signal.SIGKILL)
         a.wait(timeout=30)
+        # B goes on, waits for the killed trial's heartbeat to go stale, and reruns it
         _, err = b.communicate(timeout=600)
         assert b.returncode == 0, err
-        time.sleep(GRACE_S + 1)  # the killed trial is stale now, if B did not see it
+        trials = optuna.load_study(study_name="pg", storage=url).get_trials()
+        # running the command again resumes the finished study: nothing left to run
         again = _worker(config, url, out, report)
-        _, err = again.communicate(timeout=600)
+        stdout, err = again.communicate(timeout=600)
         assert again.returncode == 0, err
-
-        study = optuna.load_study(study_name="pg", storage=url)
-        trials = study.get_trials()
+        assert f"{len(trials) - 1} of 6 trials completed or pruned" in stdout
+        assert len(optuna.load_study(study_name="pg", storage=url).get_trials()) == len(trials)
     by_state = {s: [t for t in trials if t.state == s] for s in TrialState}
     assert not by_state[TrialState.RUNNING] and not by_state[TrialState.WAITING]
-    assert 6 <= len(by_state[TrialState.COMPLETE]) <= 7  # B and the rerun may finish together
+    assert 6 <= len(by_state[TrialState.COMPLETE]) <= 7  # two workers may start the last together
     # the killed trial failed, and its retry completed in the same folder, resumed
     assert [t.number for t in by_state[TrialState.FAIL]] == [killed.number]
     retries = [t for t in trials if t.system_attrs.get("failed_trial") == killed.number]
@@ -166,7 +169,7 @@ def test_two_workers_share_a_postgresql_study_and_survive_a_sigkill(tmp_path):
     # every trial recorded once and run once: one attempt per trial number, in its folder
     attempts = [
         line.split()[1]
-        for path in (out / "trials").glob("*/attempts.txt")
+        for path in (out / "trials").glob("*/*/attempts.txt")
         for line in path.read_text().splitlines()
     ]
     assert sorted(map(int, attempts)) == sorted(t.number for t in trials)

@@ -14,7 +14,7 @@ from conftest import ROOT
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.sweeps.config import load_sweep
 from exo_rl.sweeps.objective import episode_value, mean_value, metric_keys
-from exo_rl.sweeps.study import make_pruner, worker_seed
+from exo_rl.sweeps.study import StudyError, make_pruner, open_storage, open_study, worker_seed
 
 SWEEPS = ROOT / "configs" / "sweeps"
 SMOKE = SWEEPS / "smoke.yaml"
@@ -208,8 +208,24 @@ def test_the_pruner_is_the_config_s(pruner, expected, tmp_path):
     assert isinstance(make_pruner(sweep.config), expected)
 
 
-def test_a_worker_alone_keeps_its_seed_and_workers_together_get_their_own():
-    assert worker_seed(7, workers_share_storage=False) == 7
-    assert worker_seed(None, workers_share_storage=True) is None
-    shared = worker_seed(7, workers_share_storage=True)
-    assert shared is not None and shared != 7
+def test_a_worker_alone_keeps_its_seed_and_others_get_their_own():
+    assert worker_seed(7, 0, 0, other_machines=False) == 7  # a new study's only worker
+    assert worker_seed(None, 1, 5, other_machines=True) is None
+    seeds = {
+        worker_seed(7, 1, 0, other_machines=False),  # the command's second worker
+        worker_seed(7, 0, 4, other_machines=False),  # a resumed study: new parameters
+        worker_seed(7, 0, 0, other_machines=True),  # another machine may run index 0 too
+    }
+    assert len(seeds) == 3 and 7 not in seeds
+    assert worker_seed(7, 1, 4, other_machines=False) == worker_seed(7, 1, 4, False)
+
+
+def test_a_base_that_changes_only_what_the_space_sets_is_the_same_study(tmp_path):
+    """configs/base.yaml's PD gains changed after the baselines study: it still opens."""
+    path = SWEEPS / "baselines.yaml"
+    storage = open_storage(f"sqlite:///{tmp_path / 'study.db'}", load_sweep(path).config.heartbeat)
+    open_study(load_sweep(path), storage, "b")
+    gains = ("baselines.pd.hip_kp_nm_per_rad=1.0", "baselines.pd.knee_kd_nm_s_per_rad=2.0")
+    open_study(load_sweep(path, (), gains), storage, "b")
+    with pytest.raises(StudyError, match="made by another sweep config"):
+        open_study(load_sweep(path, (), ("evaluation.episodes=3",)), storage, "b")

@@ -34,3 +34,13 @@ def test_the_seeds_interval_is_student_s_over_the_seeds_per_setting():
     assert math.isclose(4.302652729911275 / math.sqrt(3), 2.4841, rel_tol=1e-4)
     assert rows["[128, 128]"][2] == "5 (n = 1)"
     assert seed_summary(trials, ["ppo.net_arch"], []) is None  # no seeds in the space
+
+
+def test_a_seed_run_twice_counts_once():
+    trials = [_trial(0, "[64, 64]", 1.0), _trial(0, "[64, 64]", 3.0), _trial(1, "[64, 64]", 5.0)]
+    for number, trial in enumerate(trials):
+        trial.number = number
+    table = seed_summary(trials, ["train.seed", "ppo.net_arch"], [])
+    assert table is not None
+    (row,) = table.rows
+    assert row[1].text == "0, 1" and row[2].text.startswith("4 ± ")  # seeds 0 (latest: 3) and 1

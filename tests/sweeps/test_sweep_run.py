@@ -51,8 +51,10 @@ def test_the_smoke_sweep_runs_its_trials_on_two_workers(smoke):
     assert len({t.user_attrs["worker"] for t in trials}) == 2  # two processes shared the study
     assert len({t.params["ppo.learning_rate"] for t in trials}) == len(trials)  # not in lockstep
     for t in trials:
-        folder = out / "trials" / f"{t.number:04d}"
-        assert t.user_attrs["folder"] == str(folder)
+        folder = Path(t.user_attrs["folder"])
+        # the study's own folder of trials (its name and a token), the trial's number
+        assert folder.parent.parent == out / "trials" and folder.parent.name.startswith("smoke-")
+        assert folder.name == f"{t.number:04d}"
         # a normal run folder, with its command, and run once
         config = load_run_config(folder / "config.yaml")
         assert config.ppo.learning_rate == t.params["ppo.learning_rate"]
@@ -168,7 +170,9 @@ def test_optuna_dashboard_serves_the_study(smoke):
 
 def test_a_trial_folder_is_evaluated_and_resumed_with_the_usual_tools(smoke, tmp_path):
     out, _, _ = smoke
-    folder = out / "trials" / "0000"
+    storage = f"sqlite:///{out / STUDY_DB}"
+    first = optuna.load_study(study_name="smoke", storage=storage).trials[0]
+    folder = Path(first.user_attrs["folder"])
     python = [sys.executable]
     evaluate = [str(ROOT / "evaluate.py"), "--run", str(folder), "--no-baselines"]
     evaluated = subprocess.run(
