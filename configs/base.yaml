@@ -150,10 +150,10 @@ baselines:                          # analytic controllers (and the residual pol
     phases: all                     # all: whole gait cycle | swing: swing phase only
   pd:                               # PD feedback on the reference (lagrange_pd baseline); tuned
                                     # by configs/sweeps/baselines.yaml (200 trials; README)
-    hip_kp_nm_per_rad: 186.0        # hip stiffness, N·m/rad
-    knee_kp_nm_per_rad: 241.0       # knee stiffness, N·m/rad
-    hip_kd_nm_s_per_rad: 8.4        # hip damping, N·m·s/rad
-    knee_kd_nm_s_per_rad: 13.9      # knee damping, N·m·s/rad
+    hip_kp_nm_per_rad: 1.88         # hip stiffness, N·m/rad
+    knee_kp_nm_per_rad: 259.0       # knee stiffness, N·m/rad
+    hip_kd_nm_s_per_rad: 3.29       # hip damping, N·m·s/rad
+    knee_kd_nm_s_per_rad: 18.8      # knee damping, N·m·s/rad
 
 evaluation:                         # after training, on held-out seeds
   episodes: 8                       # episodes per controller

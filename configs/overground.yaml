@@ -9,7 +9,7 @@ env:
 
 baselines:
   pd:                               # lagrange_pd's gains tuned overground with the treadmill's
-    hip_kp_nm_per_rad: 569.0        # budget (configs/sweeps/baselines_overground.yaml): the
-    knee_kp_nm_per_rad: 21.1        # treadmill's go over the design limits here (README)
+    hip_kp_nm_per_rad: 569.0        # budget (configs/sweeps/baselines_overground.yaml; README,
+    knee_kp_nm_per_rad: 21.1        # Sweeps): the treadmill's go over the design limits here
     hip_kd_nm_s_per_rad: 24.8
     knee_kd_nm_s_per_rad: 2.46

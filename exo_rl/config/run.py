@@ -212,15 +212,16 @@ class LagrangeConfig(Section):
 class PDConfig(Section):
     """Gains of the PD feedback on the reference gait (the ``lagrange_pd`` baseline).
 
-    The defaults are the best of ``configs/sweeps/baselines.yaml`` (200 TPE trials on 4
-    validation episodes of the default config, rounded to 3 digits); before it, 100 / 60 N·m/rad
-    and 5 / 3 N·m·s/rad by hand (``configs/v0.yaml`` keeps those).
+    The defaults are the best of ``python sweep.py --config configs/sweeps/baselines.yaml
+    --workers 1`` (200 TPE trials on 4 validation episodes of the default config, rounded to 3
+    digits); before it, 100 / 60 N·m/rad and 5 / 3 N·m·s/rad by hand (``configs/v0.yaml`` keeps
+    those).
     """
 
-    hip_kp_nm_per_rad: float = Field(186.0, ge=0.0, description="hip stiffness, N·m/rad")
-    knee_kp_nm_per_rad: float = Field(241.0, ge=0.0, description="knee stiffness, N·m/rad")
-    hip_kd_nm_s_per_rad: float = Field(8.4, ge=0.0, description="hip damping, N·m·s/rad")
-    knee_kd_nm_s_per_rad: float = Field(13.9, ge=0.0, description="knee damping, N·m·s/rad")
+    hip_kp_nm_per_rad: float = Field(1.88, ge=0.0, description="hip stiffness, N·m/rad")
+    knee_kp_nm_per_rad: float = Field(259.0, ge=0.0, description="knee stiffness, N·m/rad")
+    hip_kd_nm_s_per_rad: float = Field(3.29, ge=0.0, description="hip damping, N·m·s/rad")
+    knee_kd_nm_s_per_rad: float = Field(18.8, ge=0.0, description="knee damping, N·m·s/rad")
 
 
 class BaselinesConfig(Section):

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from exo_rl.config.reward import TERM_NAMES
 from exo_rl.evaluation.cycles import SETTLE_S
 from exo_rl.evaluation.metrics import Metrics, episode_metrics
 from exo_rl.evaluation.record import EpisodeRecord, FloatArray
@@ -82,7 +83,7 @@ def _synthetic_record() -> EpisodeRecord:
         contact=contact,
         com_height_m=com,
         reward=np.zeros(n),
-        terms={},
+        terms={name: np.zeros(n) for name in TERM_NAMES},
         seed=0,
         impaired_side=SIDES[0],
         failure="",

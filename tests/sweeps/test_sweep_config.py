@@ -177,6 +177,7 @@ def test_the_metric_schema_is_the_evaluation_s():
         "exo.positive_power_w",
         "episode.fell",
         "episode.return",
+        "episode.reward_terms.design_limit_l1",
     ):
         assert key in keys, key
     assert "legs.healthy.hip.rmse_vs_healthy_deg" not in keys  # the impaired leg's only
