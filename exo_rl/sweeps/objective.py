@@ -34,13 +34,9 @@ ROLES = ("impaired", "healthy")
 _DT_S, _PERIOD_S, _STEPS = 0.02, 1.0, 300
 
 
+@functools.cache
 def metric_keys() -> frozenset[str]:
     """Every numeric or boolean leaf a sweep may name, sides by name and by role."""
-    return _metric_keys()
-
-
-@functools.cache
-def _metric_keys() -> frozenset[str]:
     metrics = episode_metrics(_synthetic_record(), SETTLE_S)
     keys = set(_leaves(metrics, ""))
     impaired = str(metrics["episode"]["impaired_side"])

@@ -48,12 +48,12 @@ from exo_rl.evaluation.document import (
 )
 from exo_rl.sweeps.config import Sweep
 from exo_rl.sweeps.study import trials_of
+from exo_rl.sweeps.trial import METRIC_ATTR
 
 SEED_KEY = "train.seed"
 CONFIDENCE = 0.95
 BEST_CONFIG = "best_config.yaml"
 FIGURES = "figures"
-METRIC_ATTR = "metric:"
 
 
 def best_trial(study: optuna.Study) -> FrozenTrial | None:

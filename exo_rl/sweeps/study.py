@@ -207,7 +207,7 @@ def open_study(
 
 def counted_trials(study: optuna.Study) -> int:
     """Trials towards the budget: completed or pruned."""
-    return len(study.get_trials(deepcopy=False, states=COUNTED))
+    return len(_in_state(study, *COUNTED))
 
 
 def _in_state(study: optuna.Study, *states: TrialState) -> list[FrozenTrial]:

@@ -45,6 +45,7 @@ TRIALS = "trials"
 EVALUATION = "evaluation"
 ATTEMPTS_FILE = "attempts.txt"
 FOLDER_ATTR = "trials_folder"  # the study's user attr naming its folder under TRIALS
+METRIC_ATTR = "metric:"  # a trial's user attr of each objective or constraint metric's mean
 
 
 class TrialFailed(Exception):
@@ -169,19 +170,19 @@ class TrialRunner:
         files = write_report(records, folder / EVALUATION, context)
         metrics: dict[str, Any] = json.loads(Path(files["metrics"]).read_text(encoding="utf-8"))
         episodes = policy_episodes(metrics, name)
-        values = {key: mean_value(episodes, key) for key in cfg.objective.metrics}
+        keys = dict.fromkeys([*cfg.objective.metrics, *cfg.constraints])
+        values = {key: mean_value(episodes, key) for key in keys}
         for key, value in values.items():
-            trial.set_user_attr(f"metric:{key}", value)
+            trial.set_user_attr(METRIC_ATTR + key, value)
         for key, bound in cfg.constraints.items():
-            value = mean_value(episodes, key)
-            trial.set_user_attr(f"metric:{key}", value)
             # feasible at <= 0; an undefined metric counts as violated
+            value = values[key]
             trial.set_constraint(key, 1.0 if math.isnan(value) else value - bound)
-        objective = sum(cfg.objective.metrics[key] * value for key, value in values.items())
+        objective = sum(weight * values[key] for key, weight in cfg.objective.metrics.items())
         if math.isnan(objective):
             raise TrialFailed(
                 f"trial {trial.number}: the objective is undefined (NaN) for its episodes: "
-                + ", ".join(f"{k} = {v:g}" for k, v in values.items())
+                + ", ".join(f"{k} = {values[k]:g}" for k in cfg.objective.metrics)
             )
         return float(objective)
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import optuna
 from optuna.distributions import CategoricalDistribution
 
@@ -29,9 +27,8 @@ def test_the_seeds_interval_is_student_s_over_the_seeds_per_setting():
     assert table is not None
     assert table.header == ("ppo.net_arch", "seeds", "objective", "episode.fell")
     rows = {row[0].text: [c.text for c in row] for row in table.rows}
-    # mean 2, sd 1, n 3: half-width t(0.975, 2) / sqrt(3) = 4.303 / 1.732 = 2.48
+    # mean 2, sd 1, n 3: half-width t(0.975, 2) / sqrt(3) = 4.3027 / 1.7321 = 2.484
     assert rows["[64, 64]"][1:3] == ["0, 1, 2", "2 ± 2.5 (n = 3)"]
-    assert math.isclose(4.302652729911275 / math.sqrt(3), 2.4841, rel_tol=1e-4)
     assert rows["[128, 128]"][2] == "5 (n = 1)"
     assert seed_summary(trials, ["ppo.net_arch"], []) is None  # no seeds in the space
 
