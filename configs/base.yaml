@@ -1,4 +1,7 @@
-# exo_rl run configuration: every key with its default value (the schema in YAML form).
+# exo_rl run configuration, the default: the generalist, one assist policy for many wearers.
+# It holds every key (the schema in YAML form); the wearer, the impairment, the support and the
+# stride are drawn per episode from the ranges below. configs/specialist.yaml fixes them to one
+# wearer, and loads to the defaults in code.
 #
 # Schema: exo_rl/config/run.py (RunConfig) and exo_rl/config/env.py (env). Load and check a file,
 # and print it resolved, with:  python -m exo_rl.config configs/base.yaml [--set k=v]
@@ -7,18 +10,20 @@
 # key, any other value (lists too) replaces the one below. Ranges [lo, hi] are sampled
 # uniformly per episode; [x, x] fixes the value.
 # Write numbers as you like: 1e6 and 3e-4 are fine (the loader reads them as numbers).
-# A test checks that this file holds every key and loads to the defaults in code.
+# Tests check that this file holds every key and that specialist.yaml loads to the defaults.
 
 name: default                       # run name (in the run folder name): letters, digits, _ - .
 
 env:
   version: 1                        # env version (exo_rl/ExoAssist-v1): 1, the overground
                                     # wearer; 0, the first (keys left out take its values)
-  wearer:
-    height_m: 1.7                   # stature, m
-    mass_kg: 70.0                   # body mass, kg
+  wearer:                           # a number: fixed; [lo, hi]: drawn per episode (uniform);
+                                    # a list of choices: drawn per episode (each equally likely)
+    height_m: [1.66, 1.74]          # stature, m (every draw must fit the exoskeleton, Table 1)
+    mass_kg: [55.0, 85.0]           # body mass, kg; null: by bmi_kg_m2
+    bmi_kg_m2: null                 # body-mass index, kg/m² (mass = BMI x stature²), instead
     sex: male                       # male | female (the table's values for that sex)
-    table: de_leva_1996             # de_leva_1996 | winter_2009 | opensim_gait2354
+    table: [de_leva_1996, winter_2009]  # de_leva_1996 | winter_2009 | opensim_gait2354
   exo:
     actuated: both                  # both: motors on both legs | impaired: on that leg only
     hip_peak_torque_nm: 80.0        # hip motor hardware peak (the action scale), N·m
@@ -35,22 +40,22 @@ env:
     stiffness_nm_per_rad: 20.0      # spring about 0°, N·m/rad
     damping_nm_s_per_rad: 1.0       # viscous damping, N·m·s/rad
     range_deg: [-20.0, 45.0]        # mechanical stops, deg
-  impairment:                       # the impaired leg (default: moderate stroke hemiparesis)
-    side: left                      # left | right | random (drawn per episode)
+  impairment:                       # the impaired leg (stroke hemiparesis, mild to severe)
+    side: random                    # left | right | random (drawn per episode)
     hip:
-      strength: [0.6, 0.6]          # fraction of healthy strength (torque and its peak), 0-1
+      strength: [0.4, 0.8]          # fraction of healthy strength (torque and its peak), 0-1
       spasticity_nm_s_per_rad: [0.0, 0.0]  # resistance per rad/s above the threshold, N·m·s/rad
       spasticity_threshold_deg_s: 60.0  # stretch velocity above which spasticity resists, deg/s
       spasticity_direction: both    # motion resisted: flexion | extension | both
       rom_deg: null                 # reduced range of motion [lo, hi], deg; null: normal
     knee:
-      strength: [0.3, 0.3]
-      spasticity_nm_s_per_rad: [0.5, 0.5]
+      strength: [0.1, 0.5]
+      spasticity_nm_s_per_rad: [0.0, 1.0]
       spasticity_threshold_deg_s: 60.0
       spasticity_direction: both
       rom_deg: null
     ankle:
-      strength: [0.3, 0.3]
+      strength: [0.1, 0.5]
       spasticity_nm_s_per_rad: [0.0, 0.0]
       spasticity_threshold_deg_s: 60.0
       spasticity_direction: both
@@ -70,8 +75,8 @@ env:
                                     # the 0-deg stop (terminal swing), deg; null: none (v0)
     knee_floor_width_deg: 3.0       # how gradually it bends onto the floor, deg
   support:
-    mode: treadmill                 # suspended (pelvis fixed) | treadmill | overground
-    body_weight_support: 0.3        # fraction of body weight carried by the harness, 0-1
+    mode: [treadmill, overground]   # suspended (pelvis fixed) | treadmill | overground
+    body_weight_support: [0.2, 0.4] # fraction of body weight carried by the harness, 0-1
     walking_speed_m_s: null         # belt / walking speed, m/s; null: the gait's own
     weight_share: phase             # two feet on the floor: phase (passed from the trailing
                                     # to the leading foot over double support) | equal (v0)
@@ -79,7 +84,8 @@ env:
                                     # reference stance) | sole (under the ankle; v0)
   gait:
     preset: opensim_refit           # reference gait: opensim_refit | paper
-    stride_time_s: null             # stride period, s; null: the preset's
+    stride_time_s: [1.1, 1.6]       # stride period, s (the trial's 1.235 down to 77 % of its
+                                    # cadence: slow walking after stroke); null: the preset's
     stride_time_cv: 0.02            # stride-to-stride variability of the stride time (CV; v0: 0)
     amplitude_cv: 0.02              # ... of the joints' excursions (CV; v0: 0)
   sim:
@@ -104,6 +110,8 @@ env:
   observation:
     lookahead_s: [0.05, 0.1, 0.2]   # times ahead at which the reference is also shown, s
     velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s
+    fitting: true                   # show the device's fitting settings (stature, mass, links,
+                                    # impaired side, harness, stride time; never the impairment)
   termination:
     joint_stop_tolerance_deg: 10.0  # this far beyond a mechanical stop ends the episode, deg
     collapse_height_fraction: 0.6   # pelvis below this fraction of standing hip height: collapse

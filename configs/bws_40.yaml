@@ -1,5 +1,5 @@
 # Treadmill walking with 40 % body-weight support (base.yaml: 30 %), as early in gait training.
-extends: base.yaml
+extends: specialist.yaml
 name: bws_40
 
 env:

@@ -1,7 +1,7 @@
 # A wearer without impairment: full strength, no spasticity, normal range of motion on both
 # legs. The exoskeleton only has to follow (or help along) the reference gait; useful as the
 # reference point of every impaired variant.
-extends: base.yaml
+extends: specialist.yaml
 name: healthy
 
 env:

@@ -4,7 +4,7 @@
 # spasticity_nm_s_per_rad: extra resisting torque per rad/s of stretch velocity above
 #   spasticity_threshold_deg_s; here a slight catch of the quadriceps (resisting knee flexion),
 #   felt only in fast swing (~1.5 N·m at a 350 deg/s knee swing at the upper value).
-extends: base.yaml
+extends: specialist.yaml
 name: hemiparesis_left_mild
 
 env:

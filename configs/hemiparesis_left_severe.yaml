@@ -6,7 +6,7 @@
 #   spasticity_threshold_deg_s: strong quadriceps spasticity (stiff-knee gait: knee flexion in
 #   swing is resisted, ~8-14 N·m at a 350 deg/s swing) and plantarflexor spasticity
 #   (dorsiflexion is resisted), both from a low threshold.
-extends: base.yaml
+extends: specialist.yaml
 name: hemiparesis_left_severe
 
 env:

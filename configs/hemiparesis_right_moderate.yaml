@@ -4,7 +4,7 @@
 # spasticity_nm_s_per_rad: extra resisting torque per rad/s of stretch velocity above
 #   spasticity_threshold_deg_s: quadriceps spasticity resisting knee flexion (~2.5-5 N·m at a
 #   350 deg/s knee swing).
-extends: base.yaml
+extends: specialist.yaml
 name: hemiparesis_right_moderate
 
 env:

@@ -1,6 +1,6 @@
 # The default wearer walking overground (base.yaml: on the treadmill): the pelvis free fore-aft
 # as well, the harness of an overground body-weight-support system carrying 30 % as in base.
-extends: base.yaml
+extends: specialist.yaml
 name: overground
 
 env:

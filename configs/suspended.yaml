@@ -1,6 +1,6 @@
 # The wearer suspended: pelvis fixed, feet clear of the ground (a leg-swing exercise; no
 # contacts, so body-weight support has no effect here).
-extends: base.yaml
+extends: specialist.yaml
 name: suspended
 
 env:

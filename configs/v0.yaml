@@ -4,7 +4,7 @@
 # The neural and gait keys and sim.heel_time_constant_s are settings v0 does not have: they
 # may only hold these values (set env.version: 1 to choose others); the support keys and the
 # other sim keys are v0's defaults, options v0 had.
-extends: base.yaml
+extends: specialist.yaml
 name: v0
 
 env:
@@ -22,6 +22,8 @@ env:
     contact_time_constant_s: 0.005
     heel_time_constant_s: null      # fixed: v0 has one contact for heel and toes
     contact_damping_ratio: 1.0
+  observation:
+    fitting: false                  # v0's observation: no fitting part
 
 baselines:
   pd:                               # the lagrange_pd gains of v0's results (by hand, before

@@ -37,6 +37,14 @@ _RANGE_BOUNDS = {
     "range_deg": (-90.0, 90.0),
     "rom_deg": (-180.0, 180.0),
 }
+# Drawn quantities (a number or a range, exo_rl.config.draw) and what every draw must lie in.
+_DRAWN_BOUNDS = {
+    "height_m": (1.2, 2.2),
+    "mass_kg": (30.0, 200.0),
+    "bmi_kg_m2": (12.0, 60.0),
+    "body_weight_support": (0.0, 1.0),
+    "stride_time_s": (0.5, 3.0),
+}
 
 
 def _members(annotation: Any) -> tuple[Any, ...]:
@@ -117,8 +125,19 @@ def _in_range_value(name: str, field: Any) -> st.SearchStrategy[Any]:
     members = [m for m in _members(annotation) if m is not type(None)]
     nullable = len(members) < len(_members(annotation))
     kind = members[0]
-    if get_origin(kind) is Literal:
-        strategy: st.SearchStrategy[Any] = st.sampled_from(get_args(kind))
+    if name in _DRAWN_BOUNDS:
+        low, high = _DRAWN_BOUNDS[name]
+        strategy: st.SearchStrategy[Any] = st.one_of(
+            st.floats(low, high), st.lists(st.floats(low, high), min_size=2, max_size=2).map(sorted)
+        )
+    elif get_origin(kind) is Literal and len(members) > 1:  # a choice, or a list of choices
+        choices = get_args(kind)
+        strategy = st.one_of(
+            st.sampled_from(choices),
+            st.lists(st.sampled_from(choices), min_size=1, max_size=3, unique=True),
+        )
+    elif get_origin(kind) is Literal:
+        strategy = st.sampled_from(get_args(kind))
     elif kind is bool:
         strategy = st.booleans()
     elif kind is float or kind is int:

@@ -191,7 +191,10 @@ def test_a_missing_config_file(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("overrides", "expected"),
     [
-        (["env.wearer.height_m=1.90"], "env.wearer.height_m: got 1.9"),
+        (
+            ["env.wearer.height_m=1.90", "env.wearer.table=winter_2009"],
+            "env.wearer.height_m: got 1.9",
+        ),
         (["env.wearer.sex=female"], "env.wearer.sex"),
         (["evaluation.episodes=0"], "evaluation.episodes"),
         (["env.sim.integrator=Euler", "env.sim.timestep_s=0.02"], "cannot hold"),

@@ -42,13 +42,14 @@ from typing import get_args
 import numpy as np
 
 from exo_rl.body.planar import PlanarBody, composite
-from exo_rl.config.env import HEIGHT_RANGE_M, MASS_RANGE_KG, WearerConfig
+from exo_rl.config.env import HEIGHT_RANGE_M, MASS_RANGE_KG, Sex, Table, WearerConfig
+from exo_rl.config.section import fixed_choice, fixed_number
 
 # The choices and defaults are the config's (WearerConfig's fields).
-SEXES: tuple[str, ...] = get_args(WearerConfig.model_fields["sex"].annotation)
-TABLES: tuple[str, ...] = get_args(WearerConfig.model_fields["table"].annotation)
-DEFAULT_TABLE: str = WearerConfig().table
-DEFAULT_SEX: str = WearerConfig().sex
+SEXES: tuple[str, ...] = get_args(Sex)
+TABLES: tuple[str, ...] = get_args(Table)
+DEFAULT_TABLE: str = fixed_choice(WearerConfig().table, "wearer.table")
+DEFAULT_SEX: str = fixed_choice(WearerConfig().sex, "wearer.sex")
 SLENDER_ROD_RG = 1.0 / math.sqrt(12.0)  # radius of gyration / length of a uniform slender rod
 _Point = tuple[float, float]  # planar (x, y), m
 
@@ -358,5 +359,15 @@ def segment_parameters(wearer: WearerBody) -> LegSegments:
 
 
 def wearer_body(cfg: WearerConfig) -> WearerBody:
-    """The body of the config's wearer (validates height and mass ranges)."""
-    return WearerBody(cfg.height_m, cfg.mass_kg, cfg.sex, cfg.table)
+    """The body of one episode's wearer (validates height and mass ranges).
+
+    Raises:
+        ValueError: if ``cfg`` still draws (a range, choices, a mass by body-mass index:
+            :func:`exo_rl.config.draw.draw_env` gives an episode's).
+    """
+    return WearerBody(
+        fixed_number(cfg.height_m, "wearer.height_m"),
+        fixed_number(cfg.mass_kg, "wearer.mass_kg"),
+        fixed_choice(cfg.sex, "wearer.sex"),
+        fixed_choice(cfg.table, "wearer.table"),
+    )

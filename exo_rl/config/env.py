@@ -15,13 +15,21 @@ builds these same objects.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
 from exo_rl.config.exo import AnkleConfig, ExoConfig
 from exo_rl.config.reward import RewardConfig
-from exo_rl.config.section import Range, Section, check_range, whole_multiple
+from exo_rl.config.section import (
+    Drawn,
+    Range,
+    Section,
+    check_range,
+    drawn_bounds,
+    whole_multiple,
+    within,
+)
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, VERSION_FIXED, EnvVersion
 
 # Plausible adult statures and body masses (the wearer models scale to these; WearerBody checks).
@@ -29,17 +37,60 @@ HEIGHT_RANGE_M = (1.2, 2.2)
 MASS_RANGE_KG = (30.0, 200.0)
 
 
-class WearerConfig(Section):
-    """The wearer's body (:func:`exo_rl.body.anthropometry.wearer_body` scales its segments)."""
+Sex = Literal["male", "female"]
+Table = Literal["de_leva_1996", "winter_2009", "opensim_gait2354"]
+SupportMode = Literal["suspended", "treadmill", "overground"]
+# Body-mass indices a drawn body may have, kg/m² (WHO's classes run from under 16 to over 40).
+BMI_RANGE_KG_M2 = (12.0, 60.0)
+# Drawn quantities (a fixed value or a range) and the values every draw must lie in.
+StatureM = Annotated[Drawn, AfterValidator(within(*HEIGHT_RANGE_M))]
+MassKg = Annotated[Drawn, AfterValidator(within(*MASS_RANGE_KG))]
+BmiKgM2 = Annotated[Drawn, AfterValidator(within(*BMI_RANGE_KG_M2))]
+Fraction = Annotated[Drawn, AfterValidator(within(0.0, 1.0))]
+StrideS = Annotated[Drawn, AfterValidator(within(0.5, 3.0))]
 
-    height_m: float = Field(
-        1.70, ge=HEIGHT_RANGE_M[0], le=HEIGHT_RANGE_M[1], description="stature, m"
+
+def _check_choices(name: str, value: object) -> None:
+    if isinstance(value, tuple) and (not value or len(set(value)) != len(value)):
+        raise ValueError(f"{name}: a list of choices must be non-empty and distinct, got {value}")
+
+
+class WearerConfig(Section):
+    """The wearer's body (:func:`exo_rl.body.anthropometry.wearer_body` scales its segments).
+
+    Each key: a fixed value, a range [lo, hi] or a list of choices, drawn per episode
+    (:mod:`exo_rl.config.draw`). The mass is given (``mass_kg``) or by the body-mass index
+    (``bmi_kg_m2``: mass = BMI × stature²), not both.
+    """
+
+    height_m: StatureM = Field(1.70, description="stature, m, or a range")
+    mass_kg: MassKg | None = Field(70.0, description="body mass, kg, or a range; None: by BMI")
+    bmi_kg_m2: BmiKgM2 | None = Field(
+        None, description="body-mass index, kg/m², or a range (mass = BMI × stature²)"
     )
-    mass_kg: float = Field(
-        70.0, ge=MASS_RANGE_KG[0], le=MASS_RANGE_KG[1], description="body mass, kg"
+    sex: Sex | tuple[Sex, ...] = Field("male", description="male | female, or a list")
+    table: Table | tuple[Table, ...] = Field(
+        "de_leva_1996", description="de_leva_1996 | winter_2009 | opensim_gait2354, or a list"
     )
-    sex: Literal["male", "female"] = "male"
-    table: Literal["de_leva_1996", "winter_2009", "opensim_gait2354"] = "de_leva_1996"
+
+    @model_validator(mode="after")
+    def _valid(self) -> WearerConfig:
+        if (self.mass_kg is None) == (self.bmi_kg_m2 is None):
+            raise ValueError(
+                "set one of mass_kg and bmi_kg_m2 (the other null), got mass_kg "
+                f"{self.mass_kg} and bmi_kg_m2 {self.bmi_kg_m2}"
+            )
+        if self.bmi_kg_m2 is not None:
+            (h_lo, h_hi), (b_lo, b_hi) = drawn_bounds(self.height_m), drawn_bounds(self.bmi_kg_m2)
+            lo, hi = b_lo * h_lo**2, b_hi * h_hi**2
+            if not MASS_RANGE_KG[0] <= lo <= hi <= MASS_RANGE_KG[1]:
+                raise ValueError(
+                    f"bmi_kg_m2 {self.bmi_kg_m2} with height_m {self.height_m} draws masses of "
+                    f"{lo:.1f}-{hi:.1f} kg, outside {MASS_RANGE_KG[0]}-{MASS_RANGE_KG[1]} kg"
+                )
+        _check_choices("sex", self.sex)
+        _check_choices("table", self.table)
+        return self
 
 
 class JointImpairmentConfig(Section):
@@ -157,13 +208,14 @@ class NeuralConfig(Section):
 class SupportConfig(Section):
     """How the wearer is supported (rehabilitation practice)."""
 
-    mode: Literal["suspended", "treadmill", "overground"] = Field(
+    mode: SupportMode | tuple[SupportMode, ...] = Field(
         "treadmill",
         description="suspended: pelvis fixed, feet clear; treadmill: pelvis held fore-aft, free "
-        "vertically, belt at the gait's speed; overground: pelvis free fore-aft and vertically",
+        "vertically, belt at the gait's speed; overground: pelvis free fore-aft and "
+        "vertically; or a list (drawn per episode)",
     )
-    body_weight_support: float = Field(
-        0.3, ge=0.0, le=1.0, description="fraction of body weight carried by the harness"
+    body_weight_support: Fraction = Field(
+        0.3, description="fraction of body weight carried by the harness, 0-1, or a range"
     )
     walking_speed_m_s: float | None = Field(
         None,
@@ -185,17 +237,20 @@ class SupportConfig(Section):
         "under the toes at its reference toe-off (exo_rl.envs.support.centre_of_pressure)",
     )
 
+    @model_validator(mode="after")
+    def _valid(self) -> SupportConfig:
+        _check_choices("mode", self.mode)
+        return self
+
 
 class GaitConfig(Section):
     """The reference gait (:func:`exo_rl.gait.reference.load_gait`)."""
 
     preset: Literal["opensim_refit", "paper"] = "opensim_refit"
-    stride_time_s: float | None = Field(
+    stride_time_s: StrideS | None = Field(
         None,
-        ge=0.5,
-        le=3.0,
-        description="s; None: the preset's stride (adults walk 0.9-1.6 s strides, slower after "
-        "stroke)",
+        description="s, 0.5-3, or a range; None: the preset's stride (adults walk 0.9-1.6 s "
+        "strides, slower after stroke)",
     )
     stride_time_cv: float = Field(
         0.02,
@@ -282,6 +337,12 @@ class ObservationConfig(Section):
     )
     velocity_clip_deg_s: float = Field(
         1500.0, ge=1.0, le=1e5, description="joint velocities are clipped to ± this, deg/s"
+    )
+    fitting: bool = Field(
+        True,
+        description="show the device's fitting settings (exo_rl.envs.observations: stature "
+        "and mass as entered, the links' lengths, the impaired side, the harness, the stride "
+        "time set); never the impairment's strengths, spasticity or range; v0: false",
     )
 
     @model_validator(mode="after")

@@ -9,10 +9,62 @@ torque, 0.1 Hz of bandwidth) rather than ``> 0``, which lets 5e-324 through to u
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from pydantic import BaseModel, ConfigDict
 
 Range = tuple[float, float]
+# A quantity drawn per episode: a fixed value, or a range [lo, hi] sampled uniformly
+# (exo_rl.config.draw); a range [x, x] is that value.
+Drawn = float | Range
+
+
+def drawn_bounds(value: Drawn) -> Range:
+    """The least and largest value a fixed value or a range can draw."""
+    return (value, value) if isinstance(value, float | int) else (value[0], value[1])
+
+
+def fixed_number(value: Drawn | None, key: str) -> float:
+    """``value`` as one episode's number; ValueError naming ``key`` if it is a range or None.
+
+    Models, gaits and bodies are built from one episode's config
+    (:func:`exo_rl.config.draw.draw_env`), never from a range.
+    """
+    if isinstance(value, float | int):
+        return float(value)
+    raise ValueError(
+        f"{key} is {value!r}: one episode's number is needed here; draw the episode's config "
+        "first (exo_rl.config.draw.draw_env or centre_env)"
+    )
+
+
+def fixed_choice(value: str | tuple[str, ...], key: str) -> str:
+    """``value`` as one episode's choice; ValueError naming ``key`` if it is a list."""
+    if isinstance(value, str):
+        return value
+    raise ValueError(
+        f"{key} is {list(value)}: one episode's choice is needed here; draw the episode's "
+        "config first (exo_rl.config.draw.draw_env or centre_env)"
+    )
+
+
+def within(low: float, high: float) -> Callable[[Drawn], Drawn]:
+    """A check that every value a drawn quantity can take lies in [low, high].
+
+    For ``Annotated[Drawn, AfterValidator(within(low, high))]``: the error names the key.
+    """
+
+    def check(value: Drawn) -> Drawn:
+        lo, hi = drawn_bounds(value)
+        if not (math.isfinite(lo) and math.isfinite(hi)) or not low <= lo <= hi <= high:
+            shown = value if isinstance(value, float | int) else list(value)
+            raise ValueError(
+                f"got {shown}; expected a number in [{low}, {high}], or a range [low, high] "
+                f"with {low} <= low <= high <= {high}"
+            )
+        return value
+
+    return check
 
 
 def check_range(name: str, value: Range, low: float, high: float) -> None:

@@ -34,6 +34,7 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("neural", "knee_floor_deg"): None,
         ("gait", "stride_time_cv"): 0.0,
         ("gait", "amplitude_cv"): 0.0,
+        ("observation", "fitting"): False,
     },
     1: {},
 }
@@ -55,5 +56,5 @@ VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
 # that lacks the key takes it (exo_rl.training.run_folder.saved_config).
 ADDED_LATER: dict[EnvVersion, dict[tuple[str, str], object]] = {
     0: {},
-    1: {("sim", "heel_time_constant_s"): None},
+    1: {("sim", "heel_time_constant_s"): None, ("observation", "fitting"): False},
 }

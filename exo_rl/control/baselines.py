@@ -20,6 +20,7 @@ environment scales them.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -28,8 +29,10 @@ from numpy.typing import NDArray
 
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import exo_links
+from exo_rl.config.draw import centre_env, require_fixed
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import BASELINE_NAMES, BaselinesConfig
+from exo_rl.config.section import fixed_number
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.feedforward import (
     PhaseTorque,
@@ -37,8 +40,7 @@ from exo_rl.envs.feedforward import (
     phase_torques,
     torque_actions,
 )
-from exo_rl.envs.observations import ObservationLayout
-from exo_rl.gait.reference import GaitReference
+from exo_rl.envs.observations import FITTING_NAMES, ObservationLayout
 from exo_rl.names import MOTOR_JOINT, N_MOTOR, SIDES, actuated_motors
 from exo_rl.robot.dynamics import Equations, gait_torques
 from exo_rl.robot.legs import combined_leg
@@ -102,6 +104,14 @@ def _phase(layout: ObservationLayout, obs: FloatArray) -> FloatArray:
     return observed_phases(sin_cos)
 
 
+def check_options(share: float, phases: str) -> None:
+    """Raises ValueError for a share outside [0, 1] or phases other than all and swing."""
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"share must lie in [0, 1], got {share}")
+    if phases not in ("all", "swing"):
+        raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
+
+
 def lagrange_torque(
     env_cfg: EnvConfig,
     equations: Equations = "corrected",
@@ -121,10 +131,7 @@ def lagrange_torque(
     Raises:
         ValueError: a share outside [0, 1] or unknown phases.
     """
-    if not 0.0 <= share <= 1.0:
-        raise ValueError(f"share must lie in [0, 1], got {share}")
-    if phases not in ("all", "swing"):
-        raise ValueError(f"phases must be 'all' or 'swing', got {phases!r}")
+    check_options(share, phases)
     leg = combined_leg(
         wearer_body(env_cfg.wearer),
         exo_links(env_cfg.exo),
@@ -178,14 +185,108 @@ class ZeroAssist(Controller):
         return np.zeros((obs.shape[0], len(self.motors.motors)), np.float32)
 
 
+# A fitting's values as a cache key: stature, mass and stride time, rounded far below any
+# difference a device could enter (the observation is float32).
+Fitting = tuple[float, float, float]
+_FITTING_DECIMALS = 4
+
+
+def device_env(env_cfg: EnvConfig, fitting: Fitting | None) -> EnvConfig:
+    """The wearer as the device models it: ``env_cfg``'s centre at the entered fitting.
+
+    The device knows what the clinician enters (stature, mass, the stride time set), not the
+    body's segment table: its model is the config's centre (its first table and sex,
+    :func:`exo_rl.config.draw.centre_env`) at that stature, mass and stride time. Without a
+    fitting (an observation without one), ``env_cfg`` itself, which must then be fixed.
+    """
+    centre = centre_env(env_cfg)
+    if fitting is None:
+        require_fixed(env_cfg, "a Lagrange controller whose observation has no fitting")
+        return centre
+    if fitting == episode_fitting(centre):  # the centre's own wearer, exactly
+        return centre
+    height, mass, stride = fitting
+    wearer = centre.wearer.model_copy(update={"height_m": height, "mass_kg": mass})
+    gait = centre.gait.model_copy(update={"stride_time_s": stride})
+    return centre.model_copy(update={"wearer": wearer, "gait": gait})
+
+
+def observed_fittings(layout: ObservationLayout, obs: FloatArray) -> list[Fitting | None]:
+    """The fitting (stature, mass, stride time) each observation of a batch shows, or None."""
+    if "fitting" not in layout.slices:
+        return [None] * obs.shape[0]
+    part = np.round(layout.part(obs, "fitting").astype(np.float64), _FITTING_DECIMALS)
+    columns = [FITTING_NAMES.index(name) for name in ("stature_m", "mass_kg", "stride_time_s")]
+    return [(float(r[columns[0]]), float(r[columns[1]]), float(r[columns[2]])) for r in part]
+
+
+@dataclass(frozen=True, eq=False)
+class FeedforwardTable:
+    """The Lagrange feedforward of one wearer and gait, over the right leg's phase.
+
+    Attributes:
+        torque: the torque table (:class:`~exo_rl.envs.feedforward.PhaseTorque`).
+        qd_ref: the reference velocity of each motor's joint at the table's phases, rad/s,
+            (n, 4) in motor order.
+    """
+
+    torque: PhaseTorque
+    qd_ref: FloatArray
+
+
+@functools.lru_cache(maxsize=512)
+def device_feedforward(
+    env_cfg: EnvConfig,
+    fitting: Fitting | None,
+    equations: Equations = "corrected",
+    share: float = 1.0,
+    phases: Phases = "all",
+) -> FeedforwardTable:
+    """The feedforward of the device's model of a fitting (:func:`device_env`), kept.
+
+    :func:`lagrange_torque` and the reference velocity of that wearer's gait; computed once
+    per config, fitting and options (a few ms each), as every episode of a wearer reads it.
+    """
+    cfg = device_env(env_cfg, fitting)
+    table = lagrange_torque(cfg, equations, share, phases)
+    gait = reference_gait(cfg)
+    t = table.phase * gait.period_s
+    qd = [gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
+    return FeedforwardTable(table, np.concatenate(qd, axis=1))
+
+
+def episode_fitting(episode: EnvConfig) -> Fitting:
+    """The fitting one episode's config shows (as its observation rounds it)."""
+    w = episode.wearer
+    return (
+        round(fixed_number(w.height_m, "wearer.height_m"), _FITTING_DECIMALS),
+        round(fixed_number(w.mass_kg, "wearer.mass_kg"), _FITTING_DECIMALS),
+        round(reference_gait(episode).period_s, _FITTING_DECIMALS),
+    )
+
+
+def episode_base_torque(
+    env_cfg: EnvConfig, options: tuple[Equations, float, Phases], episode: EnvConfig
+) -> PhaseTorque:
+    """A residual's base for one episode of ``env_cfg``: the feedforward of its fitting.
+
+    What :class:`LagrangeFeedforward` reads for that episode's observations (the env's
+    ``base_torque`` as a function of the episode's config).
+    """
+    return device_feedforward(env_cfg, episode_fitting(episode), *options).torque
+
+
 class LagrangeFeedforward(Controller):
     """The Lagrange feedforward of the reference gait (see the module docstring).
 
-    The torque of the right leg over one cycle is tabulated once (:func:`lagrange_torque`)
-    from :func:`exo_rl.robot.dynamics.gait_torques` for the combined leg of
+    The torque of the right leg over one cycle is tabulated (:func:`lagrange_torque`) from
+    :func:`exo_rl.robot.dynamics.gait_torques` for the combined leg of
     :func:`exo_rl.robot.legs.combined_leg` (the wearer's segments plus the exoskeleton's
-    links, as the model builds them); the left leg reads it half a cycle later. The table,
-    :attr:`table`, is also the base of a residual policy's action in the env's step.
+    links, as the model builds them); the left leg reads it half a cycle later. With a
+    fitting in the observation, one table per fitting observed (the device's model of that
+    wearer, :func:`device_env`), computed when first seen and kept; without one, the table of
+    the fixed config. :meth:`table_for` is also the base of a residual policy's action in the
+    env's step.
     """
 
     def __init__(
@@ -197,7 +298,7 @@ class LagrangeFeedforward(Controller):
         share: float = 1.0,
         phases: Phases = "all",
     ) -> None:
-        """Tabulates the feedforward.
+        """Prepares the feedforward.
 
         Args:
             env_cfg: the environment's config (wearer, exoskeleton, gait).
@@ -206,23 +307,49 @@ class LagrangeFeedforward(Controller):
             equations: as :func:`lagrange_torque`.
             share: as :func:`lagrange_torque`.
             phases: as :func:`lagrange_torque`.
+
+        Raises:
+            ValueError: a share outside [0, 1], unknown phases, or a config that draws its
+                wearer with no fitting in the observation.
         """
         super().__init__(layout, motors)
-        self.gait: GaitReference = reference_gait(env_cfg)
-        self.table = lagrange_torque(env_cfg, equations, share, phases)
+        check_options(share, phases)
+        self.env_cfg = env_cfg
+        self._options: tuple[Equations, float, Phases] = (equations, share, phases)
+        if "fitting" not in layout.slices:
+            self.table_for(None)
 
-    def torque_nm(self, phase: FloatArray) -> FloatArray:
+    def table_for(self, fitting: Fitting | None) -> FeedforwardTable:
+        """The table of a fitting (None: of the fixed config) (:func:`device_feedforward`)."""
+        return device_feedforward(self.env_cfg, fitting, *self._options)
+
+    def torque_nm(self, phase: FloatArray, fitting: Fitting | None = None) -> FloatArray:
         """Feedforward torque of every motor at the right leg's gait phase, N·m, (..., 4).
 
         Not clipped to the design limits (:meth:`MotorMap.action` clips).
         """
+        table = self.table_for(fitting).torque
         p = np.asarray(phase, dtype=np.float64)
-        torque = phase_torques(self.table.phase, self.table.torque_nm, p.ravel())
+        torque = phase_torques(table.phase, table.torque_nm, p.ravel())
         return torque.reshape(*p.shape, N_MOTOR)
+
+    def _rows_by_fitting(self, obs: FloatArray) -> dict[Fitting | None, NDArray[np.intp]]:
+        """The rows of a batch grouped by the fitting they show."""
+        groups: dict[Fitting | None, list[int]] = {}
+        for row, fitting in enumerate(observed_fittings(self.layout, obs)):
+            groups.setdefault(fitting, []).append(row)
+        return {k: np.asarray(v, dtype=np.intp) for k, v in groups.items()}
+
+    def _commanded(self, obs: FloatArray, fitting: Fitting | None) -> FloatArray:
+        """Motor torques for observations of one fitting before clipping, N·m, (n, 4)."""
+        return self.torque_nm(_phase(self.layout, obs), fitting)
 
     def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
         """Motor torques for a batch of observations before clipping, N·m, (n, 4)."""
-        return self.torque_nm(_phase(self.layout, obs))
+        out = np.empty((obs.shape[0], N_MOTOR))
+        for fitting, rows in self._rows_by_fitting(obs).items():
+            out[rows] = self._commanded(obs[rows], fitting)
+        return out
 
     def actions(self, obs: FloatArray) -> NDArray[np.float32]:
         """The commanded torques clipped to the design limits, over the hardware peak."""
@@ -253,23 +380,20 @@ class FeedforwardPD(LagrangeFeedforward):
             raise ValueError(f"PD gains must be >= 0, got {kp_nm_per_rad}, {kd_nm_s_per_rad}")
         self.kp = np.tile(np.asarray(kp_nm_per_rad, dtype=np.float64), len(SIDES))
         self.kd = np.tile(np.asarray(kd_nm_s_per_rad, dtype=np.float64), len(SIDES))
-        # Reference velocity of each motor's joint over the right leg's phase (periodic table).
-        t = self.table.phase * self.gait.period_s
-        qd = [self.gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
-        self._qd_ref = np.concatenate(qd, axis=1)  # (n, 4) in motor order
 
-    def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
+    def _commanded(self, obs: FloatArray, fitting: Fitting | None) -> FloatArray:
         """Feedforward plus feedback, N·m, (n, 4), before clipping."""
+        table = self.table_for(fitting)
         phase = _phase(self.layout, obs)
         q = self.layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
         qd = self.layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
         q_ref = self.layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
         qd_ref = np.stack(
-            [np.interp(phase, self.table.phase, self._qd_ref[:, m]) for m in range(N_MOTOR)],
+            [np.interp(phase, table.torque.phase, table.qd_ref[:, m]) for m in range(N_MOTOR)],
             axis=-1,
         )
         feedback = self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
-        return self.torque_nm(phase) + feedback
+        return self.torque_nm(phase, fitting) + feedback
 
 
 def build_baseline(

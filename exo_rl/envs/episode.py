@@ -14,8 +14,9 @@ from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_number
 from exo_rl.envs.compiled import Record
-from exo_rl.envs.observations import ObservationLayout
+from exo_rl.envs.observations import N_FITTING, ObservationLayout
 from exo_rl.envs.physics import Physics
 from exo_rl.envs.reference import gait_clock
 from exo_rl.envs.wearer_control import WearerController
@@ -147,3 +148,30 @@ def fill_constants(
     )
     for part, field in OBS_FIELDS.items():
         c[field] = layout.slices[part].start
+    fitted = "fitting" in layout.slices
+    c["obs_fitting"] = layout.slices["fitting"].start if fitted else -1
+    c["n_fitting"] = N_FITTING if fitted else 0
+    c["fitting"] = fitting_values(cfg, p, gait)
+
+
+def fitting_values(cfg: EnvConfig, p: Physics, gait: GaitReference) -> FloatArray:
+    """The device's fitting settings of an episode, in the order of ``observations.FITTING``.
+
+    Stature and mass as entered, the exoskeleton's thigh and shank links as adjusted to the
+    wearer's segments, the stride time set (the reference gait's period), the harness's
+    body-weight support (0 when suspended), the impaired side and whether the wearer walks
+    overground.
+    """
+    w, seg = cfg.wearer, p.plan.segments
+    bws = 0.0 if p.index.mode == "suspended" else p.body_weight_support
+    values = (
+        fixed_number(w.height_m, "wearer.height_m"),
+        fixed_number(w.mass_kg, "wearer.mass_kg"),
+        seg.thigh.length_m,
+        seg.shank.length_m,
+        gait.period_s,
+        bws,
+        1.0 if p.impairment.side == "left" else -1.0,
+        1.0 if p.index.mode == "overground" else 0.0,
+    )
+    return np.array(values)

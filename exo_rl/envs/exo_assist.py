@@ -30,10 +30,14 @@ Info:
     vector env may hand them on without copying them.
 
 Starting State:
-    Both legs at the reference at a gait phase drawn uniformly from the env's generator
-    (``options={"phase": x}`` fixes it, x in [0, 1)), the pelvis at the height that puts the
-    lower foot on the floor, the impairment and the wearer's strides (``gait.stride_time_cv``,
-    ``amplitude_cv``; the first stride nominal) drawn for the episode.
+    The episode's wearer, support and stride time drawn from the config's ranges and choices
+    (:func:`exo_rl.config.draw.draw_env`; :attr:`ExoAssistEnv.episode_config` is the result),
+    then its impairment; both legs at the reference at a gait phase drawn uniformly from the
+    env's generator (``options={"phase": x}`` fixes it, x in [0, 1)), the pelvis at the height
+    that puts the lower foot on the floor, and the wearer's strides (``gait.stride_time_cv``,
+    ``amplitude_cv``; the first stride nominal). A new wearer gets its own compiled model,
+    kept for its next episodes (:class:`exo_rl.envs.wearers.WearerModels`), so that a
+    wearer drawn again costs no build.
 
 Episode End:
     Terminated on physical failure only: an instability of the simulation (no NaN reaches the
@@ -53,29 +57,24 @@ Episode End:
     why, ``env.physics.stability.message`` in one line; the env warns once when it is built.
 
 Rendering:
-    "rgb_array" renders offscreen. On Linux without a display importing :mod:`exo_rl` selects
-    MuJoCo's EGL backend (``MUJOCO_GL=egl``) unless ``MUJOCO_GL`` is set; a backend that cannot
+    "rgb_array" renders offscreen (EGL without a display, :mod:`exo_rl`); a backend that cannot
     start raises ``RuntimeError`` saying what to set.
 
 Arguments:
     ``config``: :class:`exo_rl.config.env.EnvConfig`; ``render_mode``: None, "human" or
-    "rgb_array"; ``base_torque``: None, or the :class:`~exo_rl.envs.feedforward.PhaseTorque`
+    "rgb_array"; ``base_torque``: None, the :class:`~exo_rl.envs.feedforward.PhaseTorque`
     the action adds to (a residual policy's base, e.g. the Lagrange feedforward of
-    :func:`exo_rl.control.baselines.lagrange_torque`).
+    :func:`exo_rl.control.baselines.lagrange_torque`), or a function of the episode's
+    config giving it (a base that depends on the drawn wearer).
 
 Version History:
-    v1: the overground wearer (issue 13): the support synergy's centre of pressure rolls
-    from heel to toes and two feet share the weight by the gait's phase; a softer foot
-    contact, the heel softer than the toes; the knee's reference floored before the
-    extension stop; a neural feedback delay
-    (:data:`exo_rl.config.versions.VERSION_DEFAULTS` lists the keys).
-    v0: first version.
+    v1: the overground wearer (issue 13; :data:`exo_rl.config.versions.VERSION_DEFAULTS`
+    lists the keys). v0: first version.
 """
 
 from __future__ import annotations
 
 import math
-import os
 from typing import Any
 
 import gymnasium as gym
@@ -86,19 +85,18 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 from pydantic import ValidationError
 
-from exo_rl.body.impairment import sample_impairment
+from exo_rl.body.impairment import ImpairmentSample, sample_impairment
+from exo_rl.config.draw import centre_env, draw_env
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
 from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
-from exo_rl.envs.feedforward import PhaseTorque
 from exo_rl.envs.observations import make_layout
-from exo_rl.envs.physics import Physics
-from exo_rl.envs.reference import gait_coefficients
+from exo_rl.envs.rendering import backend_help
 from exo_rl.envs.wearer_control import WearerController
+from exo_rl.envs.wearers import BaseTorque, WearerModels
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
-from exo_rl.sim.plan import reference_gait
 
 RENDER_WIDTH, RENDER_HEIGHT = 640, 480  # pixels of rendered frames
 FloatArray = NDArray[np.float64]
@@ -135,7 +133,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self,
         config: EnvConfig | None = None,
         render_mode: str | None = None,
-        base_torque: PhaseTorque | None = None,
+        base_torque: BaseTorque | None = None,
         version: int | None = None,
     ) -> None:
         """Builds the model for ``config`` (default: :class:`EnvConfig` of ``version``).
@@ -163,23 +161,25 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             )
         self.cfg = config
         self.render_mode = render_mode
-        self.gait = reference_gait(self.cfg)
-        self._gait_rows = gait_coefficients(self.gait)
         self._clock = np.zeros((0, 3))  # the wearer's strides; reset() draws an episode's
+        self._renderer: Any = None
         self._base_torque = base_torque
-        # The base's table as the kernel reads it (an empty table without a base).
-        no_base = (np.zeros(1), np.zeros((1, 2)))
-        self._base = no_base if base_torque is None else (base_torque.phase, base_torque.torque_nm)
-        # A nominal draw sizes the spaces; reset() draws each episode's impairment.
-        self.physics = Physics(
-            self.cfg, self.gait, sample_impairment(self.cfg.impairment, np.random.default_rng(0))
-        )
+        self.wearers = WearerModels(base_torque)  # the episodes' models, built once each
+        # The centre of the draws and a nominal impairment size the spaces; reset() draws
+        # each episode's.
+        centre = centre_env(self.cfg)
+        self._use(centre, sample_impairment(self.cfg.impairment, np.random.default_rng(0)))
         n_legs = len(SIDES) if self.cfg.exo.actuated == "both" else 1
         n_act = n_legs * len(MOTORISED_JOINTS)
         self.action_space = gym.spaces.Box(-ACTION_BOUND, ACTION_BOUND, (n_act,), np.float32)
         self._action_shape = (n_act,)
         velocity_clip = math.radians(self.cfg.observation.velocity_clip_deg_s)
-        self.layout = make_layout(len(self.cfg.observation.lookahead_s), n_act, velocity_clip)
+        self.layout = make_layout(
+            len(self.cfg.observation.lookahead_s),
+            n_act,
+            velocity_clip,
+            fitting=self.cfg.observation.fitting,
+        )
         self.observation_space = gym.spaces.Box(self.layout.low, self.layout.high, dtype=np.float32)
         self.observation_structure = dict(self.layout.slices)
         self._lookahead = np.asarray(self.cfg.observation.lookahead_s, dtype=np.float64)
@@ -193,7 +193,6 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._obs_low, self._obs_high = self.layout.low, self.layout.high
         self._last_obs = np.zeros(self._obs_size, np.float32)  # reset() writes the first one
         self._start_episode()
-        self._renderer: Any = None
         if not self.physics.stability.stable:
             gym.logger.warn(
                 f"every episode will end at its first step: {self.physics.stability.message}"
@@ -213,6 +212,21 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """
         n = int(self._constants[0]["n_actions"])
         return tuple(int(m) for m in self._constants[0]["motor_of_action"][:n])
+
+    @property
+    def episode_config(self) -> EnvConfig:
+        """The config of the current episode: the wearer, support and stride it drew."""
+        return self._episode_cfg
+
+    def _use(self, episode: EnvConfig, impairment: ImpairmentSample) -> None:
+        """Makes ``episode`` (one episode's config) with ``impairment`` the current model."""
+        physics = self.wearers.physics(episode, impairment)
+        self.gait, self._gait_rows = self.wearers.gait(episode)
+        if physics is not self.__dict__.get("physics"):  # a new model: a new renderer too
+            self._close_renderer()
+        self.physics = physics
+        self._episode_cfg = episode
+        self._base = self.wearers.base_table(episode)
 
     @property
     def model(self) -> mujoco.MjModel:
@@ -250,7 +264,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
 
     def _start_episode(self) -> None:
         """Per-episode constants of the kernels from the current physics and impairment."""
-        p, cfg = self.physics, self.cfg
+        p, cfg = self.physics, self._episode_cfg
         self.wearer_controller = WearerController(
             self.gait,
             p.impairment,
@@ -283,16 +297,14 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Draws the episode's impairment and starting phase; puts the wearer on the reference."""
         super().reset(seed=seed)
-        impairment = sample_impairment(self.cfg.impairment, self.np_random)
-        if impairment != self.physics.impairment:
-            self.physics = Physics(self.cfg, self.gait, impairment)
-            self._close_renderer()
+        episode = draw_env(self.cfg, self.np_random)
+        self._use(episode, sample_impairment(self.cfg.impairment, self.np_random))
         phase = (options or {}).get("phase")
         phase = float(self.np_random.uniform()) if phase is None else float(phase)
         if not 0.0 <= phase < 1.0:
             raise ValueError(f"options['phase'] must lie in [0, 1), got {phase}")
         start = phase * self.gait.period_s
-        self._clock = episode_clock(self.cfg, self.gait.period_s, start, self.np_random)
+        self._clock = episode_clock(self._episode_cfg, self.gait.period_s, start, self.np_random)
         self._start_episode()
         self._t = start
         self.physics.reset(self._t)
@@ -416,7 +428,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             try:  # the first frame starts the OpenGL backend
                 frame = renderer.render(self.render_mode)
             except Exception as exc:  # MuJoCo's FatalError, ImportError, OpenGL's errors, ...
-                raise RuntimeError(_backend_help(exc)) from exc
+                raise RuntimeError(backend_help(exc)) from exc
             self._renderer = renderer
         else:
             frame = self._renderer.render(self.render_mode)
@@ -430,15 +442,3 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def close(self) -> None:
         """Releases the renderer."""
         self._close_renderer()
-
-
-def _backend_help(exc: Exception) -> str:
-    """What to set when MuJoCo's OpenGL backend does not start (``exc``: what it raised)."""
-    backend = os.environ.get("MUJOCO_GL") or "unset (glfw)"
-    return (
-        f"MuJoCo could not start its OpenGL backend (MUJOCO_GL {backend}): "
-        f"{type(exc).__name__}: {exc}. Without a display, set MUJOCO_GL=egl (needs libEGL: "
-        "Debian/Ubuntu package libegl1) or MUJOCO_GL=osmesa (libosmesa6) before mujoco is first "
-        "imported (importing exo_rl first sets egl when no display is set); with a display, "
-        "set DISPLAY (MUJOCO_GL=glfw)"
-    )

@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.feedforward import motor_torques, observed_phase, residual_action, torque_action
-from exo_rl.envs.observations import write_observation
+from exo_rl.envs.observations import N_FITTING, write_observation
 from exo_rl.envs.physics import foot_contacts
 from exo_rl.envs.reference import gait_time, wearer_reference
 from exo_rl.envs.rewards import (
@@ -145,6 +145,9 @@ CONSTANTS = np.dtype(
         ("obs_reference", _i8),
         ("obs_contact", _i8),
         ("obs_action", _i8),
+        ("obs_fitting", _i8),  # -1: no fitting part (observation.fitting false)
+        ("n_fitting", _i8),  # 0 or N_FITTING
+        ("fitting", _f8, (N_FITTING,)),  # the fitting's values (observations.FITTING)
     ],
     align=True,
 )

@@ -27,6 +27,22 @@ Float32Array = NDArray[np.float32]
 ANGLE_BOUND_RAD = math.pi
 PELVIS_HEIGHT_BOUNDS_M = (-1.0, 3.0)
 PELVIS_SPEED_BOUND_M_S = 10.0
+# The device's fitting settings (observation.fitting), in the order of the ``fitting`` part,
+# with their bounds: what a clinician enters and the exoskeleton is adjusted to, never the
+# impairment's strengths, spasticity or range, which the policy must infer from the leg's
+# motion. The side is +1 for the left leg impaired, -1 for the right; overground 1, else 0.
+FITTING = (
+    ("stature_m", 1.2, 2.2),
+    ("mass_kg", 30.0, 200.0),
+    ("thigh_link_m", 0.2, 0.7),
+    ("shank_link_m", 0.2, 0.7),
+    ("stride_time_s", 0.5, 3.0),
+    ("body_weight_support", 0.0, 1.0),
+    ("impaired_side_left", -1.0, 1.0),
+    ("overground", 0.0, 1.0),
+)
+N_FITTING = len(FITTING)
+FITTING_NAMES = tuple(name for name, _, _ in FITTING)
 
 
 @dataclass(frozen=True)
@@ -53,15 +69,18 @@ class ObservationLayout:
         return obs[..., self.slices[name]]
 
 
-def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) -> ObservationLayout:
-    """The layout for a given look-ahead count and action size.
+def make_layout(
+    n_lookahead: int, n_actions: int, velocity_clip_rad_s: float, fitting: bool = False
+) -> ObservationLayout:
+    """The layout for a given look-ahead count and action size, with or without the fitting.
 
     Parts, in order: ``joint_angle_rad`` (6: left hip, knee, ankle, right hip, knee, ankle,
     clinical), ``joint_velocity_rad_s`` (6), ``pelvis_height_m`` (1), ``pelvis_velocity_m_s``
     (2: anterior, superior), ``gait_phase_sin_cos`` (2), ``reference_angle_rad`` (4 per time:
     now, then each look-ahead; left hip, left knee, right hip, right knee), ``foot_contact``
     (2: left, right, 0 or 1), ``previous_action`` (n_actions: the clipped action of the step
-    that led to this state, 0 after a reset).
+    that led to this state, 0 after a reset), then with ``fitting`` the part ``fitting``
+    (:data:`FITTING`: the device's settings, fixed over an episode).
     """
     parts: list[tuple[str, int, float, float]] = [
         ("joint_angle_rad", N_LEG, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
@@ -80,6 +99,10 @@ def make_layout(n_lookahead: int, n_actions: int, velocity_clip_rad_s: float) ->
         slices[name] = slice(len(low), len(low) + size)
         low += [lo] * size
         high += [hi] * size
+    if fitting:
+        slices["fitting"] = slice(len(low), len(low) + N_FITTING)
+        low += [lo for _, lo, _ in FITTING]
+        high += [hi for _, _, hi in FITTING]
     return ObservationLayout(
         slices=slices, low=np.asarray(low, np.float32), high=np.asarray(high, np.float32)
     )
@@ -105,7 +128,8 @@ def write_observation(
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
-            addresses, where each part starts, the action count, the gait period).
+            addresses, where each part starts, the action count, the gait period, the
+            fitting's values).
         gait: the gait's rows (:func:`exo_rl.envs.reference.gait_coefficients`).
         clock: the wearer's strides (:func:`exo_rl.envs.reference.gait_clock`): the phase
             and the reference are on its gait clock, the reference the wearer's
@@ -142,5 +166,7 @@ def write_observation(
     values[p.obs_contact], values[p.obs_contact + 1] = contacts[0], contacts[1]
     for i in range(p.n_actions):
         values[p.obs_action + i] = action[i]
+    for i in range(p.n_fitting):
+        values[p.obs_fitting + i] = p.fitting[i]
     for i in range(obs.shape[0]):
         obs[i] = min(max(np.float32(values[i]), low[i]), high[i])

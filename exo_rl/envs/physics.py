@@ -22,12 +22,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.body.impairment import ImpairmentSample
+from exo_rl.config.draw import require_fixed
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_number
 from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import LEG_SITES, SIDES
 from exo_rl.sim.builder import build_model
 from exo_rl.sim.index import ModelIndex
+from exo_rl.sim.plan import model_plan
 from exo_rl.sim.pose import reference_pose
 from exo_rl.sim.quantities import ModelQuantities
 from exo_rl.sim.stability import StabilityAssessment, gait_stability
@@ -52,11 +55,18 @@ class Physics:
     """
 
     def __init__(self, cfg: EnvConfig, gait: GaitReference, impairment: ImpairmentSample):
-        """Builds the model (see :func:`exo_rl.sim.builder.build_model`)."""
+        """Builds the model of one episode's config (see :func:`exo_rl.sim.builder.build_model`).
+
+        Raises:
+            ValueError: if ``cfg`` still draws its body, support or stride
+                (:func:`exo_rl.config.draw.draw_env` gives an episode's).
+        """
+        require_fixed(cfg, "the model")
         self.cfg = cfg
         self.gait = gait
         self.impairment = impairment
-        self.model = build_model(cfg, impairment)
+        self.plan = model_plan(cfg, impairment)
+        self.model = build_model(cfg, impairment, self.plan)
         self.data = mujoco.MjData(self.model)
         self.index = ModelIndex.from_model(self.model)
         self.quantities = ModelQuantities.from_model(self.model, self.index)
@@ -64,7 +74,9 @@ class Physics:
         self.stability: StabilityAssessment = gait_stability(model, index, gait, self.data)
         mujoco.mj_resetData(model, self.data)  # the assessment computed in it
         total_mass = float(np.sum(model.body_mass))
-        support = cfg.support.body_weight_support if index.mode != "suspended" else 1.0
+        bws = fixed_number(cfg.support.body_weight_support, "support.body_weight_support")
+        self.body_weight_support = bws
+        support = bws if index.mode != "suspended" else 1.0
         self.supported_weight_n = total_mass * float(-model.opt.gravity[2]) * (1.0 - support)
         qpos_to_joint = {int(a): j for j, a in enumerate(model.jnt_qposadr)}
         # Joint id of each leg joint, flat side-major [left hip, knee, ankle, right ...].

@@ -249,12 +249,15 @@ def _radians(range_deg: tuple[float, float]) -> tuple[float, float]:
     return math.radians(range_deg[0]), math.radians(range_deg[1])
 
 
-def build_spec(cfg: EnvConfig, impairment: ImpairmentSample) -> mujoco.MjSpec:
+def build_spec(
+    cfg: EnvConfig, impairment: ImpairmentSample, plan: ModelPlan | None = None
+) -> mujoco.MjSpec:
     """The model of one configuration and one episode's impairment, as an uncompiled spec.
 
     Args:
         cfg: the environment config (wearer, exo, ankle, neural, support, gait, sim).
         impairment: the episode's impairment (the strengths set the wearer's force limits).
+        plan: their :func:`exo_rl.sim.plan.model_plan`, if already computed.
 
     Returns:
         The edited spec; :func:`compile_spec` compiles it.
@@ -262,7 +265,7 @@ def build_spec(cfg: EnvConfig, impairment: ImpairmentSample) -> mujoco.MjSpec:
     Raises:
         ExoskeletonFitError: if the wearer does not fit Table 1 (naming the dimension).
     """
-    plan = model_plan(cfg, impairment)
+    plan = plan or model_plan(cfg, impairment)
     spec = load_scene_spec()
     _write_options(spec, cfg)
     _write_pelvis(spec, cfg, plan)
@@ -286,11 +289,13 @@ def compile_spec(spec: mujoco.MjSpec, cfg: EnvConfig) -> mujoco.MjModel:
         raise ModelBuildError(f"{_describe(cfg)} produced an invalid MuJoCo model: {e}") from e
 
 
-def build_model(cfg: EnvConfig, impairment: ImpairmentSample) -> mujoco.MjModel:
-    """The compiled model of one configuration and one episode's impairment.
+def build_model(
+    cfg: EnvConfig, impairment: ImpairmentSample, plan: ModelPlan | None = None
+) -> mujoco.MjModel:
+    """The compiled model of one configuration and one episode's impairment (and its plan).
 
     Raises:
         ExoskeletonFitError: if the wearer does not fit Table 1 (naming the dimension).
         ModelBuildError: if MuJoCo rejects the model (naming the configuration).
     """
-    return compile_spec(build_spec(cfg, impairment), cfg)
+    return compile_spec(build_spec(cfg, impairment, plan), cfg)

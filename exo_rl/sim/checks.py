@@ -15,10 +15,13 @@ loader's; :func:`check_env` raises them as one :class:`~exo_rl.config.loader.Con
 
 from __future__ import annotations
 
+import itertools
+
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import ExoskeletonFitError, check_fits_exoskeleton, fitting_height_range
 from exo_rl.body.impairment import healthy
-from exo_rl.config.env import EnvConfig
+from exo_rl.config.draw import drawn_range
+from exo_rl.config.env import EnvConfig, WearerConfig
 from exo_rl.config.loader import ConfigError
 from exo_rl.sim.builder import ModelBuildError, build_model
 from exo_rl.sim.index import ModelIndex
@@ -27,41 +30,81 @@ from exo_rl.sim.stability import gait_stability
 
 
 def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
-    """Whether the wearer of ``env`` fits the exoskeleton, as problem lines (none if it does).
+    """Whether every wearer ``env`` can draw fits the exoskeleton, as problem lines.
+
+    Every dimension Table 1 bounds is proportional to stature for a given table and sex, so
+    the statures ``env.wearer.height_m`` can draw fit if both ends of their range fit, for
+    each table and sex it can draw.
 
     Args:
         env: the environment's configuration.
         at: the dotted key of ``env`` in the file (``"env"`` in a run configuration).
 
     Returns:
-        One line naming ``{at}.wearer.height_m`` (with the statures that fit) or, when no
-        stature fits the wearer's table and sex, ``{at}.wearer.sex``; empty if it fits.
+        One line per table and sex that does not fit, naming ``{at}.wearer.height_m`` (with
+        the statures that fit) or, when no stature fits that table and sex,
+        ``{at}.wearer.sex``; empty if every draw fits.
     """
-    w = env.wearer
-    try:
-        low_m, high_m = fitting_height_range(w.table, w.sex)
-    except ExoskeletonFitError as error:
-        return [
-            f"{at}.wearer.sex: got {w.sex!r}; with {at}.wearer.table {w.table!r} no stature "
-            f"fits the exoskeleton (paper Table 1: {error}); choose another table or sex"
-        ]
-    try:
-        check_fits_exoskeleton(wearer_body(w))
-    except ExoskeletonFitError as error:
-        reason = str(error).split(": ", 1)[-1].split(" (pass check_fit", 1)[0]
-        return [
-            f"{at}.wearer.height_m: got {w.height_m}; with {at}.wearer.table {w.table!r} "
-            f"({w.sex}) the exoskeleton fits statures {low_m:.3f}-{high_m:.3f} m "
-            f"(paper Table 1: {reason})"
-        ]
-    return []
+    lo, hi = drawn_range(env, "wearer.height_m")
+    drawn = f"{lo}" if lo == hi else f"[{lo}, {hi}]"
+    problems = []
+    for table in drawn_range(env, "wearer.table"):
+        for sex in drawn_range(env, "wearer.sex"):
+            try:
+                low_m, high_m = fitting_height_range(table, sex)
+            except ExoskeletonFitError as error:
+                problems.append(
+                    f"{at}.wearer.sex: got {sex!r}; with {at}.wearer.table {table!r} no "
+                    f"stature fits the exoskeleton (paper Table 1: {error}); choose another "
+                    "table or sex"
+                )
+                continue
+            for height in sorted({lo, hi}):
+                body = WearerConfig(height_m=height, mass_kg=70.0, sex=sex, table=table)
+                try:
+                    check_fits_exoskeleton(wearer_body(body))
+                except ExoskeletonFitError as error:
+                    reason = str(error).split(": ", 1)[-1].split(" (pass check_fit", 1)[0]
+                    problems.append(
+                        f"{at}.wearer.height_m: got {drawn}; with {at}.wearer.table "
+                        f"{table!r} ({sex}) the exoskeleton fits statures "
+                        f"{low_m:.3f}-{high_m:.3f} m (paper Table 1: {reason})"
+                    )
+                    break
+    return problems
+
+
+def corner_envs(env: EnvConfig) -> list[EnvConfig]:
+    """One episode's config at each corner of ``env``'s draws.
+
+    Each end of the stature, mass, body-weight-support and stride-time ranges, with each
+    table, sex and support mode ``env`` can draw (a fixed key gives one value).
+    """
+    numbers = [
+        sorted(set(drawn_range(env, key)), key=lambda v: -1.0 if v is None else v)
+        for key in (
+            "wearer.height_m",
+            "wearer.mass_kg",
+            "support.body_weight_support",
+            "gait.stride_time_s",
+        )
+    ]
+    choices = [drawn_range(env, key) for key in ("wearer.table", "wearer.sex", "support.mode")]
+    out = []
+    for height, mass, bws, stride, table, sex, mode in itertools.product(*numbers, *choices):
+        wearer = WearerConfig(height_m=height, mass_kg=mass, sex=sex, table=table)
+        support = env.support.model_copy(update={"mode": mode, "body_weight_support": bws})
+        gait = env.gait.model_copy(update={"stride_time_s": stride})
+        out.append(env.model_copy(update={"wearer": wearer, "support": support, "gait": gait}))
+    return out
 
 
 def stability_problems(env: EnvConfig) -> list[str]:
     """Whether ``env.sim.timestep_s`` holds the model with ``env.sim.integrator``, as lines.
 
     The model is built for a healthy wearer, whose servos are the stiffest any impairment
-    gives (strength scales their gains down): a step that holds it holds every episode.
+    gives (strength scales their gains down), at every corner of the config's draws
+    (:func:`corner_envs`): the servos' stiffness grows with the body's mass and inertia.
 
     Returns:
         One line naming ``env.sim.timestep_s`` and ``env.sim.integrator``, the figures and the
@@ -69,12 +112,15 @@ def stability_problems(env: EnvConfig) -> list[str]:
         line saying MuJoCo could not build the model; empty if the step holds.
     """
     side = "left" if env.impairment.side == "random" else env.impairment.side
-    try:
-        model = build_model(env, healthy(side))
-    except ModelBuildError as error:
-        return [f"env: MuJoCo cannot build the model: {error}"]
-    assessment = gait_stability(model, ModelIndex.from_model(model), reference_gait(env))
-    return [] if assessment.stable else [assessment.message]
+    for corner in corner_envs(env):
+        try:
+            model = build_model(corner, healthy(side))
+        except ModelBuildError as error:
+            return [f"env: MuJoCo cannot build the model: {error}"]
+        assessment = gait_stability(model, ModelIndex.from_model(model), reference_gait(corner))
+        if not assessment.stable:
+            return [assessment.message]
+    return []
 
 
 def env_problems(env: EnvConfig, at: str = "env") -> list[str]:

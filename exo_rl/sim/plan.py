@@ -36,6 +36,7 @@ from exo_rl.body.exo import (
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.body.planar import PlanarBody, composite
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_choice, fixed_number
 from exo_rl.gait.reference import GaitReference, load_gait
 from exo_rl.names import JOINTS, SIDES, JointName, Side
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
@@ -182,7 +183,7 @@ def mass_breakdown(cfg: EnvConfig) -> dict[str, float]:
     exo = exo_links(cfg.exo)
     human_leg_kg = seg.thigh.mass_kg + seg.shank.mass_kg + seg.foot.mass_kg
     return {
-        "wearer HAT (head, arms, trunk, pelvis)": cfg.wearer.mass_kg - 2.0 * human_leg_kg,
+        "wearer HAT (head, arms, trunk, pelvis)": wearer.mass_kg - 2.0 * human_leg_kg,
         "wearer legs (2 x thigh, shank, foot)": 2.0 * human_leg_kg,
         "exo hip motors (2, on the pelvis)": 2.0 * exo.hip_motor_kg,
         "exo waist frame (pelvis)": EXO_WAIST_FRAME_KG,
@@ -282,7 +283,7 @@ def reference_gait(cfg: EnvConfig) -> GaitReference:
     """
     gait = load_gait(cfg.gait.preset)
     if cfg.gait.stride_time_s is not None:
-        gait = gait.with_stride_time(cfg.gait.stride_time_s)
+        gait = gait.with_stride_time(fixed_number(cfg.gait.stride_time_s, "gait.stride_time_s"))
     return gait.with_upright_pelvis()
 
 
@@ -324,14 +325,15 @@ def model_plan(cfg: EnvConfig, impairment: ImpairmentSample) -> ModelPlan:
     shank, foot = _shank_and_foot(seg, exo)
     feet = foot_geometry(seg, wearer.height_m)
     l1, l2 = seg.thigh.length_m, seg.shank.length_m
-    hat_kg = cfg.wearer.mass_kg - 2.0 * (seg.thigh.mass_kg + seg.shank.mass_kg + seg.foot.mass_kg)
+    hat_kg = wearer.mass_kg - 2.0 * (seg.thigh.mass_kg + seg.shank.mass_kg + seg.foot.mass_kg)
     pelvis_kg = hat_kg + 2.0 * exo.hip_motor_kg + EXO_WAIST_FRAME_KG
     # hip motors and waist frame sit at the hip joint centres' height
     com_z = hat_kg * HAT_COM_ABOVE_HIP_FRACTION * wearer.height_m / pelvis_kg
-    suspended = cfg.support.mode == "suspended"
+    suspended = fixed_choice(cfg.support.mode, "support.mode") == "suspended"
     reach = feet.reach_m + SUSPENDED_CLEARANCE_M if suspended else feet.ankle_height_m
     total_kg = pelvis_kg + 2.0 * (thigh.mass_kg + shank.mass_kg + foot.mass_kg)
-    support = 0.0 if suspended else cfg.support.body_weight_support * total_kg / pelvis_kg
+    bws = fixed_number(cfg.support.body_weight_support, "support.body_weight_support")
+    support = 0.0 if suspended else bws * total_kg / pelvis_kg
     return ModelPlan(
         segments=seg,
         thigh=thigh,

@@ -42,11 +42,15 @@ def cycle_poses(
     Returns:
         qpos vectors, shape (nq,) each.
     """
+    times = np.arange(count) * gait.period_s / count
+    q = np.zeros((count, len(SIDES), 3))  # the angles of reference_angles, at every time
+    for i, side in enumerate(SIDES):
+        q[:, i, :2] = gait.state(times, side).q
+        q[:, i, 2] = gait.ankle_state(times, side)[0]
     poses = []
     for k in range(count):
         qpos = model.qpos0.copy()
-        q, _ = reference_angles(gait, k * gait.period_s / count)
-        qpos[index.qpos.ravel()] = q.ravel()
+        qpos[index.qpos.ravel()] = q[k].ravel()
         poses.append(qpos)
     return poses
 

@@ -44,6 +44,7 @@ from exo_rl import names
 from exo_rl.body import anthropometry as anth
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_number
 from exo_rl.envs.support import stance_share
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import SIDES
@@ -127,9 +128,12 @@ def loaded_cycle(
     index = ModelIndex.from_model(model)
     data = mujoco.MjData(model)
     weight = float(np.sum(model.body_mass)) * -float(model.opt.gravity[2])
-    supported = weight * (1.0 - cfg.support.body_weight_support)
-    seg = anth.segment_parameters(wearer_body(cfg.wearer))
-    feet = foot_geometry(seg, cfg.wearer.height_m)
+    supported = weight * (
+        1.0 - fixed_number(cfg.support.body_weight_support, "support.body_weight_support")
+    )
+    wearer = wearer_body(cfg.wearer)
+    seg = anth.segment_parameters(wearer)
+    feet = foot_geometry(seg, wearer.height_m)
     sole_z = -seg.ankle_height_m
     times = np.arange(n_samples) / n_samples * gait.period_s
     q, qd, qdd = (np.zeros((n_samples, 2, 3)) for _ in range(3))

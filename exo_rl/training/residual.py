@@ -9,23 +9,40 @@ the definitions of :mod:`exo_rl.envs.feedforward`.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import LagrangeFeedforward, MotorMap, lagrange_torque, motors_of
+from exo_rl.control.baselines import (
+    LagrangeFeedforward,
+    MotorMap,
+    device_feedforward,
+    episode_base_torque,
+    motors_of,
+)
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.feedforward import PhaseTorque, residual_actions
+from exo_rl.envs.feedforward import residual_actions
+from exo_rl.envs.wearers import BaseTorque
 
 
-def base_torque_for(run: RunConfig) -> PhaseTorque | None:
-    """The training envs' ``base_torque``: the Lagrange table with ``train.residual``, else None."""
+def base_torque_for(run: RunConfig) -> BaseTorque | None:
+    """The training envs' ``base_torque`` with ``train.residual`` (else None).
+
+    With the fitting in the observation, the function of an episode's config that gives the
+    Lagrange table of its fitting (:func:`exo_rl.control.baselines.episode_base_torque`,
+    what the feedforward reads from that episode's observations); without it, the table of
+    the fixed config.
+    """
     if not run.train.residual:
         return None
     lag = run.baselines.lagrange
-    return lagrange_torque(run.env, lag.equations, lag.share, lag.phases)
+    options = (lag.equations, lag.share, lag.phases)
+    if run.env.observation.fitting:
+        return functools.partial(episode_base_torque, run.env, options)
+    return device_feedforward(run.env, None, *options).torque
 
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:

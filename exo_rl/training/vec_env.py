@@ -16,14 +16,14 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.feedforward import PhaseTorque
+from exo_rl.envs.wearers import BaseTorque
 from exo_rl.training.residual import base_torque_for
 from exo_rl.training.threaded_vec_env import ThreadedVecEnv
 
 
 def _env_factory(
     run: RunConfig,
-    base_torque: PhaseTorque | None,
+    base_torque: BaseTorque | None,
     monitor_dir: Path | None,
     rank: int,
     append: bool,

@@ -10,6 +10,7 @@ import pytest
 import yaml
 from conftest import run_module
 
+from exo_rl.config.draw import drawn_keys
 from exo_rl.config.__main__ import main
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
@@ -47,8 +48,26 @@ def key_paths(data: Any, prefix: tuple[str, ...] = ()) -> set[tuple[str, ...]]:
 # --- the files in configs/ -----------------------------------------------------------------
 
 
-def test_base_is_the_defaults_in_code():
-    assert load_run_config(CONFIG_DIR / "base.yaml") == RunConfig()
+def test_the_specialist_is_the_defaults_in_code():
+    specialist = load_run_config(CONFIG_DIR / "specialist.yaml")
+    assert specialist == RunConfig(name="specialist")
+
+
+def test_base_is_the_generalist():
+    """base.yaml draws the wearer, impairment, support and stride per episode."""
+    keys = set(drawn_keys(load_run_config(CONFIG_DIR / "base.yaml").env))
+    assert {
+        "wearer.height_m",
+        "wearer.mass_kg",
+        "wearer.table",
+        "support.mode",
+        "support.body_weight_support",
+        "gait.stride_time_s",
+        "impairment.side",
+        "impairment.hip.strength",
+        "impairment.knee.spasticity_nm_s_per_rad",
+    } <= keys
+    assert drawn_keys(RunConfig().env) == ()
 
 
 def test_base_holds_every_key():
@@ -240,7 +259,7 @@ def test_unknown_key_without_a_close_match_still_lists_the_valid_keys(tmp_path: 
         ("ppo: 3", "ppo: got 3; expected a mapping of keys (a section"),
         (
             "env: {support: {body_weight_support: 1.2}}",
-            "env.support.body_weight_support: got 1.2; expected a number <= 1.0",
+            "env.support.body_weight_support: got 1.2; expected a number in [0.0, 1.0], or a range",
         ),
         ("train: {eval_every_steps: 0}", "train.eval_every_steps: got 0; expected a number >= 1"),
         (

@@ -18,6 +18,7 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.robot.dynamics import inverse_dynamics, paper_inverse_dynamics
 from exo_rl.robot.kinematics import clinical_from_dh, dh_from_clinical
 from exo_rl.robot.legs import combined_leg
+from exo_rl.sim.plan import reference_gait
 
 SUSPENDED = EnvConfig(support={"mode": "suspended"})
 
@@ -46,11 +47,13 @@ def test_lagrange_torque_equals_the_dynamics_on_the_reference(equations):
     torque = ff.torque_nm(phases)
     for k, p in enumerate(phases):
         for s, side in enumerate(("left", "right")):
-            expected = _dynamics_torque(SUSPENDED, ff.gait, p, side, equations)
+            expected = _dynamics_torque(SUSPENDED, reference_gait(SUSPENDED), p, side, equations)
             np.testing.assert_allclose(torque[k, 2 * s : 2 * s + 2], expected, rtol=1e-9, atol=1e-9)
     # Between nodes: linear interpolation of a smooth curve, within 0.05 N·m.
     mid = (np.arange(50) + 0.5) / 50
-    expected = np.array([_dynamics_torque(SUSPENDED, ff.gait, p, "right", equations) for p in mid])
+    expected = np.array(
+        [_dynamics_torque(SUSPENDED, reference_gait(SUSPENDED), p, "right", equations) for p in mid]
+    )
     np.testing.assert_allclose(ff.torque_nm(mid)[:, 2:], expected, atol=0.05)
 
 
@@ -86,9 +89,9 @@ def test_share_and_swing_only_scale_and_gate_the_torque():
     swing = LagrangeFeedforward(SUSPENDED, env.layout, motors, phases="swing")
     phases = np.linspace(0.0, 0.999, 200)
     np.testing.assert_allclose(half.torque_nm(phases), 0.5 * full.torque_nm(phases))
-    right_stance = full.gait.in_stance(phases)
+    right_stance = reference_gait(SUSPENDED).in_stance(phases)
     np.testing.assert_array_equal(swing.torque_nm(phases)[right_stance, 2:], 0.0)
-    far_from_toe_off = np.abs(phases - full.gait.toe_off_phase) > 0.01
+    far_from_toe_off = np.abs(phases - reference_gait(SUSPENDED).toe_off_phase) > 0.01
     swing_only = ~right_stance & far_from_toe_off
     np.testing.assert_allclose(
         swing.torque_nm(phases)[swing_only, 2:], full.torque_nm(phases)[swing_only, 2:]

@@ -84,7 +84,7 @@ def test_a_copied_config_that_breaks_its_version_is_refused_by_the_env():
 def test_the_v0_config_file_is_v0_and_base_is_v1():
     v0 = load_run_config(CONFIGS / "v0.yaml").env
     assert v0 == EnvConfig(version=0, **{k: getattr(v0, k) for k in ("wearer", "exo", "reward")})
-    assert load_run_config(CONFIGS / "base.yaml").env == EnvConfig()
+    assert load_run_config(CONFIGS / "specialist.yaml").env == EnvConfig()
     with pytest.raises(ConfigError, match=r"but env.version 0 has no such setting"):
         load_run_config(CONFIGS / "base.yaml", ["env.version=0"])
 

@@ -94,6 +94,8 @@ def test_batched_forms_are_the_wrappers_arithmetic():
     rng = np.random.default_rng(0)
     angle = rng.uniform(-math.pi, math.pi, 5000)
     obs = np.zeros((angle.size, env.layout.size), np.float32)
+    fitting = env.layout.slices["fitting"]
+    obs[:, fitting] = env.reset(seed=0)[0][fitting]  # the device's settings of the episode
     sl = env.layout.slices["gait_phase_sin_cos"]
     obs[:, sl] = np.stack([np.sin(angle), np.cos(angle)], axis=1)
     residual = rng.uniform(-1.0, 1.0, (angle.size, 4)).astype(np.float32)

@@ -17,6 +17,7 @@ import oracles
 import pytest
 from numba.core.registry import CPUDispatcher
 
+from exo_rl.body.anthropometry import segment_parameters, wearer_body
 from exo_rl import names
 from exo_rl.body.impairment import JointImpairment
 from exo_rl.config.env import EnvConfig
@@ -201,7 +202,27 @@ def _observation_by_definition(env, action):
             ),
             "foot_contact": _contacts_by_loop(env),
             "previous_action": action,
+            **({"fitting": _fitting_by_definition(env)} if "fitting" in env.layout.slices else {}),
         },
+    )
+
+
+def _fitting_by_definition(env):
+    """The fitting's values from the episode's config and the anthropometric tables."""
+    cfg = env.episode_config
+    seg = segment_parameters(wearer_body(cfg.wearer))
+    mode = cfg.support.mode
+    return np.array(
+        [
+            cfg.wearer.height_m,
+            cfg.wearer.mass_kg,
+            seg.thigh.length_m,
+            seg.shank.length_m,
+            env.gait.period_s,
+            0.0 if mode == "suspended" else cfg.support.body_weight_support,
+            1.0 if env.physics.impairment.side == "left" else -1.0,
+            float(mode == "overground"),
+        ]
     )
 
 

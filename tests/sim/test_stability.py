@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from exo_rl.sim.checks import corner_envs
 from exo_rl.body.impairment import sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import load_run_config
@@ -183,10 +184,17 @@ def test_mujocos_one_step_map_holds_the_wearer_below_the_bound(integrator, unsta
 
 
 def config_assessment(path: str, overrides: list[str] = ()) -> StabilityAssessment:  # type: ignore[assignment]
-    cfg = load_run_config(path, list(overrides)).env
-    model = build_model(cfg, sample_impairment(cfg.impairment, np.random.default_rng(0)))
-    poses = cycle_poses(model, ModelIndex.from_model(model), reference_gait(cfg), POSES)
-    return assess_stability(model, poses)
+    """The least stable corner of the config's draws (each end of every range, every choice)."""
+    env = load_run_config(path, list(overrides)).env
+    worst = None
+    for cfg in corner_envs(env):
+        model = build_model(cfg, sample_impairment(cfg.impairment, np.random.default_rng(0)))
+        poses = cycle_poses(model, ModelIndex.from_model(model), reference_gait(cfg), POSES)
+        result = assess_stability(model, poses)
+        if worst is None or result.ratio > worst.ratio:
+            worst = result
+    assert worst is not None
+    return worst
 
 
 @pytest.mark.parametrize("path", sorted(str(p) for p in (ROOT / "configs").glob("*.yaml")))
@@ -214,7 +222,7 @@ STABLE = [("implicitfast", 0.002), ("implicitfast", 0.01), ("Euler", 0.0025), ("
 @pytest.mark.parametrize(("integrator", "timestep"), UNSTABLE + STABLE)
 def test_coarse_steps_are_judged_unstable_and_fine_ones_stable(integrator, timestep):
     overrides = [f"env.sim.integrator={integrator}", f"env.sim.timestep_s={timestep}"]
-    result = config_assessment(str(ROOT / "configs" / "base.yaml"), overrides)
+    result = config_assessment(str(ROOT / "configs" / "specialist.yaml"), overrides)
     assert result.stable == ((integrator, timestep) in STABLE), result.message
     if not result.stable:  # the ankle's small inertia under its servo sets every limit
         assert result.joint == "right_ankle_dorsiflexion"
@@ -226,7 +234,8 @@ def test_coarse_steps_are_judged_unstable_and_fine_ones_stable(integrator, times
 
 def test_message_of_euler_at_20_ms_names_the_figures_and_a_fix():
     result = config_assessment(
-        str(ROOT / "configs" / "base.yaml"), ["env.sim.integrator=Euler", "env.sim.timestep_s=0.02"]
+        str(ROOT / "configs" / "specialist.yaml"),
+        ["env.sim.integrator=Euler", "env.sim.timestep_s=0.02"],
     )
     assert result.ratio > 5.0 and result.condition == "damping"
     assert result.omega_dt == pytest.approx(3.6, abs=0.1)

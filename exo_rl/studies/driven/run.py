@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from exo_rl import names
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_choice
 from exo_rl.envs.physics import foot_contacts
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
@@ -285,7 +286,9 @@ def drive_many(
     for k, case in enumerate(cases):
         model, state, ctrl, q_ref = _prepare(case)
         prepared[k] = (model, state, ctrl, q_ref)
-        groups.setdefault((case.cfg.support.mode, ctrl.shape[0]), []).append(k)
+        groups.setdefault(
+            (fixed_choice(case.cfg.support.mode, "support.mode"), ctrl.shape[0]), []
+        ).append(k)
     for members in groups.values():
         for lo in range(0, len(members), batch_size):
             batch = members[lo : lo + batch_size]

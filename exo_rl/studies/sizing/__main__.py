@@ -20,6 +20,7 @@ import numpy as np
 from tqdm import tqdm
 
 from exo_rl.body.exo import ExoskeletonFitError
+from exo_rl.config.draw import centre_env
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.report import prepare_folder
@@ -83,15 +84,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (OSError, ValueError, TrainingError) as error:  # ConfigError is a ValueError
             print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
             return EXIT_BAD_INPUT
+    grid_env = centre_env(run.env)  # the grid sets stature, mass, cadence and support itself
     try:
-        n = len(grid_cases(run.env, run.sizing))
+        n = len(grid_cases(grid_env, run.sizing))
         with tqdm(total=n, desc="sizing walks", unit="walk", disable=args.no_progress) as bar:
 
             def advance(k: int) -> None:
                 bar.update(k)
 
-            results = run_grid(run.env, run.sizing, on_done=advance)
-        report = write_sizing_report(results, run.env, run.sizing, Path(args.out), policies)
+            results = run_grid(grid_env, run.sizing, on_done=advance)
+        report = write_sizing_report(results, grid_env, run.sizing, Path(args.out), policies)
     except (OSError, ValueError) as error:  # ExoskeletonFitError, ModelBuildError are ValueErrors
         where = f"{args.config}: env.wearer: " if isinstance(error, ExoskeletonFitError) else ""
         print(f"{PROG}: error: {where}{' '.join(str(error).split())}", file=sys.stderr)

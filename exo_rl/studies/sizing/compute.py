@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import SizingConfig
+from exo_rl.config.section import fixed_choice
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
 from exo_rl.studies.loaded import LoadedCycle, loaded_cycle
 
@@ -70,7 +71,10 @@ class Case:
 
 def grid_cases(base: EnvConfig, sizing: SizingConfig) -> list[Case]:
     """Every case of the grid: statures over the fitting range of ``base.wearer``'s table."""
-    low, high = fitting_height_range(base.wearer.table, base.wearer.sex)
+    wearer = base.wearer
+    low, high = fitting_height_range(
+        fixed_choice(wearer.table, "wearer.table"), fixed_choice(wearer.sex, "wearer.sex")
+    )
     statures = np.linspace(low, high, sizing.statures)
     return [
         Case(float(h), float(bmi * h**2), bmi, cadence, bws)
