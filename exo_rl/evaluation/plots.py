@@ -1,4 +1,7 @@
-"""Gait-cycle figures of recorded episodes (matplotlib's Agg canvas: no display, no pyplot).
+"""The evaluation's figures (matplotlib's Agg canvas: no display, no pyplot).
+
+:func:`plot_gait_cycles` draws recorded episodes over the gait cycle; :func:`plot_suite_ratios`
+an evaluation suite's heat maps of where each policy wins.
 
 The cycles come from :func:`exo_rl.evaluation.cycles.cycle_profiles` with
 ``cycles="reference"``: each leg's cycle runs between the heel strikes of its reference, so that
@@ -180,3 +183,63 @@ def _decorate(
                 axes.set_title(_column_title(side, records))
             if row == len(ROWS) - 1:
                 axes.set_xlabel(f"{side} gait cycle (%, 0 = {side} reference heel strike)")
+
+
+def plot_suite_ratios(
+    impaired: Mapping[str, Mapping[str, Mapping[str, float]]],
+    healthy: Mapping[str, Mapping[str, Mapping[str, float]]],
+    limits: tuple[float, float],
+    failed: Mapping[str, Mapping[str, int]],
+    path: Path,
+    title: str,
+) -> None:
+    """Two heat maps of an evaluation suite: conditions (rows) by policies (columns).
+
+    Args:
+        impaired: condition -> policy -> joint -> the impaired leg's RMSE over the best
+            baseline's; each cell shows the worse (larger) of hip and knee.
+        healthy: the same for the healthy leg's RMSE over no assistance's.
+        limits: the criteria of the two (a cell at or below is green, above red; the colour
+            scale is logarithmic about the criterion).
+        failed: condition -> policy -> episodes that ended by a failure (marked "x").
+        path: the PNG to write.
+        title: the figure's title.
+    """
+    from matplotlib.colors import TwoSlopeNorm
+
+    conditions = list(impaired)
+    policies = list(dict.fromkeys(p for by in impaired.values() for p in by))
+    figure = Figure(figsize=(4.0 + 1.6 * len(policies), 1.5 + 0.42 * len(conditions)))
+    FigureCanvasAgg(figure)
+    grid = figure.subplots(1, 2, sharey=True)
+    for axes, ratios, limit, label in (
+        (grid[0], impaired, limits[0], "impaired leg: RMSE / best baseline's"),
+        (grid[1], healthy, limits[1], "healthy leg: RMSE / no assistance's"),
+    ):
+        worse = np.full((len(conditions), len(policies)), np.nan)
+        for i, c in enumerate(conditions):
+            for j, p in enumerate(policies):
+                values = [v for v in ratios.get(c, {}).get(p, {}).values() if np.isfinite(v)]
+                worse[i, j] = max(values) if values else np.nan
+        logs = np.log(np.where(np.isfinite(worse), worse, 1.0) / limit)
+        span = max(float(np.nanmax(np.abs(logs))), 0.2)
+        norm = TwoSlopeNorm(vcenter=0.0, vmin=-span, vmax=span)
+        axes.imshow(
+            np.ma.masked_invalid(np.where(np.isfinite(worse), logs, np.nan)),
+            cmap="RdYlGn_r",
+            norm=norm,
+            aspect="auto",
+        )
+        for i, c in enumerate(conditions):
+            for j, p in enumerate(policies):
+                text = "–" if not np.isfinite(worse[i, j]) else f"{worse[i, j]:.2f}"
+                if failed.get(c, {}).get(p, 0):
+                    text += " x"
+                axes.text(j, i, text, ha="center", va="center", fontsize=8)
+        axes.set_xticks(range(len(policies)), policies, rotation=30, ha="right", fontsize=8)
+        axes.set_yticks(range(len(conditions)), conditions, fontsize=8)
+        axes.set_title(f"{label}\n(criterion {limit:g})", fontsize=9)
+    figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=DPI)

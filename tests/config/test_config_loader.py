@@ -10,8 +10,8 @@ import pytest
 import yaml
 from conftest import run_module
 
-from exo_rl.config.draw import drawn_keys
 from exo_rl.config.__main__ import main
+from exo_rl.config.draw import drawn_keys
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 

@@ -8,11 +8,13 @@ without one stepped with the wrapper's totals, bit for bit (with libm's ``atan2`
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.loader import load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import lagrange_torque
 from exo_rl.envs.exo_assist import ExoAssistEnv
@@ -27,6 +29,8 @@ from exo_rl.names import actuated_motors
 from exo_rl.training.policy import TrainedPolicy
 from exo_rl.training.residual import base_torque_for, feedforward_for, with_feedforward
 from exo_rl.training.vec_env import vec_env_for
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _wrapper_total(action, obs, env, table):
@@ -117,9 +121,14 @@ def test_batched_forms_are_the_wrappers_arithmetic():
         with_feedforward(residual, feedforward, obs[3])
 
 
-def test_a_residual_policy_in_evaluation_acts_as_in_training():
-    """TrainedPolicy's total action is what the training env applies for the same residual."""
-    run = RunConfig()
+@pytest.mark.parametrize("config", ["specialist", "generalist"])
+def test_a_residual_policy_in_evaluation_acts_as_in_training(config):
+    """TrainedPolicy's total action is what the training env applies for the same residual.
+
+    For the generalist, each episode's base is the feedforward of the wearer it drew, as the
+    evaluation reads it from the observed fitting.
+    """
+    run = RunConfig() if config == "specialist" else load_run_config(ROOT / "configs/base.yaml")
     env = ExoAssistEnv(run.env, base_torque=base_torque_for(run))
     plain = ExoAssistEnv(run.env)
 
@@ -130,13 +139,15 @@ def test_a_residual_policy_in_evaluation_acts_as_in_training():
             return np.array([0.3, -0.2, 0.1, 0.5], np.float32), None
 
     policy = TrainedPolicy(Fixed(), None, feedforward_for(run, plain))  # type: ignore[arg-type]
-    obs, _ = env.reset(seed=2)
-    plain_obs, _ = plain.reset(seed=2)
-    for _ in range(50):
-        total, _ = policy.predict(plain_obs)
-        obs, *_ = env.step(np.array([0.3, -0.2, 0.1, 0.5], np.float32))
-        plain_obs, *_ = plain.step(total)
-        np.testing.assert_array_equal(obs, plain_obs)
+    for seed in (2, 3, 4):
+        obs, _ = env.reset(seed=seed)
+        plain_obs, _ = plain.reset(seed=seed)
+        assert env.episode_config == plain.episode_config
+        for _ in range(30):
+            total, _ = policy.predict(plain_obs)
+            obs, *_ = env.step(np.array([0.3, -0.2, 0.1, 0.5], np.float32))
+            plain_obs, *_ = plain.step(total)
+            np.testing.assert_array_equal(obs, plain_obs)
 
 
 @pytest.mark.parametrize("residual", [True, False])

@@ -17,8 +17,8 @@ import oracles
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from exo_rl.body.anthropometry import segment_parameters, wearer_body
 from exo_rl import names
+from exo_rl.body.anthropometry import segment_parameters, wearer_body
 from exo_rl.body.impairment import JointImpairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES

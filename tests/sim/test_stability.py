@@ -19,11 +19,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from exo_rl.sim.checks import corner_envs
 from exo_rl.body.impairment import sample_impairment
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import load_run_config
 from exo_rl.sim.builder import build_model
+from exo_rl.sim.checks import corner_envs
 from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import reference_gait
 from exo_rl.sim.pose import cycle_poses

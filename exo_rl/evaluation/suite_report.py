@@ -1,0 +1,385 @@
+"""The report of an evaluation suite: where each policy wins, at a glance, and why.
+
+:func:`write_suite_report` writes into one folder::
+
+    conditions/<name>/        each condition's full evaluation report (exo_rl.evaluation.report)
+    figures/suite_ratios.png  :func:`plot_suite_ratios`: per condition and policy, the impaired
+                              leg's RMSE over the best baseline's, the healthy leg's over no
+                              assistance's (each the worse of hip and knee)
+    metrics.json              per condition: its overrides, the training ranges beside them,
+                              each policy's means (schema "exo_rl.suite/1"); the worst cases
+    report.md, report.html    the worst case over conditions per policy, the figure, then a
+                              section per condition (its overrides beside the training ranges,
+                              its comparison table)
+
+The criteria of a condition (:data:`CRITERIA`) are those of the generalist's issue: the
+impaired leg's hip and knee RMSE each at most 0.7 times the best baseline's, the healthy leg's
+each at most 1.1 times no assistance's, no sample over the design limits, no episode ended by
+a fall (or any other failure). The best baseline of a joint is the baseline with the lowest
+RMSE among those that finished every episode (one that falls is no reference to beat).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exo_rl.config.run import RunConfig
+from exo_rl.evaluation.aggregation import aggregate, to_jsonable
+from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table
+from exo_rl.evaluation.document import (
+    Align,
+    Block,
+    Code,
+    Figure,
+    Heading,
+    Paragraph,
+    Table,
+    html_page,
+    markdown_page,
+)
+from exo_rl.evaluation.metrics import Metrics, episode_metrics
+from exo_rl.evaluation.plots import plot_suite_ratios
+from exo_rl.evaluation.record import EpisodeRecord
+from exo_rl.evaluation.report import ReportContext, write_report
+from exo_rl.evaluation.suite import (
+    SuiteCondition,
+    SuiteConfig,
+    outside_training,
+    resolved_value,
+    training_ranges,
+)
+from exo_rl.names import MOTORISED_JOINTS, SIDES
+
+SCHEMA = "exo_rl.suite/1"
+FIGURE = "figures/suite_ratios.png"
+IMPAIRED_RATIO = 0.7  # impaired-leg RMSE at most this times the best baseline's
+HEALTHY_RATIO = 1.1  # healthy-leg RMSE at most this times no assistance's
+NO_ASSISTANCE = "zero"  # the baseline of the healthy leg's reference
+CRITERIA = (
+    f"impaired hip and knee RMSE each <= {IMPAIRED_RATIO} x the best baseline's; healthy hip "
+    f"and knee RMSE each <= {HEALTHY_RATIO} x no assistance's; 0.0 % of samples over the "
+    "design limits; no episode ended by a fall or another failure"
+)
+
+
+@dataclass(frozen=True)
+class PolicyMeans:
+    """One policy's means over one condition's episodes.
+
+    Attributes:
+        rmse_deg: (role, joint) -> mean tracking RMSE over the episodes, deg (NaN: none).
+        over_limit_percent: mean % of samples with a motor over its design limit.
+        failures: episodes ended by a failure (fall, joint stop, instability).
+        episodes: episodes.
+    """
+
+    rmse_deg: dict[tuple[str, str], float]
+    over_limit_percent: float
+    failures: int
+    episodes: int
+
+
+def _leg(m: Metrics, role: str) -> Metrics:
+    impaired = str(m["episode"]["impaired_side"])
+    side = impaired if role == "impaired" else next(s for s in SIDES if s != impaired)
+    leg: Metrics = m["legs"][side]
+    return leg
+
+
+def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
+    """The means of one policy's episodes of one condition (each episode's own legs)."""
+    rmse: dict[tuple[str, str], float] = {}
+    for role in ("impaired", "healthy"):
+        for joint in MOTORISED_JOINTS:
+            x = np.array([float(_leg(m, role)[joint]["tracking_rmse_deg"]) for m in episodes])
+            x = x[np.isfinite(x)]
+            rmse[role, joint] = float(np.mean(x)) if x.size else math.nan
+    over = np.array([100.0 * float(m["exo"]["fraction_over_limit_any"]) for m in episodes])
+    over = over[np.isfinite(over)]
+    failures = sum(bool(m["episode"]["failure"] or m["episode"]["physics_error"]) for m in episodes)
+    return PolicyMeans(
+        rmse, float(np.mean(over)) if over.size else math.nan, failures, len(episodes)
+    )
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A policy against the criteria on one condition.
+
+    Attributes:
+        impaired_ratio: joint -> impaired RMSE / best baseline's (NaN: no baseline finished).
+        healthy_ratio: joint -> healthy RMSE / no assistance's (NaN: no such baseline).
+        passed: every criterion holds.
+    """
+
+    impaired_ratio: dict[str, float]
+    healthy_ratio: dict[str, float]
+    passed: bool
+
+
+def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict[str, Verdict]:
+    """Each policy of one condition against :data:`CRITERIA` (baselines judged too)."""
+    finished = [b for b in baselines if b in means and means[b].failures == 0]
+    out = {}
+    for name, m in means.items():
+        impaired: dict[str, float] = {}
+        healthy: dict[str, float] = {}
+        for joint in MOTORISED_JOINTS:
+            others = [means[b].rmse_deg["impaired", joint] for b in finished if b != name]
+            best = min(others, default=math.nan)
+            impaired[joint] = m.rmse_deg["impaired", joint] / best if best > 0 else math.nan
+            zero = means.get(NO_ASSISTANCE)
+            ref = zero.rmse_deg["healthy", joint] if zero and zero.failures == 0 else math.nan
+            healthy[joint] = m.rmse_deg["healthy", joint] / ref if ref > 0 else math.nan
+        passed = (
+            all(not r > IMPAIRED_RATIO for r in impaired.values())
+            and all(not r > HEALTHY_RATIO for r in healthy.values())
+            and m.over_limit_percent == 0.0
+            and m.failures == 0
+        )
+        out[name] = Verdict(impaired, healthy, passed)
+    return out
+
+
+def _ratio(x: float) -> str:
+    return "–" if not math.isfinite(x) else f"{x:.2f}"
+
+
+def _worst(pairs: Sequence[tuple[float, str]]) -> str:
+    finite = [(x, c) for x, c in pairs if math.isfinite(x)]
+    if not finite:
+        return "–"
+    x, c = max(finite)
+    return f"{x:.2f} ({c})"
+
+
+def summary_table(
+    means: Mapping[str, Mapping[str, PolicyMeans]], judged: Mapping[str, Mapping[str, Verdict]]
+) -> Table:
+    """The worst case over conditions of each policy (rows), with the condition it is in."""
+    policies = list(dict.fromkeys(p for by_policy in means.values() for p in by_policy))
+    rows = []
+    for p in policies:
+        conds = [c for c in means if p in means[c]]
+        cells: list[object] = [p]
+        for joint in MOTORISED_JOINTS:
+            cells.append(_worst([(judged[c][p].impaired_ratio[joint], c) for c in conds]))
+        for joint in MOTORISED_JOINTS:
+            cells.append(_worst([(judged[c][p].healthy_ratio[joint], c) for c in conds]))
+        for joint in MOTORISED_JOINTS:
+            cells.append(_worst([(means[c][p].rmse_deg["impaired", joint], c) for c in conds]))
+        cells.append(_worst([(means[c][p].over_limit_percent, c) for c in conds]))
+        failures = sum(means[c][p].failures for c in conds)
+        episodes = sum(means[c][p].episodes for c in conds)
+        cells.append(f"{failures}/{episodes}")
+        cells.append(f"{sum(judged[c][p].passed for c in conds)}/{len(conds)}")
+        rows.append(cells)
+    header = (
+        "policy",
+        *(f"impaired {j} / best baseline" for j in MOTORISED_JOINTS),
+        *(f"healthy {j} / no assistance" for j in MOTORISED_JOINTS),
+        *(f"impaired {j} RMSE (deg)" for j in MOTORISED_JOINTS),
+        "over design limits (%)",
+        "failed episodes",
+        "conditions passed",
+    )
+    right: list[Align] = ["right"] * (len(header) - 1)
+    align: list[Align] = ["left", *right]
+    return Table.of(header, rows, align)
+
+
+def _value_text(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_value_text(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _range_rows(
+    label: str, overrides: Mapping[str, Any], run: RunConfig, trained: RunConfig
+) -> list[tuple[str, ...]]:
+    ranges = training_ranges(trained, list(overrides))
+    rows: list[tuple[str, ...]] = []
+    for key, value in overrides.items():
+        acting = resolved_value(key, value, run)
+        shown = _value_text(acting)
+        if acting is not value:
+            shown = f"{_value_text(value)} ({shown})"
+        allowed = ranges.get(key)
+        where = "–" if allowed is None else _value_text(list(allowed))
+        outside = allowed is not None and outside_training(acting, allowed)
+        flag = "" if allowed is None else ("OUTSIDE" if outside else "inside")
+        rows.append((label, key.removeprefix("env."), shown, where, flag))
+    return rows
+
+
+def conditions_table(
+    suite: SuiteConfig, conditions: Sequence[SuiteCondition], trained: RunConfig
+) -> Table:
+    """The suite's common overrides, then each condition's own, beside ``trained``'s ranges."""
+    rows = _range_rows("(every condition)", suite.common, conditions[0].run, trained)
+    for condition in conditions:
+        rows += _range_rows(condition.name, condition.own, condition.run, trained)
+    header = ("condition", "key", "value", f"trained on ('{trained.name}')", "")
+    return Table.of(header, rows)
+
+
+def _condition_blocks(
+    condition: SuiteCondition,
+    episodes: Mapping[str, Sequence[Metrics]],
+    judged: Mapping[str, Verdict],
+) -> list[Block]:
+    passed = [p for p, v in judged.items() if v.passed]
+    ratios = "; ".join(
+        f"{p}: impaired {'/'.join(_ratio(v.impaired_ratio[j]) for j in MOTORISED_JOINTS)}, "
+        f"healthy {'/'.join(_ratio(v.healthy_ratio[j]) for j in MOTORISED_JOINTS)}"
+        for p, v in judged.items()
+    )
+    return [
+        Heading(f"{condition.name}: {condition.description}", 3),
+        comparison_table(episodes),
+        Paragraph(
+            f"Ratios (hip/knee): {ratios}. Meets the criteria: "
+            f"{', '.join(passed) if passed else 'none'}. Full report: "
+            f"conditions/{condition.name}/report.md.",
+            note=True,
+        ),
+    ]
+
+
+def write_suite_report(
+    suite: SuiteConfig,
+    conditions: Sequence[SuiteCondition],
+    results: Mapping[str, tuple[Mapping[str, Sequence[EpisodeRecord]], Sequence[str]]],
+    baselines: Sequence[str],
+    trained: RunConfig,
+    out_dir: Path,
+    command: str,
+) -> dict[str, Path]:
+    """Writes the suite's report (module docstring); returns the paths, keyed by kind.
+
+    Args:
+        suite: the suite.
+        conditions: its conditions as evaluated.
+        results: condition -> (policy -> its episodes, notes), from
+            :func:`exo_rl.evaluation.suite.run_suite`.
+        baselines: the names of the baselines among the policies.
+        trained: the config the policies were trained on (the first run's; without a run,
+            the base config), whose ranges are shown beside the conditions.
+        out_dir: the folder (created).
+        command: the command that reproduces the report.
+    """
+    out_dir = Path(out_dir)
+    (out_dir / "figures").mkdir(parents=True, exist_ok=True)
+    episodes: dict[str, dict[str, list[Metrics]]] = {}
+    means: dict[str, dict[str, PolicyMeans]] = {}
+    judged: dict[str, dict[str, Verdict]] = {}
+    for condition in conditions:
+        records, notes = results[condition.name]
+        context = ReportContext(
+            title=f"exo_rl suite '{suite.name}', condition '{condition.name}'",
+            command=command,
+            config_yaml="",
+            seeds=tuple(range(suite.seed, suite.seed + suite.episodes)),
+            notes=tuple(notes),
+        )
+        write_report(records, out_dir / "conditions" / condition.name, context)
+        episodes[condition.name] = {
+            p: [episode_metrics(r) for r in rs] for p, rs in records.items()
+        }
+        means[condition.name] = {p: policy_means(e) for p, e in episodes[condition.name].items()}
+        judged[condition.name] = verdicts(means[condition.name], baselines)
+    figure = out_dir / FIGURE
+    plot_suite_ratios(
+        {c: {p: v.impaired_ratio for p, v in by.items()} for c, by in judged.items()},
+        {c: {p: v.healthy_ratio for p, v in by.items()} for c, by in judged.items()},
+        (IMPAIRED_RATIO, HEALTHY_RATIO),
+        {c: {p: m.failures for p, m in by.items()} for c, by in means.items()},
+        figure,
+        title=f"suite '{suite.name}': where each policy wins",
+    )
+    blocks: list[Block] = [
+        Heading(f"exo_rl evaluation suite '{suite.name}'", 1),
+        Paragraph(
+            f"{suite.description} {len(conditions)} conditions, {suite.episodes} episodes per "
+            f"policy and condition (seeds {suite.seed}-{suite.seed + suite.episodes - 1}, the "
+            f"same for every policy). Criteria: {CRITERIA}."
+        ),
+        Heading("Worst case over the conditions", 2),
+        summary_table(means, judged),
+        Paragraph(
+            "Each cell: the largest value over the conditions, and the condition it is in. "
+            "Ratios of the mean RMSE over a condition's episodes; the best baseline is the one "
+            "with the lowest RMSE of that joint that finished every episode. Failed episodes: "
+            "ended by a fall, a joint beyond its stop or an instability.",
+            note=True,
+        ),
+        Figure(
+            figure,
+            FIGURE,
+            f"Per condition (rows) and policy (columns): left, the impaired leg's RMSE over the "
+            f"best baseline's; right, the healthy leg's over no assistance's (the worse of hip "
+            f"and knee). Green at or below the criteria ({IMPAIRED_RATIO}, {HEALTHY_RATIO}), "
+            f"red above; an x: a failed episode in that condition.",
+        ),
+        Heading("Conditions and the training distribution", 2),
+        Paragraph(
+            "Every condition starts from the first rows and sets its own keys below them; "
+            "the last column says whether the value lies inside the range (or the choices) "
+            "the runs drew from in training.",
+            note=True,
+        ),
+        conditions_table(suite, conditions, trained),
+        Heading("Per condition", 2),
+        Paragraph(COMPARISON_NOTE, note=True),
+    ]
+    for condition in conditions:
+        blocks += _condition_blocks(condition, episodes[condition.name], judged[condition.name])
+    blocks += [Heading("Reproduce", 2), Code(command, "sh")]
+    metrics = {
+        "schema": SCHEMA,
+        "suite": suite.name,
+        "command": command,
+        "seeds": list(range(suite.seed, suite.seed + suite.episodes)),
+        "criteria": CRITERIA,
+        "conditions": {
+            c.name: {
+                "description": c.description,
+                "overrides": c.overrides,
+                "training_ranges": {
+                    k: list(v) for k, v in training_ranges(trained, list(c.overrides)).items()
+                },
+                "policies": {
+                    p: {
+                        "aggregate": aggregate(episodes[c.name][p]),
+                        "ratios": {
+                            "impaired_to_best_baseline": judged[c.name][p].impaired_ratio,
+                            "healthy_to_no_assistance": judged[c.name][p].healthy_ratio,
+                        },
+                        "passed": judged[c.name][p].passed,
+                    }
+                    for p in episodes[c.name]
+                },
+            }
+            for c in conditions
+        },
+    }
+    paths = {
+        "metrics": out_dir / "metrics.json",
+        "markdown": out_dir / "report.md",
+        "html": out_dir / "report.html",
+        "figure": figure,
+    }
+    text = json.dumps(to_jsonable(metrics, strict=True), indent=1, allow_nan=False)
+    paths["metrics"].write_text(text, encoding="utf-8")
+    paths["markdown"].write_text(markdown_page(blocks), encoding="utf-8")
+    paths["html"].write_text(html_page(f"suite {suite.name}", blocks), encoding="utf-8")
+    return paths

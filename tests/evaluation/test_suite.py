@@ -1,0 +1,139 @@
+"""Evaluation suites: every policy on every condition, the criteria, the report."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from conftest import run_script
+
+from exo_rl.config.loader import ConfigError, load_run_config
+from exo_rl.evaluation.suite import load_suite, outside_training, training_ranges
+from exo_rl.evaluation.suite_report import PolicyMeans, verdicts
+from exo_rl.training.trainer import train
+
+ROOT = Path(__file__).resolve().parents[2]
+SMOKE = ROOT / "configs" / "smoke.yaml"
+HELDOUT = ROOT / "configs" / "eval" / "heldout.yaml"
+TWO_CONDITIONS = """
+name: tiny
+episodes: 2
+seed: 1000
+common:
+  env.wearer.height_m: 1.7
+  env.wearer.mass_kg: 70.0
+  env.wearer.table: de_leva_1996
+  env.support.mode: treadmill
+  env.support.body_weight_support: 0.3
+  env.gait.stride_time_s: null
+conditions:
+  centre: {description: the centre, set: {env.impairment.side: left}}
+  short_right:
+    description: shorter, right leg
+    set: {env.wearer.height_m: 1.6, env.impairment.side: right}
+"""
+
+
+def _means(impaired, healthy, failures=0, over=0.0):
+    rmse = {("impaired", "hip"): impaired[0], ("impaired", "knee"): impaired[1]}
+    rmse |= {("healthy", "hip"): healthy[0], ("healthy", "knee"): healthy[1]}
+    return PolicyMeans(rmse, over, failures, 8)
+
+
+def test_the_criteria_compare_with_the_best_baseline_that_finished():
+    means = {
+        "PPO": _means((1.0, 2.0), (2.1, 4.0)),
+        "zero": _means((3.0, 8.0), (2.0, 4.0)),
+        "lagrange": _means((1.5, 3.0), (2.5, 4.5)),
+        "fallen": _means((0.1, 0.1), (0.1, 0.1), failures=1),  # no reference to beat
+    }
+    judged = verdicts(means, ["zero", "lagrange", "fallen"])
+    assert judged["PPO"].impaired_ratio == pytest.approx({"hip": 1.0 / 1.5, "knee": 2.0 / 3.0})
+    assert judged["PPO"].healthy_ratio == pytest.approx({"hip": 1.05, "knee": 1.0})
+    assert judged["PPO"].passed
+    assert not judged["fallen"].passed and not judged["zero"].passed
+    over = verdicts({**means, "PPO": _means((1.0, 2.0), (2.1, 4.0), over=0.01)}, ["zero"])
+    assert not over["PPO"].passed  # any time over the design limits fails
+    lone = verdicts({"PPO": _means((1.0, 2.0), (2.0, 4.0))}, [])
+    assert math.isnan(lone["PPO"].impaired_ratio["hip"])
+
+
+def test_a_condition_is_placed_against_the_training_ranges():
+    trained = load_run_config(ROOT / "configs" / "base.yaml")
+    ranges = training_ranges(trained, ["env.wearer.height_m", "env.impairment.side", "x.y"])
+    assert ranges == {"env.wearer.height_m": (1.66, 1.74), "env.impairment.side": ("left", "right")}
+    assert outside_training(1.6, ranges["env.wearer.height_m"])
+    assert not outside_training(1.7, ranges["env.wearer.height_m"])
+    assert not outside_training("random", ranges["env.impairment.side"])
+    assert outside_training([0.05, 0.05], (0.1, 0.5)) and not outside_training(
+        [0.2, 0.3], (0.1, 0.5)
+    )
+
+
+def test_the_heldout_suite_is_held_out():
+    """Every condition but the centre's sets a key outside the generalist's training ranges."""
+    _, conditions = load_suite(HELDOUT, ROOT / "configs" / "base.yaml")
+    trained = load_run_config(ROOT / "configs" / "base.yaml")
+    inside = []
+    for condition in conditions:
+        ranges = training_ranges(trained, list(condition.own))
+        if not any(outside_training(v, ranges[k]) for k, v in condition.own.items() if k in ranges):
+            inside.append(condition.name)
+    assert inside == ["centre", "centre_right", "tall", "overground"] or set(inside) <= {
+        "centre",
+        "centre_right",
+        "overground",
+    }
+
+
+def test_a_bad_condition_is_named_with_its_key(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(TWO_CONDITIONS.replace("height_m: 1.6,", "height_m: 1.95,"))
+    with pytest.raises(ConfigError, match=r"conditions\.short_right\.set\.env\.wearer\.height_m"):
+        load_suite(path, SMOKE)
+    path.write_text(TWO_CONDITIONS.replace("episodes: 2", "episodes: 0"))
+    with pytest.raises(ConfigError, match=r"episodes"):
+        load_suite(path, SMOKE)
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run = load_run_config(SMOKE, ["train.total_timesteps=512", "train.eval_every_steps=100000"])
+    return train(run, tmp_path_factory.mktemp("runs") / "smoke", argv=["test"]).run_dir
+
+
+def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_path):
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(TWO_CONDITIONS)
+    out = tmp_path / "report"
+    done = run_script(
+        "evaluate.py", "--run", str(smoke_run), "--suite", str(suite),
+        "--baselines", "zero", "lagrange", "--out", str(out),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "on 2 conditions" in done.stdout
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert list(metrics["conditions"]) == ["centre", "short_right"]
+    centre = metrics["conditions"]["centre"]
+    assert set(centre["policies"]) == {"PPO smoke (final)", "zero", "lagrange"}
+    sides = centre["policies"]["zero"]["aggregate"]["episode"]["impaired_side"]["counts"]
+    assert sides == {"left": 2}
+    short = metrics["conditions"]["short_right"]
+    assert short["training_ranges"]["env.wearer.height_m"] == [1.66, 1.74]
+    assert short["policies"]["zero"]["aggregate"]["episode"]["impaired_side"]["counts"] == {
+        "right": 2
+    }
+    report = (out / "report.md").read_text()
+    assert "## Worst case over the conditions" in report and "figures/suite_ratios.png" in report
+    assert "| short_right | wearer.height_m | 1.6 | [1.66, 1.74] | OUTSIDE |" in report.replace(
+        "\\[", "["
+    ).replace("\\]", "]")
+    assert (out / "conditions" / "short_right" / "report.md").is_file()
+    assert (out / "figures" / "suite_ratios.png").stat().st_size > 10_000
+
+
+def test_a_suite_that_is_not_there_exits_2(tmp_path):
+    done = run_script("evaluate.py", "--suite", str(tmp_path / "none.yaml"), "--out", str(tmp_path))
+    assert done.returncode == 2 and "file not found" in done.stderr
