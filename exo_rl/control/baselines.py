@@ -220,20 +220,6 @@ def observed_fittings(layout: ObservationLayout, obs: FloatArray) -> list[Fittin
     return [(float(r[columns[0]]), float(r[columns[1]]), float(r[columns[2]])) for r in part]
 
 
-@dataclass(frozen=True, eq=False)
-class FeedforwardTable:
-    """The Lagrange feedforward of one wearer and gait, over the right leg's phase.
-
-    Attributes:
-        torque: the torque table (:class:`~exo_rl.envs.feedforward.PhaseTorque`).
-        qd_ref: the reference velocity of each motor's joint at the table's phases, rad/s,
-            (n, 4) in motor order.
-    """
-
-    torque: PhaseTorque
-    qd_ref: FloatArray
-
-
 @functools.lru_cache(maxsize=512)
 def device_feedforward(
     env_cfg: EnvConfig,
@@ -241,18 +227,26 @@ def device_feedforward(
     equations: Equations = "corrected",
     share: float = 1.0,
     phases: Phases = "all",
-) -> FeedforwardTable:
-    """The feedforward of the device's model of a fitting (:func:`device_env`), kept.
+) -> PhaseTorque:
+    """The feedforward table of the device's model of a fitting (:func:`device_env`), kept.
 
-    :func:`lagrange_torque` and the reference velocity of that wearer's gait; computed once
-    per config, fitting and options (a few ms each), as every episode of a wearer reads it.
+    :func:`lagrange_torque` of that wearer; computed once per config, fitting and options
+    (a few ms), as every episode of a wearer reads it.
     """
-    cfg = device_env(env_cfg, fitting)
-    table = lagrange_torque(cfg, equations, share, phases)
-    gait = reference_gait(cfg)
-    t = table.phase * gait.period_s
+    return lagrange_torque(device_env(env_cfg, fitting), equations, share, phases)
+
+
+@functools.lru_cache(maxsize=512)
+def device_reference_velocity(env_cfg: EnvConfig, fitting: Fitting | None) -> FloatArray:
+    """The reference velocity of each motor's joint over the right leg's phase, rad/s.
+
+    At the phases of the feedforward's table (:data:`TABLE_SAMPLES` + 1, 0 to 1), shape
+    (n, 4) in motor order, for the device's model of a fitting; kept.
+    """
+    gait = reference_gait(device_env(env_cfg, fitting))
+    t = np.append(np.arange(TABLE_SAMPLES) / TABLE_SAMPLES, 1.0) * gait.period_s
     qd = [gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
-    return FeedforwardTable(table, np.concatenate(qd, axis=1))
+    return np.concatenate(qd, axis=1)
 
 
 def episode_fitting(episode: EnvConfig) -> Fitting:
@@ -273,7 +267,7 @@ def episode_base_torque(
     What :class:`LagrangeFeedforward` reads for that episode's observations (the env's
     ``base_torque`` as a function of the episode's config).
     """
-    return device_feedforward(env_cfg, episode_fitting(episode), *options).torque
+    return device_feedforward(env_cfg, episode_fitting(episode), *options)
 
 
 class LagrangeFeedforward(Controller):
@@ -319,7 +313,7 @@ class LagrangeFeedforward(Controller):
         if "fitting" not in layout.slices:
             self.table_for(None)
 
-    def table_for(self, fitting: Fitting | None) -> FeedforwardTable:
+    def table_for(self, fitting: Fitting | None) -> PhaseTorque:
         """The table of a fitting (None: of the fixed config) (:func:`device_feedforward`)."""
         return device_feedforward(self.env_cfg, fitting, *self._options)
 
@@ -328,7 +322,7 @@ class LagrangeFeedforward(Controller):
 
         Not clipped to the design limits (:meth:`MotorMap.action` clips).
         """
-        table = self.table_for(fitting).torque
+        table = self.table_for(fitting)
         p = np.asarray(phase, dtype=np.float64)
         torque = phase_torques(table.phase, table.torque_nm, p.ravel())
         return torque.reshape(*p.shape, N_MOTOR)
@@ -384,12 +378,13 @@ class FeedforwardPD(LagrangeFeedforward):
     def _commanded(self, obs: FloatArray, fitting: Fitting | None) -> FloatArray:
         """Feedforward plus feedback, N·m, (n, 4), before clipping."""
         table = self.table_for(fitting)
+        qd_table = device_reference_velocity(self.env_cfg, fitting)
         phase = _phase(self.layout, obs)
         q = self.layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
         qd = self.layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
         q_ref = self.layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
         qd_ref = np.stack(
-            [np.interp(phase, table.torque.phase, table.qd_ref[:, m]) for m in range(N_MOTOR)],
+            [np.interp(phase, table.phase, qd_table[:, m]) for m in range(N_MOTOR)],
             axis=-1,
         )
         feedback = self.kp * (q_ref - q) + self.kd * (qd_ref - qd)

@@ -21,6 +21,7 @@ two legs) and the exoskeleton's waist parts: both hip motors and the waist frame
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -281,9 +282,18 @@ def reference_gait(cfg: EnvConfig) -> GaitReference:
     The preset, at the configured stride time if one is set, with the trial's pelvis tilt
     folded into the hip (:meth:`GaitReference.with_upright_pelvis`).
     """
-    gait = load_gait(cfg.gait.preset)
-    if cfg.gait.stride_time_s is not None:
-        gait = gait.with_stride_time(fixed_number(cfg.gait.stride_time_s, "gait.stride_time_s"))
+    stride = cfg.gait.stride_time_s
+    return _reference_gait(
+        cfg.gait.preset, None if stride is None else fixed_number(stride, "gait.stride_time_s")
+    )
+
+
+@functools.lru_cache(maxsize=1024)
+def _reference_gait(preset: str, stride_time_s: float | None) -> GaitReference:
+    """:func:`reference_gait` of a preset and stride, computed once (a frozen reference)."""
+    gait = load_gait(preset)
+    if stride_time_s is not None:
+        gait = gait.with_stride_time(stride_time_s)
     return gait.with_upright_pelvis()
 
 

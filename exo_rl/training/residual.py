@@ -42,7 +42,7 @@ def base_torque_for(run: RunConfig) -> BaseTorque | None:
     options = (lag.equations, lag.share, lag.phases)
     if run.env.observation.fitting:
         return functools.partial(episode_base_torque, run.env, options)
-    return device_feedforward(run.env, None, *options).torque
+    return device_feedforward(run.env, None, *options)
 
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
