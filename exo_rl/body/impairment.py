@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.env import ImpairmentConfig, JointImpairmentConfig
+from exo_rl.config.section import Drawn, drawn_bounds
 from exo_rl.names import SIDES, JointName, Side
 
 FloatArray = NDArray[np.float64]
@@ -92,8 +93,9 @@ def healthy(side: Side = "left") -> ImpairmentSample:
 _DIRECTIONS = {"both": 0, "flexion": 1, "extension": -1}
 
 
-def _uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
-    lo, hi = bounds
+def _uniform(rng: np.random.Generator, value: Drawn) -> float:
+    """A number as it is; a range's draw (a range [x, x], and a number, draw nothing)."""
+    lo, hi = drawn_bounds(value)
     return lo if lo == hi else float(rng.uniform(lo, hi))
 
 
@@ -101,7 +103,10 @@ def _sample_joint(cfg: JointImpairmentConfig, rng: np.random.Generator) -> Joint
     rom = (
         None
         if cfg.rom_deg is None
-        else (math.radians(cfg.rom_deg[0]), math.radians(cfg.rom_deg[1]))
+        else (
+            math.radians(_uniform(rng, cfg.rom_deg[0])),
+            math.radians(_uniform(rng, cfg.rom_deg[1])),
+        )
     )
     return JointImpairment(
         strength=_uniform(rng, cfg.strength),

@@ -69,6 +69,8 @@ def drawn_keys(cfg: EnvConfig) -> tuple[str, ...]:
         for key in ("strength", "spasticity_nm_s_per_rad"):
             if _draws(getattr(j, key)):
                 keys.append(f"impairment.{joint}.{key}")
+        if j.rom_deg is not None and any(_draws(b) for b in j.rom_deg):
+            keys.append(f"impairment.{joint}.rom_deg")
     return tuple(keys)
 
 

@@ -117,14 +117,24 @@ class JointImpairmentConfig(Section):
         "for spastic extensors (e.g. the quadriceps of a stiff-knee gait), 'extension' for "
         "spastic flexors, 'both' for both groups",
     )
-    rom_deg: Range | None = Field(None, description="reduced range of motion (clinical), deg")
+    rom_deg: tuple[Drawn, Drawn] | None = Field(
+        None,
+        description="reduced range of motion [lo, hi] (clinical), deg, each bound a number or "
+        "a range drawn per episode (e.g. [0, [30, 50]]: a knee stiff at 30-50 deg of flexion)",
+    )
 
     @model_validator(mode="after")
     def _valid(self) -> JointImpairmentConfig:
         check_range("strength", self.strength, 0.0, 1.0)
         check_range("spasticity_nm_s_per_rad", self.spasticity_nm_s_per_rad, 0.0, 1e3)
         if self.rom_deg is not None:
-            check_range("rom_deg", self.rom_deg, -180.0, 180.0)
+            (lo_a, lo_b), (hi_a, hi_b) = (drawn_bounds(b) for b in self.rom_deg)
+            check_range("rom_deg", (min(lo_a, hi_a), max(lo_b, hi_b)), -180.0, 180.0)
+            if not lo_b < hi_a:
+                raise ValueError(
+                    f"rom_deg {list(self.rom_deg)}: every lower bound drawn must lie below "
+                    "every upper bound drawn"
+                )
         return self
 
 

@@ -93,3 +93,17 @@ def test_the_corners_cover_every_end_and_choice():
     assert len(corners) == 2**4 * 2 * 1 * 2
     assert {c.wearer.height_m for c in corners} == {1.66, 1.74}
     assert {c.support.mode for c in corners} == {"treadmill", "overground"}
+
+
+def test_a_range_of_motion_bound_may_be_drawn():
+    from exo_rl.body.impairment import sample_impairment
+    from exo_rl.config.env import ImpairmentConfig
+
+    cfg = ImpairmentConfig(knee={"rom_deg": (0.0, (30.0, 50.0))})
+    rng = np.random.default_rng(0)
+    his = [np.degrees(sample_impairment(cfg, rng).knee.rom_rad[1]) for _ in range(200)]
+    assert min(his) >= 30.0 and max(his) <= 50.0 and np.ptp(his) > 15.0
+    assert {np.degrees(sample_impairment(cfg, rng).knee.rom_rad[0]) for _ in range(5)} == {0.0}
+    assert "impairment.knee.rom_deg" in drawn_keys(EnvConfig(impairment=cfg))
+    with pytest.raises(ValueError, match="every lower bound drawn must lie below"):
+        ImpairmentConfig(knee={"rom_deg": ((0.0, 40.0), (30.0, 50.0))})
