@@ -124,9 +124,8 @@ class GaitReference:
     def state(self, t: ArrayLike, side: Side = "right") -> GaitState:
         """Reference angles, velocities and accelerations of one leg at time ``t`` (s)."""
         tt = np.asarray(t, dtype=np.float64) - self._lag_s(side)
-        q = np.stack([self.hip(tt), self.knee(tt)], axis=-1)
-        qd = np.stack([self.hip.derivative(tt, 1), self.knee.derivative(tt, 1)], axis=-1)
-        qdd = np.stack([self.hip.derivative(tt, 2), self.knee.derivative(tt, 2)], axis=-1)
+        hip, knee = self.hip.derivatives(tt, (0, 1, 2)), self.knee.derivatives(tt, (0, 1, 2))
+        q, qd, qdd = (np.stack([h, k], axis=-1) for h, k in zip(hip, knee, strict=True))
         return GaitState(q=q, qd=qd, qdd=qdd)
 
     def ankle_state(self, t: ArrayLike, side: Side = "right") -> tuple[FloatArray, FloatArray]:

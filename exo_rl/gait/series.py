@@ -87,6 +87,31 @@ class FourierSeries:
             out = out + self.a0
         return np.asarray(out, dtype=np.float64)
 
+    def derivatives(self, t: ArrayLike, orders: tuple[int, ...]) -> tuple[FloatArray, ...]:
+        """The derivatives of several ``orders`` at ``t``, from one evaluation of the harmonics.
+
+        The k-th derivative of a_n cos(nωt) + b_n sin(nωt) is (nω)^k times a_n cos + b_n sin
+        of nωt + kπ/2, i.e. the cosine and sine of nωt turned by k quarter turns: computed
+        once for every order (:meth:`derivative` computes one order).
+        """
+        if any(k < 0 for k in orders):
+            raise ValueError(f"derivative orders must be >= 0, got {orders}")
+        t_arr = np.asarray(t, dtype=np.float64)
+        if not np.all(np.isfinite(t_arr)):
+            raise ValueError("FourierSeries evaluated at a non-finite time")
+        n = np.arange(1, self.order + 1, dtype=np.float64)
+        phase = np.multiply.outer(t_arr, n * self.omega)
+        cos, sin = np.cos(phase), np.sin(phase)
+        a, b = np.asarray(self.a), np.asarray(self.b)
+        out = []
+        for k in orders:
+            gain = (n * self.omega) ** k
+            # (cos, sin) of x + kπ/2: (c, s), (-s, c), (-c, -s), (s, -c) for k mod 4
+            c, s = [(cos, sin), (-sin, cos), (-cos, -sin), (sin, -cos)][k % 4]
+            y = (c * (gain * a)).sum(axis=-1) + (s * (gain * b)).sum(axis=-1)
+            out.append(np.asarray(y + self.a0 if k == 0 else y, dtype=np.float64))
+        return tuple(out)
+
     def scaled(self, factor: float) -> FourierSeries:
         """The series with every coefficient multiplied by ``factor`` (e.g. a unit change)."""
         return FourierSeries(

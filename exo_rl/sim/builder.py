@@ -12,6 +12,7 @@ The choices of the physics settings are explained in ``exo_rl/assets/README.md``
 
 from __future__ import annotations
 
+import functools
 import math
 from importlib import resources
 
@@ -85,7 +86,15 @@ def _describe(cfg: EnvConfig) -> str:
 
 
 def load_scene_spec() -> mujoco.MjSpec:
-    """The unedited template (``exo_rl/assets/scene.xml`` with ``exo_leg.xml``) as a spec."""
+    """The unedited template (``exo_rl/assets/scene.xml`` with ``exo_leg.xml``) as a spec.
+
+    A new copy each call (the builder edits it) of the template, parsed once per process.
+    """
+    return _scene_template().copy()
+
+
+@functools.cache
+def _scene_template() -> mujoco.MjSpec:
     with resources.as_file(resources.files("exo_rl").joinpath("assets", SCENE_FILE)) as path:
         return mujoco.MjSpec.from_file(str(path))
 
