@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config.env import ImpairmentConfig, JointImpairmentConfig
+from exo_rl.config.impairment import ImpairmentConfig, JointImpairmentConfig
 from exo_rl.config.section import Drawn, drawn_bounds
 from exo_rl.names import SIDES, JointName, Side
 

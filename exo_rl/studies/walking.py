@@ -24,13 +24,8 @@ import math
 import numpy as np
 
 from exo_rl import names
-from exo_rl.config.env import (
-    EnvConfig,
-    ImpairmentConfig,
-    JointImpairmentConfig,
-    NeuralConfig,
-    SimConfig,
-)
+from exo_rl.config.env import EnvConfig, NeuralConfig, SimConfig
+from exo_rl.config.impairment import ImpairmentConfig, JointImpairmentConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 from exo_rl.studies.driven.run import DrivenRun, applied_torque

@@ -9,7 +9,7 @@ from exo_rl.body.impairment import (
     healthy,
     sample_impairment,
 )
-from exo_rl.config.env import ImpairmentConfig, JointImpairmentConfig
+from exo_rl.config.impairment import ImpairmentConfig, JointImpairmentConfig
 from exo_rl.envs.wearer_control import resistance_torque
 
 

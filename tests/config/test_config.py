@@ -1,8 +1,9 @@
 import pytest
 from pydantic import ValidationError
 
-from exo_rl.config.env import EnvConfig, ImpairmentConfig, SimConfig
+from exo_rl.config.env import EnvConfig, SimConfig
 from exo_rl.config.exo import ExoConfig
+from exo_rl.config.impairment import ImpairmentConfig
 from exo_rl.config.reward import RewardConfig
 
 

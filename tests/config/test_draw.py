@@ -97,7 +97,7 @@ def test_the_corners_cover_every_end_and_choice():
 
 def test_a_range_of_motion_bound_may_be_drawn():
     from exo_rl.body.impairment import sample_impairment
-    from exo_rl.config.env import ImpairmentConfig
+    from exo_rl.config.impairment import ImpairmentConfig
 
     cfg = ImpairmentConfig(knee={"rom_deg": (0.0, (30.0, 50.0))})
     rng = np.random.default_rng(0)
