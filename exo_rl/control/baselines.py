@@ -244,9 +244,8 @@ def device_reference_velocity(env_cfg: EnvConfig, fitting: Fitting | None) -> Fl
     (n, 4) in motor order, for the device's model of a fitting; kept.
     """
     gait = reference_gait(device_env(env_cfg, fitting))
-    t = np.append(np.arange(TABLE_SAMPLES) / TABLE_SAMPLES, 1.0) * gait.period_s
-    qd = [gait.state(t, side).qd for side in SIDES]  # each (n, 2) hip, knee
-    return np.concatenate(qd, axis=1)
+    qd = np.concatenate([gait.cycle_state(TABLE_SAMPLES, side).qd for side in SIDES], axis=1)
+    return np.vstack([qd, qd[:1]])  # periodic: phase 1 is phase 0
 
 
 def episode_fitting(episode: EnvConfig) -> Fitting:

@@ -135,6 +135,19 @@ class GaitReference:
             return np.zeros_like(tt), np.zeros_like(tt)
         return self.ankle(tt), self.ankle.derivative(tt, 1)
 
+    def cycle_state(self, n_samples: int, side: Side = "right") -> GaitState:
+        """:meth:`state_at_phase` at the phases j / n_samples of the right leg, j < n.
+
+        The same reference (to rounding), from phase-domain values computed once per gait
+        shape and grid (:meth:`FourierSeries.cycle_derivatives`): a gait at another stride
+        time reuses them.
+        """
+        period, start = self.period_s, -self._lag_s(side) / self.period_s
+        hip = self.hip.cycle_derivatives(period, n_samples, start, (0, 1, 2))
+        knee = self.knee.cycle_derivatives(period, n_samples, start, (0, 1, 2))
+        q, qd, qdd = (np.stack([h, k], axis=-1) for h, k in zip(hip, knee, strict=True))
+        return GaitState(q=q, qd=qd, qdd=qdd)
+
     def state_at_phase(self, phase: ArrayLike, side: Side = "right") -> GaitState:
         """Reference of one leg at gait phase ``phase`` of the right leg (0 = right heel strike).
 

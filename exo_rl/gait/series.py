@@ -7,6 +7,7 @@ This is MATLAB's ``fourierN`` model, the form of the paper's eqs. 21-22.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,6 +113,20 @@ class FourierSeries:
             out.append(np.asarray(y + self.a0 if k == 0 else y, dtype=np.float64))
         return tuple(out)
 
+    def cycle_derivatives(
+        self, period_s: float, n_samples: int, start: float, orders: tuple[int, ...]
+    ) -> tuple[FloatArray, ...]:
+        """:meth:`derivatives` at t = (start + j / n_samples) · period_s, j = 0 .. n - 1.
+
+        Over the phase p = t / period_s the series is a0 + Σ a_n cos(n Ω p) + b_n sin(n Ω p)
+        with Ω = ω · period_s, and d^k/dt^k = period_s^-k d^k/dp^k: the phase-domain values
+        are the same for every stride time of one gait (Ω stays 2π), so they are computed
+        once per coefficients, Ω, grid and orders (:func:`_phase_derivatives`) and scaled.
+        """
+        turns = self.omega * period_s
+        unit = _phase_derivatives(self.a0, self.a, self.b, turns, n_samples, start, orders)
+        return tuple(y / period_s**k for y, k in zip(unit, orders, strict=True))
+
     def scaled(self, factor: float) -> FourierSeries:
         """The series with every coefficient multiplied by ``factor`` (e.g. a unit change)."""
         return FourierSeries(
@@ -150,3 +165,26 @@ class FourierSeries:
         a_new = a * np.cos(n) + b * np.sin(n)
         b_new = b * np.cos(n) - a * np.sin(n)
         return FourierSeries.from_arrays(self.a0, a_new, b_new, self.omega)
+
+
+@functools.lru_cache(maxsize=256)
+def _phase_derivatives(
+    a0: float,
+    a: tuple[float, ...],
+    b: tuple[float, ...],
+    turns: float,
+    n_samples: int,
+    start: float,
+    orders: tuple[int, ...],
+) -> tuple[FloatArray, ...]:
+    """The phase-domain derivatives of :meth:`FourierSeries.cycle_derivatives`, kept.
+
+    d^k y / dp^k of y(p) = a0 + Σ a_n cos(n Ω p) + b_n sin(n Ω p), Ω = ``turns``, at
+    p = start + j / n_samples (j < n), for each k of ``orders`` (read-only arrays).
+    """
+    p = start + np.arange(n_samples) / n_samples
+    series = FourierSeries(a0, a, b, turns)  # the series over the phase: ω = Ω, t = p
+    out = series.derivatives(p, orders)
+    for y in out:
+        y.flags.writeable = False
+    return out

@@ -277,7 +277,7 @@ def gait_torques(
     if equations not in solvers:
         raise ValueError(f"equations must be 'corrected' or 'paper', got {equations!r}")
     phase = np.arange(n_samples) / n_samples
-    ref = gait.state_at_phase(phase)
+    ref = gait.cycle_state(n_samples)  # = gait.state_at_phase(phase)
     q, qd, qdd = (dh_from_clinical(x[:, 0], x[:, 1])[:, :2] for x in (ref.q, ref.qd, ref.qdd))
     tau = solvers[equations](leg, q, qd, qdd)
     return GaitTorques(
