@@ -105,8 +105,10 @@ env:
       design_limit_l2: -1.0         # torque beyond the design limits, quadratic
       effort_l2: -0.05              # (torque / peak)²
       action_rate_l2: -0.05         # change of the command between policy steps
-    tracking_sigma_deg: 10.0        # tracking error at which tracking_exp falls to 1/e, deg
-    impaired_leg_weight: 3.0        # weight of the impaired leg's error (healthy leg: 1)
+    tracking_sigma_deg: 5.0         # tracking error at which tracking_exp falls to 1/e, deg
+                                    # (issue 13's default 10: the errors left are 1-3 deg)
+    impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
+                                    # the healthy leg must not be made worse)
   observation:
     lookahead_s: [0.05, 0.1, 0.2]   # times ahead at which the reference is also shown, s
     velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s
@@ -134,7 +136,7 @@ ppo:                                # stable-baselines3 PPO (same names as its a
   use_sde: false                    # state-dependent exploration (gSDE)
 
 train:                              # step counts are environment steps over all envs
-  total_timesteps: 1_500_000        # training budget, steps
+  total_timesteps: 3_000_000        # training budget, steps (the generalist's; 1.5M before)
   n_envs: 8                         # parallel environments (env i is seeded seed + i)
   vec_env: threads                  # threads: in this process, on a pool of threads (the
                                     # fastest on 2 cores) | dummy: in this process, one after

@@ -6,6 +6,14 @@ name: overground
 env:
   support:
     mode: overground                # pelvis free fore-aft and vertically
+  observation:
+    fitting: false                  # the observation, reward and budget of this config's
+  reward:                           # results in the README (issue 13), before the generalist
+    tracking_sigma_deg: 10.0
+    impaired_leg_weight: 3.0
+
+train:
+  total_timesteps: 1_500_000
 
 baselines:
   pd:                               # lagrange_pd's gains tuned overground with the treadmill's

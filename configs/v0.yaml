@@ -24,6 +24,12 @@ env:
     contact_damping_ratio: 1.0
   observation:
     fitting: false                  # v0's observation: no fitting part
+  reward:                           # the reward of v0's results (issue 15 sharpened the
+    tracking_sigma_deg: 10.0        # default's)
+    impaired_leg_weight: 3.0
+
+train:
+  total_timesteps: 1_500_000        # the budget of v0's results
 
 baselines:
   pd:                               # the lagrange_pd gains of v0's results (by hand, before

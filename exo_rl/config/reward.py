@@ -73,10 +73,10 @@ class RewardConfig(Section):
 
     weights: RewardWeights = RewardWeights()
     tracking_sigma_deg: float = Field(
-        10.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+        5.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
     impaired_leg_weight: float = Field(
-        3.0,
+        2.0,
         ge=0.0,
         le=100.0,
         description="weight of the impaired leg's error against the healthy leg's 1",

@@ -124,7 +124,7 @@ class TrainConfig(Section):
     """How training runs (budget, vectorisation, normalisation, checkpoints)."""
 
     total_timesteps: Count = Field(
-        1_500_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
+        3_000_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
     )
     n_envs: Count = Field(8, ge=1, le=256, description="parallel environments")
     vec_env: Literal["dummy", "subproc", "threads"] = Field(
