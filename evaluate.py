@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
+from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.report import ReportContext, prepare_folder, write_report
 from exo_rl.evaluation.runner import (
     evaluation_seeds,
@@ -57,6 +58,23 @@ def _base_config(args: argparse.Namespace) -> Path:
     return DEFAULT_CONFIG
 
 
+def _out_folder(args: argparse.Namespace, name: str) -> Path:
+    """``--out`` (default reports/NAME), created and checked to be writable."""
+    out = Path(args.out) if args.out else Path("reports") / name
+    try:
+        prepare_folder(out)
+    except OSError as error:
+        raise ValueError(f"--out {out}: cannot write the report there ({error})") from error
+    return out
+
+
+def _baselines(args: argparse.Namespace, run: RunConfig) -> list[str]:
+    """The baselines to evaluate: ``--baselines``, else the config's; none with --no-baselines."""
+    if args.no_baselines:
+        return []
+    return list(run.evaluation.baselines if args.baselines is None else args.baselines)
+
+
 def _suite_main(args: argparse.Namespace, argv: list[str] | None) -> int:
     """``--suite``: every policy on every condition; the suite's report."""
     suite_set = [f"episodes={args.episodes}"] if args.episodes is not None else []
@@ -64,17 +82,8 @@ def _suite_main(args: argparse.Namespace, argv: list[str] | None) -> int:
     try:
         base = _base_config(args)
         suite, conditions = load_suite(suite_path(args.suite), base, args.set, suite_set)
-        first = conditions[0].run
-        out = Path(args.out) if args.out else Path("reports") / suite.name
-        try:
-            prepare_folder(out)
-        except OSError as error:
-            raise ValueError(f"--out {out}: cannot write the report there ({error})") from error
-        baselines = (
-            []
-            if args.no_baselines
-            else list(first.evaluation.baselines if args.baselines is None else args.baselines)
-        )
+        out = _out_folder(args, suite.name)
+        baselines = _baselines(args, conditions[0].run)
         trained = load_run_config(base, args.set)
         start = time.perf_counter()
         results = run_suite(conditions, args.run, baselines)
@@ -116,16 +125,8 @@ def main(argv: list[str] | None = None) -> int:
         config = _base_config(args)
         run = load_run_config(config, overrides)
         check_env(run.env, str(config))
-        out = Path(args.out) if args.out else Path("reports") / run.name
-        try:
-            prepare_folder(out)
-        except OSError as error:
-            raise ValueError(f"--out {out}: cannot write the report there ({error})") from error
-        baselines = (
-            []
-            if args.no_baselines
-            else list(run.evaluation.baselines if args.baselines is None else args.baselines)
-        )
+        out = _out_folder(args, run.name)
+        baselines = _baselines(args, run)
         policies = resolve_policies(run, args.run, baselines)
         start = time.perf_counter()
         records = run_policies(run, policies.policies)

@@ -38,3 +38,16 @@ def _run(argv: list[str]) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, *argv], cwd=ROOT, capture_output=True, text=True, timeout=600
     )
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A run folder of configs/smoke.yaml trained for 512 steps (a final agent, no best one)."""
+    from exo_rl.config.loader import load_run_config
+    from exo_rl.training.trainer import train
+
+    run = load_run_config(
+        ROOT / "configs" / "smoke.yaml",
+        ["train.total_timesteps=512", "train.eval_every_steps=100000"],
+    )
+    return train(run, tmp_path_factory.mktemp("runs") / "smoke", argv=["test"]).run_dir

@@ -6,21 +6,12 @@ from pathlib import Path
 import pytest
 from conftest import run_script
 
-from exo_rl.config.loader import load_run_config
-from exo_rl.training.trainer import train
-
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"
 
 
 def _evaluate(*args):
     return run_script("evaluate.py", *args)
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    run = load_run_config(SMOKE, ["train.total_timesteps=512", "train.eval_every_steps=100000"])
-    return train(run, tmp_path_factory.mktemp("runs") / "smoke", argv=["test"]).run_dir
 
 
 def test_a_run_and_every_baseline_go_through_one_evaluation_path(smoke_run, tmp_path):

@@ -12,7 +12,6 @@ from conftest import run_script
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.evaluation.suite import load_suite, outside_training, training_ranges
 from exo_rl.evaluation.suite_report import PolicyMeans, verdicts
-from exo_rl.training.trainer import train
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"
@@ -96,12 +95,6 @@ def test_a_bad_condition_is_named_with_its_key(tmp_path):
     path.write_text(TWO_CONDITIONS.replace("episodes: 2", "episodes: 0"))
     with pytest.raises(ConfigError, match=r"episodes"):
         load_suite(path, SMOKE)
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    run = load_run_config(SMOKE, ["train.total_timesteps=512", "train.eval_every_steps=100000"])
-    return train(run, tmp_path_factory.mktemp("runs") / "smoke", argv=["test"]).run_dir
 
 
 def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_path):
