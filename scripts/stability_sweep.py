@@ -26,14 +26,8 @@ import mujoco
 import numpy as np
 
 from exo_rl.body.exo import fitting_height_range
-from exo_rl.config.env import (
-    EnvConfig,
-    ImpairmentConfig,
-    JointImpairmentConfig,
-    SimConfig,
-    SupportConfig,
-    WearerConfig,
-)
+from exo_rl.config.env import EnvConfig, SimConfig, SupportConfig, WearerConfig
+from exo_rl.config.impairment import ImpairmentConfig, JointImpairmentConfig
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
 from exo_rl.envs.exo_assist import ExoAssistEnv
 

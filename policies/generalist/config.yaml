@@ -1,0 +1,146 @@
+name: default
+env:
+  version: 1
+  wearer:
+    height_m: [1.66, 1.74]
+    mass_kg: [55.0, 85.0]
+    bmi_kg_m2: null
+    sex: male
+    table: [de_leva_1996, winter_2009]
+  exo:
+    actuated: both
+    hip_peak_torque_nm: 80.0
+    knee_peak_torque_nm: 60.0
+    hip_design_limit_nm: 60.0
+    knee_design_limit_nm: 40.0
+    torque_rate_limit_nm_per_s: null
+    thigh_link_kg: 1.5
+    shank_link_kg: 1.5
+    foot_kg: 0.5
+    hip_motor_kg: 1.2
+    knee_motor_kg: 1.0
+  ankle:
+    stiffness_nm_per_rad: 20.0
+    damping_nm_s_per_rad: 1.0
+    range_deg: [-20.0, 45.0]
+  impairment:
+    side: random
+    hip:
+      strength: [0.4, 0.8]
+      spasticity_nm_s_per_rad: [0.0, 0.0]
+      spasticity_threshold_deg_s: 60.0
+      spasticity_direction: both
+      rom_deg: null
+    knee:
+      strength: [0.1, 0.5]
+      spasticity_nm_s_per_rad: [0.0, 1.0]
+      spasticity_threshold_deg_s: 60.0
+      spasticity_direction: both
+      rom_deg: null
+    ankle:
+      strength: [0.1, 0.5]
+      spasticity_nm_s_per_rad: [0.0, 0.0]
+      spasticity_threshold_deg_s: 60.0
+      spasticity_direction: both
+      rom_deg: null
+  neural:
+    hip_peak_nm_per_kg: 1.8
+    knee_peak_nm_per_kg: 2.0
+    ankle_peak_nm_per_kg: 2.0
+    natural_frequency_hz: 4.0
+    hip_stiffness_nm_per_rad_per_kg: 3.0
+    knee_stiffness_nm_per_rad_per_kg: 3.0
+    ankle_stiffness_nm_per_rad_per_kg: 5.0
+    damping_ratio: 1.0
+    feedback_delay_s: 0.04
+    knee_floor_deg: 2.0
+    knee_floor_width_deg: 3.0
+  support:
+    mode: [treadmill, overground]
+    body_weight_support: [0.2, 0.4]
+    walking_speed_m_s: null
+    weight_share: phase
+    centre_of_pressure: rolling
+  gait:
+    preset: opensim_refit
+    stride_time_s: [1.1, 1.6]
+    stride_time_cv: 0.02
+    amplitude_cv: 0.02
+  sim:
+    timestep_s: 0.002
+    control_dt_s: 0.02
+    episode_duration_s: 10.0
+    integrator: implicitfast
+    floor_friction: 1.0
+    contact_time_constant_s: 0.015
+    heel_time_constant_s: 0.05
+    contact_damping_ratio: 1.5
+  reward:
+    weights:
+      tracking_exp: 1.0
+      design_limit_l1: -10.0
+      design_limit_l2: -1.0
+      effort_l2: -0.05
+      action_rate_l2: -0.05
+    tracking_sigma_deg: 5.0
+    impaired_leg_weight: 2.0
+  observation:
+    lookahead_s: [0.05, 0.1, 0.2]
+    velocity_clip_deg_s: 1500.0
+    fitting: true
+  termination:
+    joint_stop_tolerance_deg: 10.0
+    collapse_height_fraction: 0.6
+ppo:
+  learning_rate: 0.0003
+  n_steps: 1024
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  target_kl: null
+  net_arch: [128, 128]
+  activation: tanh
+  log_std_init: -1.0
+  use_sde: false
+train:
+  total_timesteps: 3000000
+  n_envs: 8
+  vec_env: threads
+  vec_env_threads: null
+  seed: 0
+  normalize_observation: true
+  normalize_reward: true
+  checkpoint_every_steps: 100000
+  eval_every_steps: 100000
+  eval_episodes: 4
+  residual: true
+  update_threads: null
+  progress_bar: true
+baselines:
+  lagrange:
+    equations: corrected
+    share: 1.0
+    phases: all
+  pd:
+    hip_kp_nm_per_rad: 1.88
+    knee_kp_nm_per_rad: 259.0
+    hip_kd_nm_s_per_rad: 3.29
+    knee_kd_nm_s_per_rad: 18.8
+evaluation:
+  episodes: 8
+  seed: 1000
+  baselines: [zero, lagrange, lagrange_pd]
+  episode_duration_s: null
+sizing:
+  statures: 3
+  bmi_kg_m2: [20.0, 25.0, 30.0]
+  cadence_steps_per_min: [80.0, 100.0, 120.0]
+  body_weight_support: [0.0, 0.2, 0.4]
+  strength: [0.0, 0.3, 0.6, 1.0]
+  samples_per_cycle: 500
+  workers: 2
