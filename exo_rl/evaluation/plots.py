@@ -222,7 +222,8 @@ def plot_suite_ratios(
                 values = [v for v in ratios.get(c, {}).get(p, {}).values() if np.isfinite(v)]
                 worse[i, j] = max(values) if values else np.nan
         logs = np.log(np.where(np.isfinite(worse), worse, 1.0) / limit)
-        span = max(float(np.nanmax(np.abs(logs))), 0.2)
+        # saturated at 3 times (or a third of) the criterion: a near miss reads as a miss
+        span = float(np.log(3.0))
         norm = TwoSlopeNorm(vcenter=0.0, vmin=-span, vmax=span)
         axes.imshow(
             np.ma.masked_invalid(np.where(np.isfinite(worse), logs, np.nan)),
