@@ -114,6 +114,17 @@ def load_config(
     return config
 
 
+def yaml_text(value: Any) -> str:
+    """A value in YAML's flow spelling, as a ``key=value`` override takes it (a string as it is)."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(yaml_text(v) for v in value) + "]"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
 def dump_run_config(config: RunConfig) -> str:
     """The resolved configuration as YAML: every key, defaults included, in declaration order.
 

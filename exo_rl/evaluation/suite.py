@@ -23,7 +23,7 @@ from typing import Any
 from pydantic import Field, field_validator
 
 from exo_rl.config.draw import DRAWN_CHOICES, DRAWN_NUMBERS, centre_env, drawn_range, inside
-from exo_rl.config.loader import ConfigError, load_config, load_run_config
+from exo_rl.config.loader import ConfigError, load_config, load_run_config, yaml_text
 from exo_rl.config.run import RunConfig
 from exo_rl.config.section import Section
 from exo_rl.evaluation.record import EpisodeRecord
@@ -76,20 +76,9 @@ class SuiteConfig(Section):
         return conditions
 
 
-def yaml_value(value: Any) -> str:
-    """A value in YAML's flow spelling, as a ``--set`` override takes it."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(yaml_value(v) for v in value) + "]"
-    return repr(value) if isinstance(value, float) else str(value)
-
-
 def overrides_of(mapping: dict[str, Any]) -> list[str]:
     """``key=value`` overrides of a mapping of dotted keys."""
-    return [f"{key}={yaml_value(value)}" for key, value in mapping.items()]
+    return [f"{key}={yaml_text(value)}" for key, value in mapping.items()]
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,9 @@
                               leg's RMSE over the best baseline's, the healthy leg's over no
                               assistance's (each the worse of hip and knee)
     metrics.json              per condition: its overrides, the training ranges beside them,
-                              each policy's means (schema "exo_rl.suite/1"); the worst cases
+                              each policy's means over its episodes (tracking RMSE per leg role
+                              and joint, time over the limits, failed episodes), its ratios and
+                              verdict (schema "exo_rl.suite/1")
     report.md, report.html    the worst case over conditions per policy, the figure, then a
                               section per condition (its overrides beside the training ranges,
                               its comparison table)
@@ -31,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from exo_rl.config.run import RunConfig
-from exo_rl.evaluation.aggregation import aggregate, to_jsonable
+from exo_rl.evaluation.aggregation import to_jsonable
 from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table
 from exo_rl.evaluation.document import (
     Align,
@@ -146,6 +148,22 @@ def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict
         )
         out[name] = Verdict(impaired, healthy, passed)
     return out
+
+
+def _means_json(m: PolicyMeans) -> dict[str, Any]:
+    """A policy's means on one condition as the suite's metrics.json holds them.
+
+    Its episodes' full aggregate is in the condition's own ``conditions/NAME/metrics.json``.
+    """
+    return {
+        "tracking_rmse_deg": {
+            role: {joint: m.rmse_deg[role, joint] for joint in MOTORISED_JOINTS}
+            for role in ("impaired", "healthy")
+        },
+        "over_limit_percent": m.over_limit_percent,
+        "failed_episodes": m.failures,
+        "episodes": m.episodes,
+    }
 
 
 def _ratio(x: float) -> str:
@@ -359,7 +377,7 @@ def write_suite_report(
                 },
                 "policies": {
                     p: {
-                        "aggregate": aggregate(episodes[c.name][p]),
+                        **_means_json(means[c.name][p]),
                         "ratios": {
                             "impaired_to_best_baseline": judged[c.name][p].impaired_ratio,
                             "healthy_to_no_assistance": judged[c.name][p].healthy_ratio,

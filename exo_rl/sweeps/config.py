@@ -43,7 +43,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from exo_rl.config.loader import ConfigError, load_config, load_run_config
+from exo_rl.config.loader import ConfigError, load_config, load_run_config, yaml_text
 from exo_rl.config.run import BASELINE_NAMES, Count, RunConfig
 from exo_rl.config.section import Section
 from exo_rl.sweeps.objective import unknown_keys
@@ -272,17 +272,6 @@ class Sweep:
     def overrides(self, params: dict[str, Scalar]) -> tuple[str, ...]:
         """The base's overrides, then one per parameter (Optuna's values, in YAML's spelling)."""
         return (*self.config.base.set, *(f"{k}={yaml_text(v)}" for k, v in params.items()))
-
-
-def yaml_text(value: Choice) -> str:
-    """A value in YAML's spelling, as an override takes it (a string as it is)."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, tuple):
-        return "[" + ", ".join(yaml_text(v) for v in value) + "]"
-    return repr(value) if isinstance(value, float) else str(value)
 
 
 def load_sweep(

@@ -111,13 +111,17 @@ def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_pa
     assert list(metrics["conditions"]) == ["centre", "short_right"]
     centre = metrics["conditions"]["centre"]
     assert set(centre["policies"]) == {"PPO smoke (final)", "zero", "lagrange"}
-    sides = centre["policies"]["zero"]["aggregate"]["episode"]["impaired_side"]["counts"]
+
+    def condition(name):
+        return json.loads((out / "conditions" / name / "metrics.json").read_text())
+
+    sides = condition("centre")["policies"]["zero"]["aggregate"]["episode"]["impaired_side"]
+    sides = sides["counts"]
     assert sides == {"left": 2}
     short = metrics["conditions"]["short_right"]
     assert short["training_ranges"]["env.wearer.height_m"] == [1.66, 1.74]
-    assert short["policies"]["zero"]["aggregate"]["episode"]["impaired_side"]["counts"] == {
-        "right": 2
-    }
+    short_zero = condition("short_right")["policies"]["zero"]["aggregate"]
+    assert short_zero["episode"]["impaired_side"]["counts"] == {"right": 2}
     report = (out / "report.md").read_text()
     assert "## Worst case over the conditions" in report and "figures/suite_ratios.png" in report
     assert "| short_right | wearer.height_m | 1.6 | [1.66, 1.74] | OUTSIDE |" in report.replace(

@@ -31,10 +31,9 @@ def test_the_shipped_policy_reproduces_its_report(condition, tmp_path):
     shipped = json.loads((SHIPPED / "heldout" / "metrics.json").read_text())
     again = json.loads((out / "metrics.json").read_text())
     name = "PPO generalist"
-    want = shipped["conditions"][condition]["policies"][name]["aggregate"]["legs"]
-    got = again["conditions"][condition]["policies"][name]["aggregate"]["legs"]
-    for side in ("left", "right"):
+    want = shipped["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
+    got = again["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
+    for role in ("impaired", "healthy"):
         for joint in ("hip", "knee"):
-            a = got[side][joint]["tracking_rmse_deg"]["mean"]
-            b = want[side][joint]["tracking_rmse_deg"]["mean"]
-            assert (a is None and b is None) or math.isclose(a, b, rel_tol=1e-9), (side, joint)
+            a, b = got[role][joint], want[role][joint]
+            assert (a is None and b is None) or math.isclose(a, b, rel_tol=1e-9), (role, joint)
