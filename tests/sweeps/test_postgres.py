@@ -29,6 +29,8 @@ import pytest
 from conftest import ROOT
 from optuna.trial import TrialState
 
+from exo_rl.training.run_folder import latest_checkpoint
+
 # a grace well above the beat: a trial's beats may come late on 2 busy cores (pytest -n 2)
 HEARTBEAT_S, GRACE_S = 2, 15
 
@@ -119,8 +121,9 @@ def _worker(config: Path, url: str, out: Path, report: Path) -> subprocess.Popen
 def _running_with_checkpoint(study: optuna.Study, pid: int) -> optuna.trial.FrozenTrial | None:
     for trial in study.get_trials(states=(TrialState.RUNNING,)):
         if trial.user_attrs.get("worker", "").endswith(f":{pid}"):
-            folder = Path(trial.user_attrs["folder"])
-            if any((folder / "checkpoints").glob("*")):
+            # latest.json names a complete pair (a file being written is not a checkpoint:
+            # a kill then leaves a start with no checkpoint, which the retry trains anew)
+            if latest_checkpoint(Path(trial.user_attrs["folder"])) is not None:
                 return trial
     return None
 
