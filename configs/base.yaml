@@ -19,7 +19,8 @@ env:
                                     # wearer; 0, the first (keys left out take its values)
   wearer:                           # a number: fixed; [lo, hi]: drawn per episode (uniform);
                                     # a list of choices: drawn per episode (each equally likely)
-    height_m: [1.66, 1.74]          # stature, m (every draw must fit the exoskeleton, Table 1)
+    height_m: [1.60, 1.74]          # stature, m (every draw must fit the exoskeleton, Table 1:
+                                    # de Leva's men 1.564-1.741 m, Winter's 1.564-1.764 m)
     mass_kg: [55.0, 85.0]           # body mass, kg; null: by bmi_kg_m2
     bmi_kg_m2: null                 # body-mass index, kg/m² (mass = BMI x stature²), instead
     sex: male                       # male | female (the table's values for that sex)
@@ -105,8 +106,9 @@ env:
       design_limit_l2: -1.0         # torque beyond the design limits, quadratic
       effort_l2: -0.05              # (torque / peak)²
       action_rate_l2: -0.05         # change of the command between policy steps
-    tracking_sigma_deg: 5.0         # tracking error at which tracking_exp falls to 1/e, deg
-                                    # (issue 13's default 10: the errors left are 1-3 deg)
+    tracking_sigma_deg: 3.0         # tracking error at which tracking_exp falls to 1/e, deg
+                                    # (issue 13's 10, issue 15's first generalist 5: the
+                                    # errors left are 1-3 deg, mostly a stance flexion bias)
     impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
                                     # the healthy leg must not be made worse)
   observation:
@@ -132,7 +134,8 @@ ppo:                                # stable-baselines3 PPO (same names as its a
   target_kl: null                   # stop an update's epochs above this KL; null: never
   net_arch: [128, 128]              # hidden layer widths (policy and value networks)
   activation: tanh                  # tanh | relu
-  log_std_init: -1.0                # initial log std of the Gaussian policy (std 0.37 of [-1, 1])
+  log_std_init: -2.0                # initial log std of the Gaussian policy (std 0.14 of [-1, 1],
+                                    # 11 / 8 N·m at the hip / knee; -1 before)
   use_sde: false                    # state-dependent exploration (gSDE)
 
 train:                              # step counts are environment steps over all envs

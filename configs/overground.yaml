@@ -12,6 +12,9 @@ env:
     tracking_sigma_deg: 10.0
     impaired_leg_weight: 3.0
 
+ppo:
+  log_std_init: -1.0                # the exploration of this config's results (before issue 15's -2)
+
 train:
   total_timesteps: 1_500_000
 

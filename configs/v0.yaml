@@ -28,6 +28,9 @@ env:
     tracking_sigma_deg: 10.0        # default's)
     impaired_leg_weight: 3.0
 
+ppo:
+  log_std_init: -1.0                # the exploration of v0's results (before issue 15's -2)
+
 train:
   total_timesteps: 1_500_000        # the budget of v0's results
 

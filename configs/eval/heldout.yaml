@@ -30,8 +30,8 @@ conditions:
     description: the specialist's wearer, right leg impaired
     set: {env.impairment.side: right}
   short:
-    description: a shorter wearer (1.60 m)
-    set: {env.wearer.height_m: 1.6}
+    description: a shorter wearer (1.57 m, near the smallest the exoskeleton fits, 1.564 m)
+    set: {env.wearer.height_m: 1.57}
   tall:
     description: a taller wearer (1.76 m, Winter's segments; de Leva's do not fit at 1.76 m)
     set: {env.wearer.height_m: 1.76, env.wearer.table: winter_2009}

@@ -297,6 +297,13 @@ class ObservationConfig(Section):
         "and mass as entered, the links' lengths, the impaired side, the harness, the stride "
         "time set); never the impairment's strengths, spasticity or range; v0: false",
     )
+    history_steps: int = Field(
+        0,
+        ge=0,
+        le=10,
+        description="past control steps whose joint angles, velocities and actions are also "
+        "shown (the history part), newest first; 0: none",
+    )
 
     @model_validator(mode="after")
     def _positive_lookahead(self) -> ObservationConfig:

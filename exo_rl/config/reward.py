@@ -73,7 +73,7 @@ class RewardConfig(Section):
 
     weights: RewardWeights = RewardWeights()
     tracking_sigma_deg: float = Field(
-        5.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+        3.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
     impaired_leg_weight: float = Field(
         2.0,

@@ -111,11 +111,11 @@ class PPOConfig(Section):
     )
     activation: Literal["tanh", "relu"] = Field("tanh", description="hidden layer activation")
     log_std_init: float = Field(
-        -1.0,
+        -2.0,
         ge=-10.0,
         le=2.0,
         description="initial log standard deviation of the Gaussian policy, in normalised "
-        "action units (actions lie in [-1, 1]; -1 gives a std of 0.37)",
+        "action units (actions lie in [-1, 1]; -2 gives a std of 0.14)",
     )
     use_sde: bool = Field(False, description="state-dependent exploration (gSDE)")
 

@@ -152,6 +152,9 @@ def fill_constants(
     c["obs_fitting"] = layout.slices["fitting"].start if fitted else -1
     c["n_fitting"] = N_FITTING if fitted else 0
     c["fitting"] = fitting_values(cfg, p, gait)
+    remembers = "history" in layout.slices
+    c["obs_history"] = layout.slices["history"].start if remembers else -1
+    c["n_history"] = cfg.observation.history_steps if remembers else 0
 
 
 def fitting_values(cfg: EnvConfig, p: Physics, gait: GaitReference) -> FloatArray:

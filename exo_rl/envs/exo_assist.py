@@ -179,6 +179,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             n_act,
             velocity_clip,
             fitting=self.cfg.observation.fitting,
+            history=self.cfg.observation.history_steps,
         )
         self.observation_space = gym.spaces.Box(self.layout.low, self.layout.high, dtype=np.float32)
         self.observation_structure = dict(self.layout.slices)
@@ -354,7 +355,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
         self._t += self._dt
         self._steps += 1
-        obs = np.empty(self._obs_size, np.float32)
+        obs = self._last_obs.copy()  # observe moves its history on
         terms = self._terms
         status = kernels.observe(
             *(c, gait, clock, self._lookahead, self._obs_low, self._obs_high, self._state),

@@ -148,6 +148,8 @@ CONSTANTS = np.dtype(
         ("obs_fitting", _i8),  # -1: no fitting part (observation.fitting false)
         ("n_fitting", _i8),  # 0 or N_FITTING
         ("fitting", _f8, (N_FITTING,)),  # the fitting's values (observations.FITTING)
+        ("obs_history", _i8),  # -1: no history part (observation.history_steps 0)
+        ("n_history", _i8),  # its blocks (past steps)
     ],
     align=True,
 )
@@ -322,7 +324,7 @@ def first_observation(
     contacts, action = np.zeros(2), np.zeros(N_MOTOR)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     write_observation(
-        p, gait, clock, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, obs
+        p, gait, clock, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, True, obs
     )
 
 
@@ -382,7 +384,8 @@ def observe(
 
     Returns the status: OK, WARNING (a new instability warning; ``detail`` its position in
     ``warning``) or NON_FINITE (then nothing is written), else the observation and
-    ``terms`` are written and the status is JOINT_STOP (``detail`` the joint), COLLAPSE or OK.
+    ``terms`` are written (``obs`` holds the previous observation on entry: its history
+    moves on) and the status is JOINT_STOP (``detail`` the joint), COLLAPSE or OK.
     The step's action becomes the previous action.
     """
     p: Record = constants[0]
@@ -400,7 +403,7 @@ def observe(
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     write_observation(
-        p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, obs
+        p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, False, obs
     )
     _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
     for i in range(p.n_actions):

@@ -43,6 +43,8 @@ FITTING = (
 )
 N_FITTING = len(FITTING)
 FITTING_NAMES = tuple(name for name, _, _ in FITTING)
+# The parts an observation's history remembers of each past step (observation.history_steps).
+HISTORY_PARTS = ("joint_angle_rad", "joint_velocity_rad_s", "previous_action")
 
 
 @dataclass(frozen=True)
@@ -70,9 +72,13 @@ class ObservationLayout:
 
 
 def make_layout(
-    n_lookahead: int, n_actions: int, velocity_clip_rad_s: float, fitting: bool = False
+    n_lookahead: int,
+    n_actions: int,
+    velocity_clip_rad_s: float,
+    fitting: bool = False,
+    history: int = 0,
 ) -> ObservationLayout:
-    """The layout for a given look-ahead count and action size, with or without the fitting.
+    """The layout for a given look-ahead count and action size, fitting and history.
 
     Parts, in order: ``joint_angle_rad`` (6: left hip, knee, ankle, right hip, knee, ankle,
     clinical), ``joint_velocity_rad_s`` (6), ``pelvis_height_m`` (1), ``pelvis_velocity_m_s``
@@ -80,7 +86,10 @@ def make_layout(
     now, then each look-ahead; left hip, left knee, right hip, right knee), ``foot_contact``
     (2: left, right, 0 or 1), ``previous_action`` (n_actions: the clipped action of the step
     that led to this state, 0 after a reset), then with ``fitting`` the part ``fitting``
-    (:data:`FITTING`: the device's settings, fixed over an episode).
+    (:data:`FITTING`: the device's settings, fixed over an episode), then with ``history``
+    k > 0 the part ``history``: k blocks, newest first, block j the ``joint_angle_rad``,
+    ``joint_velocity_rad_s`` and ``previous_action`` of the observation j + 1 steps back (a
+    reset's observation fills every block with its own).
     """
     parts: list[tuple[str, int, float, float]] = [
         ("joint_angle_rad", N_LEG, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
@@ -103,9 +112,41 @@ def make_layout(
         slices["fitting"] = slice(len(low), len(low) + N_FITTING)
         low += [lo for _, lo, _ in FITTING]
         high += [hi for _, _, hi in FITTING]
+    if history:
+        remembered = [slices[name] for name in HISTORY_PARTS]
+        slices["history"] = slice(
+            len(low), len(low) + history * sum(s.stop - s.start for s in remembered)
+        )
+        for _ in range(history):
+            for part in remembered:
+                low += low[part]
+                high += high[part]
     return ObservationLayout(
         slices=slices, low=np.asarray(low, np.float32), high=np.asarray(high, np.float32)
     )
+
+
+@compiled
+def _write_history(p: Record, values: FloatArray, previous: Float32Array, first: bool) -> None:
+    """Fills the history blocks of ``values``: each block one step older than before.
+
+    The newest block takes the remembered parts of ``previous`` (the previous observation),
+    each older one the block before it there; ``first`` (a reset): every block those of
+    ``values`` itself.
+    """
+    block = 2 * N_LEG + p.n_actions
+    start = p.obs_history
+    for k in range(N_LEG):
+        angle, velocity = p.obs_angle + k, p.obs_velocity + k
+        values[start + k] = values[angle] if first else previous[angle]
+        values[start + N_LEG + k] = values[velocity] if first else previous[velocity]
+    for i in range(p.n_actions):
+        action = p.obs_action + i
+        values[start + 2 * N_LEG + i] = values[action] if first else previous[action]
+    for j in range(p.n_history - 1, 0, -1):
+        at = start + j * block
+        for i in range(block):
+            values[at + i] = values[start + i] if first else previous[at - block + i]
 
 
 @compiled
@@ -122,9 +163,13 @@ def write_observation(
     qvel: FloatArray,
     xpos: FloatArray,
     contacts: FloatArray,
+    first: bool,
     obs: Float32Array,
 ) -> None:
     """Writes the observation at time ``t`` into ``obs`` (float32, clipped into [low, high]).
+
+    With a history part, ``obs`` holds the previous observation on entry (unless ``first``):
+    its blocks move one step back and its remembered parts become the newest block.
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
@@ -143,7 +188,8 @@ def write_observation(
         qvel: its qvel.
         xpos: its xpos.
         contacts: the foot contacts (:func:`exo_rl.envs.physics.foot_contacts`).
-        obs: receives the observation.
+        first: a reset's observation: every history block is this observation's own.
+        obs: receives the observation (and holds the previous one on entry).
     """
     values = np.zeros(obs.shape[0])
     for k in range(N_LEG):
@@ -168,5 +214,7 @@ def write_observation(
         values[p.obs_action + i] = action[i]
     for i in range(p.n_fitting):
         values[p.obs_fitting + i] = p.fitting[i]
+    if p.n_history > 0:
+        _write_history(p, values, obs, first)
     for i in range(obs.shape[0]):
         obs[i] = min(max(np.float32(values[i]), low[i]), high[i])

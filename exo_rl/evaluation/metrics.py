@@ -104,10 +104,14 @@ def _joint_metrics(
     in_stance = stance[window]
     error = record.q[window, i, j] - record.q_ref[window, i, j]
     phases = {"swing": tau[~in_stance], "stance": tau[in_stance]}
+    errors = {"swing": error[~in_stance], "stance": error[in_stance]}
     window_s = float(np.count_nonzero(window)) * record.dt_s
     over = np.abs(tau) > record.design_limit_nm[j]
     return {
         "tracking_rmse_deg": math.degrees(rms(error)),
+        # the signed mean error per phase (flexion positive): the part of the RMSE a constant
+        # offset explains (the treadmill's stance flexion bias, README "The generalist")
+        "tracking_bias_deg": {phase: math.degrees(mean(e)) for phase, e in errors.items()},
         "peak_torque_nm": {phase: peak_abs(x) for phase, x in phases.items()},
         "rms_torque_nm": {phase: rms(x) for phase, x in phases.items()},
         "fraction_over_limit": mean(over.astype(np.float64)),

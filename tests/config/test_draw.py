@@ -91,7 +91,7 @@ def test_the_corners_cover_every_end_and_choice():
     corners = corner_envs(base)
     # stature, mass, support and stride: 2 ends each; 2 tables, 1 sex, 2 modes
     assert len(corners) == 2**4 * 2 * 1 * 2
-    assert {c.wearer.height_m for c in corners} == {1.66, 1.74}
+    assert {c.wearer.height_m for c in corners} == {1.6, 1.74}
     assert {c.support.mode for c in corners} == {"treadmill", "overground"}
 
 

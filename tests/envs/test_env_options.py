@@ -56,6 +56,35 @@ def test_randomised_impairment_is_drawn_per_episode_from_the_seed():
         assert (again.physics.impairment.side, again.physics.impairment.knee.strength) == draw
 
 
+def test_the_history_holds_the_past_steps_newest_first():
+    cfg = EnvConfig(support=SUSPENDED, observation={"history_steps": 2})
+    env, plain = ExoAssistEnv(cfg), ExoAssistEnv(EnvConfig(support=SUSPENDED))
+    layout = env.layout
+    remembered = ("joint_angle_rad", "joint_velocity_rad_s", "previous_action")
+
+    def parts(obs):
+        return np.concatenate([layout.part(obs, name) for name in remembered])
+
+    def blocks(obs):
+        return layout.part(obs, "history").reshape(2, -1)
+
+    np.testing.assert_array_equal(blocks(layout.high)[1], parts(layout.high))  # its bounds
+    obs, _ = env.reset(seed=4)
+    shown, _ = plain.reset(seed=4)
+    np.testing.assert_array_equal(blocks(obs), [parts(obs)] * 2)  # a reset fills every block
+    seen = [obs]
+    rng = np.random.default_rng(0)
+    for _ in range(4):
+        action = rng.uniform(-0.3, 0.3, 4).astype(np.float32)
+        obs, *_ = env.step(action)
+        shown, *_ = plain.step(action)
+        np.testing.assert_array_equal(blocks(obs)[0], parts(seen[-1]))
+        np.testing.assert_array_equal(blocks(obs)[1], parts(seen[-2] if len(seen) > 1 else seen[0]))
+        # the rest of the observation is the plain env's, in the same places
+        np.testing.assert_array_equal(obs[: plain.layout.size], shown)
+        seen.append(obs)
+
+
 def test_sb3_vector_env_runs_the_env():
     from stable_baselines3.common.env_util import make_vec_env
 

@@ -31,6 +31,20 @@ def test_contact_pattern_gives_cycles_toe_off_and_the_swing_stance_split():
             assert leg[joint]["rms_torque_nm"]["stance"] == pytest.approx(20.0)
 
 
+def test_the_tracking_bias_is_the_signed_mean_error_of_each_phase():
+    contact = walking_contact()
+    # every joint 2 deg more flexed than its reference in stance, 1 deg less in swing
+    error = np.where(contact[:, :, None] > 0, np.radians(2.0), np.radians(-1.0))
+    record = make_record(contact=contact, q=error * np.ones((1, 1, 3)))
+    for side in ("left", "right"):
+        for joint in ("hip", "knee"):
+            m = episode_metrics(record)["legs"][side][joint]
+            assert m["tracking_bias_deg"]["stance"] == pytest.approx(2.0)
+            assert m["tracking_bias_deg"]["swing"] == pytest.approx(-1.0)
+            # 60 % of the time at 2 deg, 40 % at 1: the RMSE holds both
+            assert m["tracking_rmse_deg"] == pytest.approx(np.sqrt(0.6 * 4 + 0.4 * 1), rel=0.02)
+
+
 def test_scuffs_and_heel_strike_bounces_make_no_gait_events():
     clean = walking_contact()
     noisy = clean.copy()

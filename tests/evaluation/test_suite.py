@@ -31,7 +31,7 @@ conditions:
   centre: {description: the centre, set: {env.impairment.side: left}}
   short_right:
     description: shorter, right leg
-    set: {env.wearer.height_m: 1.6, env.impairment.side: right}
+    set: {env.wearer.height_m: 1.57, env.impairment.side: right}
 """
 
 
@@ -62,8 +62,8 @@ def test_the_criteria_compare_with_the_best_baseline_that_finished():
 def test_a_condition_is_placed_against_the_training_ranges():
     trained = load_run_config(ROOT / "configs" / "base.yaml")
     ranges = training_ranges(trained, ["env.wearer.height_m", "env.impairment.side", "x.y"])
-    assert ranges == {"env.wearer.height_m": (1.66, 1.74), "env.impairment.side": ("left", "right")}
-    assert outside_training(1.6, ranges["env.wearer.height_m"])
+    assert ranges == {"env.wearer.height_m": (1.6, 1.74), "env.impairment.side": ("left", "right")}
+    assert outside_training(1.57, ranges["env.wearer.height_m"])
     assert not outside_training(1.7, ranges["env.wearer.height_m"])
     assert not outside_training("random", ranges["env.impairment.side"])
     assert outside_training([0.05, 0.05], (0.1, 0.5)) and not outside_training(
@@ -89,7 +89,7 @@ def test_the_heldout_suite_is_held_out():
 
 def test_a_bad_condition_is_named_with_its_key(tmp_path):
     path = tmp_path / "bad.yaml"
-    path.write_text(TWO_CONDITIONS.replace("height_m: 1.6,", "height_m: 1.95,"))
+    path.write_text(TWO_CONDITIONS.replace("height_m: 1.57,", "height_m: 1.95,"))
     with pytest.raises(ConfigError, match=r"conditions\.short_right\.set\.env\.wearer\.height_m"):
         load_suite(path, SMOKE)
     path.write_text(TWO_CONDITIONS.replace("episodes: 2", "episodes: 0"))
@@ -119,12 +119,12 @@ def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_pa
     sides = sides["counts"]
     assert sides == {"left": 2}
     short = metrics["conditions"]["short_right"]
-    assert short["training_ranges"]["env.wearer.height_m"] == [1.66, 1.74]
+    assert short["training_ranges"]["env.wearer.height_m"] == [1.6, 1.74]
     short_zero = condition("short_right")["policies"]["zero"]["aggregate"]
     assert short_zero["episode"]["impaired_side"]["counts"] == {"right": 2}
     report = (out / "report.md").read_text()
     assert "## Worst case over the conditions" in report and "figures/suite_ratios.png" in report
-    assert "| short_right | wearer.height_m | 1.6 | [1.66, 1.74] | OUTSIDE |" in report.replace(
+    assert "| short_right | wearer.height_m | 1.57 | [1.6, 1.74] | OUTSIDE |" in report.replace(
         "\\[", "["
     ).replace("\\]", "]")
     assert (out / "conditions" / "short_right" / "report.md").is_file()
