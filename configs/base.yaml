@@ -116,6 +116,8 @@ env:
     velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s
     fitting: true                   # show the device's fitting settings (stature, mass, links,
                                     # impaired side, harness, stride time; never the impairment)
+    history_steps: 0                # past policy steps also shown (joint angles, velocities,
+                                    # actions), newest first; 0: none
   termination:
     joint_stop_tolerance_deg: 10.0  # this far beyond a mechanical stop ends the episode, deg
     collapse_height_fraction: 0.6   # pelvis below this fraction of standing hip height: collapse
