@@ -2,7 +2,7 @@ name: default
 env:
   version: 1
   wearer:
-    height_m: [1.66, 1.74]
+    height_m: [1.6, 1.74]
     mass_kg: [55.0, 85.0]
     bmi_kg_m2: null
     sex: male
@@ -82,7 +82,7 @@ env:
       design_limit_l2: -1.0
       effort_l2: -0.05
       action_rate_l2: -0.05
-    tracking_sigma_deg: 5.0
+    tracking_sigma_deg: 3.0
     impaired_leg_weight: 2.0
   observation:
     lookahead_s: [0.05, 0.1, 0.2]
@@ -105,7 +105,7 @@ ppo:
   target_kl: null
   net_arch: [128, 128]
   activation: tanh
-  log_std_init: -1.0
+  log_std_init: -2.0
   use_sde: false
 train:
   total_timesteps: 3000000
