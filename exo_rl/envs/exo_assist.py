@@ -355,12 +355,13 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
         self._t += self._dt
         self._steps += 1
-        obs = self._last_obs.copy()  # observe moves its history on
+        obs = np.empty(self._obs_size, np.float32)
         terms = self._terms
         status = kernels.observe(
             *(c, gait, clock, self._lookahead, self._obs_low, self._obs_high, self._state),
             self._t,
             *self._observe_data,
+            self._last_obs,
             obs,
             terms,
         )

@@ -324,7 +324,7 @@ def first_observation(
     contacts, action = np.zeros(2), np.zeros(N_MOTOR)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     write_observation(
-        p, gait, clock, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, True, obs
+        p, gait, clock, lookahead, low, high, action, t, qpos, qvel, xpos, contacts, obs, True, obs
     )
 
 
@@ -377,6 +377,7 @@ def observe(
     sensordata: FloatArray,
     actuator_force: FloatArray,
     warning_number: IntArray,
+    previous: Float32Array,
     obs: Float32Array,
     terms: FloatArray,
 ) -> int:
@@ -384,8 +385,8 @@ def observe(
 
     Returns the status: OK, WARNING (a new instability warning; ``detail`` its position in
     ``warning``) or NON_FINITE (then nothing is written), else the observation and
-    ``terms`` are written (``obs`` holds the previous observation on entry: its history
-    moves on) and the status is JOINT_STOP (``detail`` the joint), COLLAPSE or OK.
+    ``terms`` are written (``previous``, the step's last observation, moves the history on)
+    and the status is JOINT_STOP (``detail`` the joint), COLLAPSE or OK.
     The step's action becomes the previous action.
     """
     p: Record = constants[0]
@@ -403,7 +404,21 @@ def observe(
     contacts = np.zeros(2)
     foot_contacts(sensordata, p.foot_floor_sensor, contacts)
     write_observation(
-        p, gait, clock, lookahead, low, high, s.action, t, qpos, qvel, xpos, contacts, False, obs
+        p,
+        gait,
+        clock,
+        lookahead,
+        low,
+        high,
+        s.action,
+        t,
+        qpos,
+        qvel,
+        xpos,
+        contacts,
+        previous,
+        False,
+        obs,
     )
     _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
     for i in range(p.n_actions):

@@ -163,13 +163,14 @@ def write_observation(
     qvel: FloatArray,
     xpos: FloatArray,
     contacts: FloatArray,
+    previous: Float32Array,
     first: bool,
     obs: Float32Array,
 ) -> None:
     """Writes the observation at time ``t`` into ``obs`` (float32, clipped into [low, high]).
 
-    With a history part, ``obs`` holds the previous observation on entry (unless ``first``):
-    its blocks move one step back and its remembered parts become the newest block.
+    With a history part, ``previous``'s blocks move one step back and its remembered parts
+    become the newest block (unless ``first``).
 
     Args:
         p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
@@ -188,8 +189,10 @@ def write_observation(
         qvel: its qvel.
         xpos: its xpos.
         contacts: the foot contacts (:func:`exo_rl.envs.physics.foot_contacts`).
+        previous: the previous observation (read for the history only; not read if
+            ``first``).
         first: a reset's observation: every history block is this observation's own.
-        obs: receives the observation (and holds the previous one on entry).
+        obs: receives the observation.
     """
     values = np.zeros(obs.shape[0])
     for k in range(N_LEG):
@@ -215,6 +218,6 @@ def write_observation(
     for i in range(p.n_fitting):
         values[p.obs_fitting + i] = p.fitting[i]
     if p.n_history > 0:
-        _write_history(p, values, obs, first)
+        _write_history(p, values, previous, first)
     for i in range(obs.shape[0]):
         obs[i] = min(max(np.float32(values[i]), low[i]), high[i])
