@@ -154,6 +154,9 @@ train:                              # step counts are environment steps over all
   eval_every_steps: 100_000         # evaluate during training every this many steps
   eval_episodes: 4                  # episodes per evaluation during training
   residual: true                    # true: the action adds to the Lagrange feedforward
+  mirror: true                      # true: every episode shown as if the right leg were the
+                                    # impaired one (legs swapped, phase half a cycle on; one
+                                    # mapping for both sides); needs observation.fitting
   update_threads: null              # torch threads of the gradient phase; null: the cores
                                     # available (collection runs torch on one thread)
   progress_bar: true                # progress bar while training

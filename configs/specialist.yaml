@@ -24,3 +24,6 @@ env:
     body_weight_support: 0.3
   gait:
     stride_time_s: null
+
+train:
+  mirror: false                     # one side only: the mirrored view would only relabel it

@@ -163,6 +163,13 @@ class TrainConfig(Section):
         description="True: the policy's action adds to the Lagrange feedforward baseline "
         "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
     )
+    mirror: bool = Field(
+        False,
+        description="True: the policy sees every episode as if the right leg were the impaired "
+        "one (a left-impaired episode with its legs swapped and its phase half a cycle on; "
+        "exo_rl.training.mirror), so that one mapping serves both sides; needs "
+        "env.observation.fitting (the side is read from it)",
+    )
     update_threads: Count | None = Field(
         None,
         ge=1,
@@ -358,6 +365,11 @@ class RunConfig(Section):
             return [
                 f"train.n_envs ({n_envs}) must be <= {_MAX_PROCESSES} with train.vec_env "
                 "'subproc' (one process each, a few hundred MB apiece)"
+            ]
+        if self.train.mirror and not self.env.observation.fitting:
+            return [
+                "train.mirror needs env.observation.fitting: true (the mirrored view reads the "
+                "impaired side from the observation)"
             ]
         if rollout % batch:
             return [

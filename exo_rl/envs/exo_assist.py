@@ -74,7 +74,6 @@ Version History:
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
@@ -91,11 +90,11 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs import kernels
 from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
-from exo_rl.envs.observations import make_layout
+from exo_rl.envs.observations import layout_for
 from exo_rl.envs.rendering import backend_help
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.envs.wearers import BaseTorque, WearerModels
-from exo_rl.names import JOINTS, MOTORISED_JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
+from exo_rl.names import JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 
 RENDER_WIDTH, RENDER_HEIGHT = 640, 480  # pixels of rendered frames
@@ -169,18 +168,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         # each episode's.
         centre = centre_env(self.cfg)
         self._use(centre, sample_impairment(self.cfg.impairment, np.random.default_rng(0)))
-        n_legs = len(SIDES) if self.cfg.exo.actuated == "both" else 1
-        n_act = n_legs * len(MOTORISED_JOINTS)
+        self.layout = layout_for(self.cfg)
+        n_act = self.layout.size_of("previous_action")
         self.action_space = gym.spaces.Box(-ACTION_BOUND, ACTION_BOUND, (n_act,), np.float32)
         self._action_shape = (n_act,)
-        velocity_clip = math.radians(self.cfg.observation.velocity_clip_deg_s)
-        self.layout = make_layout(
-            len(self.cfg.observation.lookahead_s),
-            n_act,
-            velocity_clip,
-            fitting=self.cfg.observation.fitting,
-            history=self.cfg.observation.history_steps,
-        )
         self.observation_space = gym.spaces.Box(self.layout.low, self.layout.high, dtype=np.float32)
         self.observation_structure = dict(self.layout.slices)
         self._lookahead = np.asarray(self.cfg.observation.lookahead_s, dtype=np.float64)

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.config.env import EnvConfig
 from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.reference import gait_time, wearer_reference
-from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
+from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR, actuated_motors
 
 FloatArray = NDArray[np.float64]
 Float32Array = NDArray[np.float32]
@@ -69,6 +70,23 @@ class ObservationLayout:
     def part(self, obs: NDArray[np.floating], name: str) -> NDArray[np.floating]:
         """The part ``name`` of one observation (or of a batch, last axis)."""
         return obs[..., self.slices[name]]
+
+    def size_of(self, name: str) -> int:
+        """How many entries the part ``name`` has."""
+        part = self.slices[name]
+        return int(part.stop - part.start)
+
+
+def layout_for(cfg: EnvConfig) -> ObservationLayout:
+    """The layout of the observation of an env of ``cfg`` (its actions: the motors driven)."""
+    obs = cfg.observation
+    return make_layout(
+        len(obs.lookahead_s),
+        len(actuated_motors(cfg.exo.actuated, "left")),
+        math.radians(obs.velocity_clip_deg_s),
+        fitting=obs.fitting,
+        history=obs.history_steps,
+    )
 
 
 def make_layout(

@@ -15,6 +15,7 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import LagrangeFeedforward
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.training.mirror import Mirror
 from exo_rl.training.residual import feedforward_for, with_feedforward
 from exo_rl.training.run_folder import (
     CONFIG_FILE,
@@ -31,12 +32,17 @@ from exo_rl.training.run_folder import (
 class TrainedPolicy:
     """A saved PPO agent with its normalisation statistics, as a predictor.
 
-    Observations are normalised with the saved statistics (frozen); with a residual run the
-    Lagrange feedforward is added to the agent's action, as in training.
+    Observations are seen through the run's mirrored view if it has one, then normalised with
+    the saved statistics (frozen); the action's legs are swapped back where mirrored, and with
+    a residual run the Lagrange feedforward is added to it, as in training.
     """
 
     def __init__(
-        self, agent: PPO, stats: VecNormalize | None, feedforward: LagrangeFeedforward | None
+        self,
+        agent: PPO,
+        stats: VecNormalize | None,
+        feedforward: LagrangeFeedforward | None,
+        mirror: Mirror | None = None,
     ) -> None:
         """Wraps an agent.
 
@@ -44,8 +50,10 @@ class TrainedPolicy:
             agent: the PPO agent.
             stats: its normalisation statistics (None: observations as they are).
             feedforward: the feedforward its action adds to (None: the agent's action alone).
+            mirror: the mirrored view it was trained through (None: none).
         """
         self.agent, self.stats, self.feedforward = agent, stats, feedforward
+        self.mirror = mirror
 
     def predict(
         self,
@@ -56,11 +64,13 @@ class TrainedPolicy:
     ) -> tuple[NDArray[np.float32], Any]:
         """The agent's action for raw (unnormalised) observations."""
         obs = np.asarray(observation, dtype=np.float32)
-        seen = (
-            obs if self.stats is None or not self.stats.norm_obs else self.stats.normalize_obs(obs)
-        )
+        seen: NDArray[Any] = obs if self.mirror is None else self.mirror.observations(obs)
+        if self.stats is not None and self.stats.norm_obs:
+            seen = np.asarray(self.stats.normalize_obs(seen))
         action, state = self.agent.predict(seen, state, episode_start, deterministic)
         action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
+        if self.mirror is not None:
+            action = self.mirror.actions(action, obs)
         if self.feedforward is not None:
             action = with_feedforward(action, self.feedforward, obs)
         return action, state
@@ -155,4 +165,5 @@ def load_policy(
     stats = load_stats(stats_path, DummyVecEnv([lambda: env]), remedy)
     stats.training, stats.norm_reward = False, False
     feedforward = feedforward_for(run, env) if run.train.residual else None
-    return LoadedPolicy(TrainedPolicy(agent, stats, feedforward), run, used, note)
+    mirror = Mirror.for_env(target) if run.train.mirror else None
+    return LoadedPolicy(TrainedPolicy(agent, stats, feedforward, mirror), run, used, note)

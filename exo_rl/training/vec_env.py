@@ -1,7 +1,8 @@
 """The vectorised envs of a run and their normalisation statistics (``VecNormalize``).
 
 Each env is ``run.env``, its action a residual on the Lagrange feedforward if configured
-(:func:`exo_rl.training.residual.base_torque_for`), monitored (SB3 ``Monitor``).
+(:func:`exo_rl.training.residual.base_torque_for`), monitored (SB3 ``Monitor``); with
+``train.mirror`` the envs are seen through the mirrored view (:mod:`exo_rl.training.mirror`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.wearers import BaseTorque
+from exo_rl.training.mirror import Mirror, MirroredVecEnv
 from exo_rl.training.residual import base_torque_for
 from exo_rl.training.threaded_vec_env import ThreadedVecEnv
 
@@ -71,6 +73,8 @@ def vec_env_for(
     fns = [_env_factory(run, base, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
     venv = _VEC_ENVS[run.train.vec_env](fns, run)
     venv.seed(seed)
+    if run.train.mirror:
+        return MirroredVecEnv(venv, Mirror.for_env(run.env))
     return venv
 
 
