@@ -75,6 +75,14 @@ class RewardConfig(Section):
     tracking_sigma_deg: float = Field(
         3.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
+    limit_headroom: float = Field(
+        0.0,
+        ge=0.0,
+        le=0.5,
+        description="fraction of each design limit kept free: the limit terms count the "
+        "torque above (1 - headroom) x the limit, so that a wearer heavier or faster than "
+        "those trained on still stays within the limits themselves",
+    )
     impaired_leg_weight: float = Field(
         2.0,
         ge=0.0,

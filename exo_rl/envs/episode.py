@@ -138,6 +138,8 @@ def fill_constants(
     c["joint_weight_sum"] = float(np.sum(joint_weight))
     c["sigma_sq"] = cfg.reward.tracking_sigma_rad**2
     c["design_limit"][: len(motor_of_action)] = limit[motor_of_action]
+    penalised = limit * (1.0 - cfg.reward.limit_headroom)
+    c["penalty_limit"][: len(motor_of_action)] = penalised[motor_of_action]
     c["peak_torque"][: len(motor_of_action)] = peak[motor_of_action]
     c["term_weight"] = cfg.reward.term_weights()
     c["stop_lo"], c["stop_hi"] = (lo - tol).ravel(), (hi + tol).ravel()

@@ -130,6 +130,7 @@ CONSTANTS = np.dtype(
         ("joint_weight_sum", _f8),
         ("sigma_sq", _f8),
         ("design_limit", _f8, (N_MOTOR,)),
+        ("penalty_limit", _f8, (N_MOTOR,)),  # the limit terms' threshold (less the headroom)
         ("peak_torque", _f8, (N_MOTOR,)),
         ("term_weight", _f8, (N_TERMS,)),
         # Termination.
@@ -353,8 +354,8 @@ def _reward(
     for i in range(n):
         torque[i] = terms[TORQUE + p.motor_of_action[i]]
     terms[RAW] = tracking_exp(q, q_ref, p.joint_weight, p.joint_weight_sum, p.sigma_sq)
-    terms[RAW + 1] = design_limit_l1(torque, p.design_limit[:n])
-    terms[RAW + 2] = design_limit_l2(torque, p.design_limit[:n])
+    terms[RAW + 1] = design_limit_l1(torque, p.penalty_limit[:n])
+    terms[RAW + 2] = design_limit_l2(torque, p.penalty_limit[:n])
     terms[RAW + 3] = effort_l2(torque, p.peak_torque[:n])
     terms[RAW + 4] = action_rate_l2(s.action[:n], s.previous_action[:n])
     raw, weighted = terms[RAW : RAW + N_TERMS], terms[WEIGHTED : WEIGHTED + N_TERMS]

@@ -61,7 +61,8 @@ def design_limit_l1(torque: FloatArray, design_limit: FloatArray) -> float:
 
     Args:
         torque: torque each motor delivers, N·m, shape (k,).
-        design_limit: their design limits (60 / 40 N·m by default), N·m, shape (k,).
+        design_limit: the torques above which it counts, N·m, shape (k,): the design limits
+            (60 / 40 N·m by default) less the reward's ``limit_headroom``.
     """
     total = 0.0
     for i in range(torque.shape[0]):
@@ -75,7 +76,7 @@ def design_limit_l2(torque: FloatArray, design_limit: FloatArray) -> float:
 
     Args:
         torque: torque each motor delivers, N·m, shape (k,).
-        design_limit: their design limits, N·m, shape (k,).
+        design_limit: the torques above which it counts (as in :func:`design_limit_l1`), N·m.
     """
     total = 0.0
     for i in range(torque.shape[0]):

@@ -25,6 +25,22 @@ def test_torque_rate_limit_slews_the_motor_command():
     assert oracles.exo_torques(env.physics)[0, 0] == pytest.approx(rate * cfg.sim.control_dt_s)
 
 
+@pytest.mark.parametrize("headroom", [0.0, 0.2])
+def test_the_limit_terms_count_the_torque_above_the_limit_less_its_headroom(headroom):
+    # 56 N·m at the left hip: within its 60 N·m design limit, above 48 N·m (20 % headroom).
+    cfg = EnvConfig(support=SUSPENDED, reward={"limit_headroom": headroom})
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.7, 0.0, 0.0, 0.0], np.float32))
+    hip = info["exo_torque_nm"][0]
+    assert hip == pytest.approx(56.0)
+    threshold = (1.0 - headroom) * cfg.exo.hip_design_limit_nm
+    excess = max(0.0, hip - threshold) / threshold
+    assert info["raw_design_limit_l1"] == pytest.approx(excess)
+    assert info["raw_design_limit_l2"] == pytest.approx(excess**2)
+    assert (info["raw_design_limit_l1"] > 0.0) == (headroom > 0.0)
+
+
 def test_impaired_leg_only_drives_two_motors_on_the_impaired_side():
     cfg = EnvConfig(support=SUSPENDED, exo={"actuated": "impaired"}, impairment={"side": "right"})
     env = ExoAssistEnv(cfg)
