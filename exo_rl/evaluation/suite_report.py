@@ -118,17 +118,19 @@ class Verdict:
     Attributes:
         impaired_ratio: joint -> impaired RMSE / best baseline's (NaN: no baseline finished).
         healthy_ratio: joint -> healthy RMSE / no assistance's (NaN: no such baseline).
-        passed: every criterion holds.
+        passed: every criterion holds; None where they cannot be judged (the condition
+            evaluated no baseline, or not no assistance: the ratios have no reference).
     """
 
     impaired_ratio: dict[str, float]
     healthy_ratio: dict[str, float]
-    passed: bool
+    passed: bool | None
 
 
 def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict[str, Verdict]:
     """Each policy of one condition against :data:`CRITERIA` (baselines judged too)."""
     finished = [b for b in baselines if b in means and means[b].failures == 0]
+    judgeable = NO_ASSISTANCE in means and any(b in means for b in baselines)
     out = {}
     for name, m in means.items():
         impaired: dict[str, float] = {}
@@ -140,13 +142,13 @@ def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict
             zero = means.get(NO_ASSISTANCE)
             ref = zero.rmse_deg["healthy", joint] if zero and zero.failures == 0 else math.nan
             healthy[joint] = m.rmse_deg["healthy", joint] / ref if ref > 0 else math.nan
-        passed = (
+        passed = judgeable and (
             all(not r > IMPAIRED_RATIO for r in impaired.values())
             and all(not r > HEALTHY_RATIO for r in healthy.values())
             and m.over_limit_percent == 0.0
             and m.failures == 0
         )
-        out[name] = Verdict(impaired, healthy, passed)
+        out[name] = Verdict(impaired, healthy, passed if judgeable else None)
     return out
 
 
@@ -197,7 +199,9 @@ def summary_table(
         failures = sum(means[c][p].failures for c in conds)
         episodes = sum(means[c][p].episodes for c in conds)
         cells.append(f"{failures}/{episodes}")
-        cells.append(f"{sum(judged[c][p].passed for c in conds)}/{len(conds)}")
+        verdicts_of = [judged[c][p].passed for c in conds]
+        judged_conds = [v for v in verdicts_of if v is not None]
+        cells.append(f"{sum(judged_conds)}/{len(judged_conds)}" if judged_conds else "–")
         rows.append(cells)
     header = (
         "policy",
@@ -256,6 +260,7 @@ def _condition_blocks(
     judged: Mapping[str, Verdict],
 ) -> list[Block]:
     passed = [p for p, v in judged.items() if v.passed]
+    unjudged = all(v.passed is None for v in judged.values())
     ratios = "; ".join(
         f"{p}: impaired {'/'.join(_ratio(v.impaired_ratio[j]) for j in MOTORISED_JOINTS)}, "
         f"healthy {'/'.join(_ratio(v.healthy_ratio[j]) for j in MOTORISED_JOINTS)}"
@@ -266,7 +271,8 @@ def _condition_blocks(
         comparison_table(episodes),
         Paragraph(
             f"Ratios (hip/knee): {ratios}. Meets the criteria: "
-            f"{', '.join(passed) if passed else 'none'}. Full report: "
+            f"{'not judged (no baseline evaluated)' if unjudged else ', '.join(passed) or 'none'}."
+            f" Full report: "
             f"conditions/{condition.name}/report.md.",
             note=True,
         ),

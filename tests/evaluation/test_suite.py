@@ -11,7 +11,7 @@ from conftest import run_script
 
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.evaluation.suite import load_suite, outside_training, training_ranges
-from exo_rl.evaluation.suite_report import PolicyMeans, verdicts
+from exo_rl.evaluation.suite_report import PolicyMeans, summary_table, verdicts
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"
@@ -57,6 +57,13 @@ def test_the_criteria_compare_with_the_best_baseline_that_finished():
     assert not over["PPO"].passed  # any time over the design limits fails
     lone = verdicts({"PPO": _means((1.0, 2.0), (2.0, 4.0))}, [])
     assert math.isnan(lone["PPO"].impaired_ratio["hip"])
+    assert lone["PPO"].passed is None  # no baseline evaluated: not judged, not a pass
+    lone_means = {"centre": {"PPO": _means((1.0, 2.0), (2.0, 4.0))}}
+    assert summary_table(lone_means, {"centre": lone}).rows[0][-1].text == "–"
+    judged_means = {"centre": means}
+    assert summary_table(judged_means, {"centre": judged}).rows[0][-1].text == "1/1"
+    fallen_only = verdicts({"PPO": means["PPO"], "zero": means["fallen"]}, ["zero"])
+    assert fallen_only["PPO"].passed  # evaluated, and fell: finishing is what beats it
 
 
 def test_a_condition_is_placed_against_the_training_ranges():

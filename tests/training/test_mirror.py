@@ -17,9 +17,7 @@ EXACT = ["env.gait.stride_time_cv=0", "env.gait.amplitude_cv=0", "env.observatio
 
 
 def _env(side, *sets):
-    run = load_run_config(
-        "configs/specialist.yaml", [*EXACT, f"env.impairment.side={side}", *sets]
-    )
+    run = load_run_config("configs/specialist.yaml", [*EXACT, f"env.impairment.side={side}", *sets])
     return ExoAssistEnv(run.env)
 
 
