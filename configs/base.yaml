@@ -111,6 +111,10 @@ env:
                                     # errors left are 1-3 deg, mostly a stance flexion bias)
     impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
                                     # the healthy leg must not be made worse)
+    limit_headroom: 0.1             # fraction of each design limit kept free: the limit terms
+                                    # count the torque above 0.9 x 60 / 40 N·m, so that heavier
+                                    # and faster wearers than those trained on stay within the
+                                    # limits themselves (0 before: 4.6 % over on a 95 kg wearer)
   observation:
     lookahead_s: [0.05, 0.1, 0.2]   # times ahead at which the reference is also shown, s
     velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s

@@ -11,6 +11,7 @@ env:
   reward:                           # results in the README (issue 13), before the generalist
     tracking_sigma_deg: 10.0
     impaired_leg_weight: 3.0
+    limit_headroom: 0.0             # penalised from the limits themselves
 
 ppo:
   log_std_init: -1.0                # the exploration of this config's results (before issue 15's -2)

@@ -27,6 +27,7 @@ env:
   reward:                           # the reward of v0's results (issue 15 sharpened the
     tracking_sigma_deg: 10.0        # default's)
     impaired_leg_weight: 3.0
+    limit_headroom: 0.0             # penalised from the limits themselves
 
 ppo:
   log_std_init: -1.0                # the exploration of v0's results (before issue 15's -2)

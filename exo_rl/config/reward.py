@@ -76,7 +76,7 @@ class RewardConfig(Section):
         3.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
     limit_headroom: float = Field(
-        0.0,
+        0.1,
         ge=0.0,
         le=0.5,
         description="fraction of each design limit kept free: the limit terms count the "

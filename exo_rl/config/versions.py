@@ -35,6 +35,7 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("gait", "stride_time_cv"): 0.0,
         ("gait", "amplitude_cv"): 0.0,
         ("observation", "fitting"): False,
+        ("reward", "limit_headroom"): 0.0,
     },
     1: {},
 }
@@ -52,9 +53,14 @@ VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
     1: (),
 }
 # Keys a version gained after run folders of it had been saved (v1 changed while issue 13 was
-# open: the soft heel), with the value those folders ran with: a saved config of that version
+# open: the soft heel; issue 15 added the fitting and the limits' headroom), with the value
+# those folders ran with: a saved config of that version
 # that lacks the key takes it (exo_rl.training.run_folder.saved_config).
 ADDED_LATER: dict[EnvVersion, dict[tuple[str, str], object]] = {
     0: {},
-    1: {("sim", "heel_time_constant_s"): None, ("observation", "fitting"): False},
+    1: {
+        ("sim", "heel_time_constant_s"): None,
+        ("observation", "fitting"): False,
+        ("reward", "limit_headroom"): 0.0,
+    },
 }
