@@ -83,11 +83,13 @@ env:
       effort_l2: -0.05
       action_rate_l2: -0.05
     tracking_sigma_deg: 3.0
+    limit_headroom: 0.1
     impaired_leg_weight: 2.0
   observation:
     lookahead_s: [0.05, 0.1, 0.2]
     velocity_clip_deg_s: 1500.0
     fitting: true
+    history_steps: 0
   termination:
     joint_stop_tolerance_deg: 10.0
     collapse_height_fraction: 0.6
@@ -119,6 +121,7 @@ train:
   eval_every_steps: 100000
   eval_episodes: 4
   residual: true
+  mirror: true
   update_threads: null
   progress_bar: true
 baselines:

@@ -240,7 +240,9 @@ def _reward_by_definition(env, motors, action, previous_action):
         joint_weights=weights.ravel(),
         tracking_sigma_rad=cfg.reward.tracking_sigma_rad,
         exo_torque_nm=oracles.exo_torques(p).ravel()[motors],
-        design_limit_nm=np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * 2)[motors],
+        # the limit terms count from the design limits less the reward's headroom
+        design_limit_nm=(1.0 - cfg.reward.limit_headroom)
+        * np.array([exo.hip_design_limit_nm, exo.knee_design_limit_nm] * 2)[motors],
         peak_torque_nm=np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * 2)[motors],
         action=action,
         previous_action=previous_action,

@@ -33,7 +33,11 @@ WORKERS = "ThreadedVecEnv-"  # the worker threads' names start so
 
 
 def _pair(sets, n_envs, n_threads, seed=3):
-    """A DummyVecEnv and a ThreadedVecEnv of vec_env_for, same seeds (smoke.yaml + sets)."""
+    """A DummyVecEnv and a ThreadedVecEnv of vec_env_for, same seeds (smoke.yaml + sets).
+
+    Unmirrored (the mirrored view wraps either; tests/training/test_mirror.py tests it).
+    """
+    sets = (*sets, "train.mirror=false")
     dummy = vec_env_for(load_run_config(SMOKE, [*sets, "train.vec_env=dummy"]), n_envs, seed)
     run = load_run_config(
         SMOKE, [*sets, "train.vec_env=threads", f"train.vec_env_threads={n_threads}"]
