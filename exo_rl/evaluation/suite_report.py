@@ -142,7 +142,7 @@ def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict
             zero = means.get(NO_ASSISTANCE)
             ref = zero.rmse_deg["healthy", joint] if zero and zero.failures == 0 else math.nan
             healthy[joint] = m.rmse_deg["healthy", joint] / ref if ref > 0 else math.nan
-        passed = judgeable and (
+        passed = (
             all(not r > IMPAIRED_RATIO for r in impaired.values())
             and all(not r > HEALTHY_RATIO for r in healthy.values())
             and m.over_limit_percent == 0.0

@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 
 from exo_rl.config.env import EnvConfig
 from exo_rl.envs.observations import FITTING_NAMES, HISTORY_PARTS, ObservationLayout, layout_for
-from exo_rl.names import MOTORISED_JOINTS, N_LEG, N_MOTOR
+from exo_rl.names import MOTORISED_JOINTS, N_MOTOR
 
 IntArray = NDArray[np.intp]
 Float32Array = NDArray[np.float32]
@@ -63,8 +63,8 @@ class Mirror:
     action_permutation: IntArray
 
     @classmethod
-    def for_layout(cls, layout: ObservationLayout, n_actions: int) -> Mirror:
-        """The mirror of ``layout`` for ``n_actions`` actions (4: both legs; 2: one leg).
+    def for_layout(cls, layout: ObservationLayout) -> Mirror:
+        """The mirror of ``layout`` (its actions: both legs' four motors, or one leg's two).
 
         Raises:
             ValueError: a layout without the ``fitting`` part (the side is read from it).
@@ -74,43 +74,40 @@ class Mirror:
                 "the mirrored view reads the impaired side from the observation's fitting part "
                 "(env.observation.fitting: true)"
             )
+        n_actions = layout.size_of("previous_action")
         if n_actions not in (N_MOTOR, len(MOTORISED_JOINTS)):
             raise ValueError(f"actions must drive {N_MOTOR} or 2 motors, got {n_actions}")
+        # The parts whose halves are the two legs (one leg's actions are the impaired leg's).
+        per_leg = {*_LEG_HALVES, *(("previous_action",) if n_actions == N_MOTOR else ())}
         index = np.arange(layout.size)
         sign = np.ones(layout.size, np.float32)
-        both_legs = n_actions == N_MOTOR
-        leg_parts = [*_LEG_HALVES, *(("previous_action",) if both_legs else ())]
-        for name in leg_parts:
+        for name in per_leg:
             part = layout.slices[name]
-            _swap_halves(index, part.start, part.stop - part.start)
+            _swap_halves(index, part.start, layout.size_of(name))
         reference = layout.slices["reference_angle_rad"]
         for start in range(reference.start, reference.stop, N_MOTOR):
             _swap_halves(index, start, N_MOTOR)
-        phase = layout.slices["gait_phase_sin_cos"]
-        sign[phase] = -1.0
+        sign[layout.slices["gait_phase_sin_cos"]] = -1.0
         if "history" in layout.slices:
-            sizes = {"joint_angle_rad": N_LEG, "joint_velocity_rad_s": N_LEG}
-            sizes["previous_action"] = n_actions
             history = layout.slices["history"]
-            block = sum(sizes[name] for name in HISTORY_PARTS)
+            block = sum(layout.size_of(name) for name in HISTORY_PARTS)
             for start in range(history.start, history.stop, block):
-                at = start
+                offset = start
                 for name in HISTORY_PARTS:
-                    if name != "previous_action" or both_legs:
-                        _swap_halves(index, at, sizes[name])
-                    at += sizes[name]
+                    if name in per_leg:
+                        _swap_halves(index, offset, layout.size_of(name))
+                    offset += layout.size_of(name)
         side = layout.slices["fitting"].start + FITTING_NAMES.index("impaired_side_left")
         sign[side] = -1.0
         actions = np.arange(n_actions)
-        if both_legs:
+        if "previous_action" in per_leg:
             _swap_halves(actions, 0, n_actions)
         return cls(index, sign, side, actions)
 
     @classmethod
     def for_env(cls, cfg: EnvConfig) -> Mirror:
         """The mirror of the observation and actions of an env of ``cfg``."""
-        layout = layout_for(cfg)
-        return cls.for_layout(layout, layout.size_of("previous_action"))
+        return cls.for_layout(layout_for(cfg))
 
     def _left(self, obs: NDArray[Any]) -> NDArray[np.bool_]:
         return np.asarray(obs[..., self.side] > 0.0)

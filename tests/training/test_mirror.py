@@ -8,6 +8,7 @@ from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.mirror import Mirror, MirroredVecEnv
 from exo_rl.training.policy import load_policy
+from exo_rl.training.residual import with_feedforward
 from exo_rl.training.trainer import train
 
 # One wearer walking without stride-to-stride variability (its draws would differ between
@@ -96,10 +97,8 @@ def test_a_mirrored_run_trains_and_its_saved_policy_acts_through_the_mirror(tmp_
     action, _ = policy.predict(obs, deterministic=True)
     seen = policy.stats.normalize_obs(policy.mirror.observations(obs))
     agent_action, _ = policy.agent.predict(seen, deterministic=True)
+    assert policy.feedforward is not None  # smoke.yaml's run is a residual one
     expected = policy.mirror.actions(np.clip(agent_action, -1, 1), obs)
-    if policy.feedforward is not None:
-        from exo_rl.training.residual import with_feedforward
-
-        expected = with_feedforward(expected, policy.feedforward, obs)
+    expected = with_feedforward(expected, policy.feedforward, obs)
     np.testing.assert_allclose(action, expected, atol=1e-6)
     assert not np.allclose(agent_action, policy.mirror.actions(agent_action, obs))
