@@ -8,7 +8,7 @@ Prints:
    what the machine gives two threads (``mj_step`` alone on two threads against one).
 2. **PPO steps/s** over ``--ppo-steps`` steps (collection and gradient phases, no evaluation
    or checkpoint falls inside), at equal SB3 settings (the old settings below):
-   bare stable-baselines3 PPO on ``exo_rl/ExoAssist-v1`` (``DummyVecEnv``, ``VecNormalize``,
+   bare stable-baselines3 PPO on the latest env (``ENV_ID``) (``DummyVecEnv``, ``VecNormalize``,
    no residual, torch's own threads), the project's pipeline (:func:`exo_rl.training.trainer.
    train`, ``train.py``'s code path, with its residual, callbacks, logs and progress bar) on
    the same vector class, the pipeline with the new defaults, and bare SB3 PPO on
@@ -186,7 +186,7 @@ def _ppo(run: RunConfig, venv: Any) -> PPO:
 def bare_sb3_rate(run: RunConfig, steps: int, walker: bool = False) -> float:
     """PPO steps/s of stable-baselines3 alone (DummyVecEnv, VecNormalize) at ``run.ppo``.
 
-    On ExoAssist-v1 the env is the training envs' own (``gym.make``, the residual base of
+    On the latest env version the env is the training envs' own (``gym.make``, the residual base of
     ``run``) and the policy's initial spread is the config's, so that both sides walk the
     same kind of episodes; torch keeps its own thread count in both phases.
     """
@@ -380,7 +380,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"\n## PPO steps/s ({args.ppo_steps:,} steps each)", flush=True)
         old, new = config(OLD), config()
         bare = _timed(
-            "bare SB3 PPO, ExoAssist-v1, old settings", lambda: bare_sb3_rate(old, args.ppo_steps)
+            f"bare SB3 PPO, {ENV_ID}, old settings", lambda: bare_sb3_rate(old, args.ppo_steps)
         )
         piped = _timed("pipeline, old settings", lambda: pipeline_rate(old, args.ppo_steps))
         newer = _timed("pipeline, new defaults", lambda: pipeline_rate(new, args.ppo_steps))

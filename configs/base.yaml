@@ -15,8 +15,9 @@
 name: default                       # run name (in the run folder name): letters, digits, _ - .
 
 env:
-  version: 1                        # env version (exo_rl/ExoAssist-v1): 1, the overground
-                                    # wearer; 0, the first (keys left out take its values)
+  version: 2                        # env version (exo_rl/ExoAssist-v2): 2, the belt at the
+                                    # single-support speed; 1, the overground wearer; 0, the
+                                    # first (keys left out take its version's values)
   wearer:                           # a number: fixed; [lo, hi]: drawn per episode (uniform);
                                     # a list of choices: drawn per episode (each equally likely)
     height_m: [1.60, 1.74]          # stature, m (every draw must fit the exoskeleton, Table 1:
@@ -79,6 +80,8 @@ env:
     mode: [treadmill, overground]   # suspended (pelvis fixed) | treadmill | overground
     body_weight_support: [0.2, 0.4] # fraction of body weight carried by the harness, 0-1
     walking_speed_m_s: null         # belt / walking speed, m/s; null: the gait's own
+    implied_speed: single_support   # the gait's own: the stance ankle's mean speed over
+                                    # single_support | heel_strike_to_toe_off (v0, v1)
     weight_share: phase             # two feet on the floor: phase (passed from the trailing
                                     # to the leading foot over double support) | equal (v0)
     centre_of_pressure: rolling     # support force at: rolling (heel to toes over the

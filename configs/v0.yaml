@@ -1,9 +1,9 @@
 # ExoAssist-v0's dynamics (exo_rl/config/versions.py), for results of the first env version:
 # the support synergy's force at a fixed point under the ankle, equal shares over double
 # support, the stiff foot contact, no neural delay, no knee floor, no stride variability.
-# The neural and gait keys and sim.heel_time_constant_s are settings v0 does not have: they
-# may only hold these values (set env.version: 1 to choose others); the support keys and the
-# other sim keys are v0's defaults, options v0 had.
+# The neural and gait keys, sim.heel_time_constant_s and support.implied_speed are settings v0
+# does not have: they may only hold these values (set env.version: 2 to choose others); the
+# other support keys and the other sim keys are v0's defaults, options v0 had.
 extends: specialist.yaml
 name: v0
 
@@ -15,6 +15,7 @@ env:
   support:
     weight_share: equal
     centre_of_pressure: sole
+    implied_speed: heel_strike_to_toe_off  # fixed: v0's belt at the stance-mean speed
   gait:
     stride_time_cv: 0.0
     amplitude_cv: 0.0

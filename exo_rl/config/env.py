@@ -177,6 +177,13 @@ class SupportConfig(Section):
         description="belt / walking speed, m/s (walking ends near 2.5); None: the gait's own "
         "(stride length / T)",
     )
+    implied_speed: Literal["heel_strike_to_toe_off", "single_support"] = Field(
+        "single_support",
+        description="the belt speed the gait implies when walking_speed_m_s is None: the mean "
+        "backward speed of the stance ankle relative to the hip over single support (the "
+        "other foot off the floor; v2) or from heel strike to toe off (v0, v1: lower, since "
+        "the ankle lifts and rolls forward over the toes in pre-swing)",
+    )
     weight_share: Literal["equal", "phase"] = Field(
         "phase",
         description="how the support synergy shares the weight between two feet on the floor: "
@@ -344,7 +351,8 @@ class EnvConfig(Section):
     version: EnvVersion = Field(
         LATEST_VERSION,
         description="env version (exo_rl/ExoAssist-v<N>): 0, the first (sole centre of "
-        "pressure, equal shares, stiff contact, no neural delay); 1, the overground wearer",
+        "pressure, equal shares, stiff contact, no neural delay); 1, the overground wearer; 2, "
+        "the belt at the single-support speed",
     )
     wearer: WearerConfig = WearerConfig()
     exo: ExoConfig = ExoConfig()

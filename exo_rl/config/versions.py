@@ -13,14 +13,18 @@ its results stay reproducible.
   heel softer than the forefoot, the knee's servo reference floored before the extension
   stop, a neural feedback delay, and stride-to-stride variability of the wearer's stride time
   and amplitude.
+- v2: the treadmill's belt at the speed the stance ankle moves over single support
+  (``support.implied_speed``, issue 15): v0 and v1 average it from heel strike to toe off, about
+  12 % lower for the trial's gait, and a planted foot the belt carries too slowly leaves every
+  controller a stance bias (hip flexed, knee extended) on both legs.
 """
 
 from __future__ import annotations
 
 from typing import Literal
 
-EnvVersion = Literal[0, 1]
-LATEST_VERSION: EnvVersion = 1
+EnvVersion = Literal[0, 1, 2]
+LATEST_VERSION: EnvVersion = 2
 # Each older version's defaults: the keys a config of that version takes where it leaves them
 # out.
 VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
@@ -36,8 +40,10 @@ VERSION_DEFAULTS: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("gait", "amplitude_cv"): 0.0,
         ("observation", "fitting"): False,
         ("reward", "limit_headroom"): 0.0,
+        ("support", "implied_speed"): "heel_strike_to_toe_off",
     },
-    1: {},
+    1: {("support", "implied_speed"): "heel_strike_to_toe_off"},
+    2: {},
 }
 # Of those, the keys an older version does not have (a later one added them): fixed at the
 # defaults above. The others it had as options (v0: rolling and phase shares, any single
@@ -49,8 +55,10 @@ VERSION_FIXED: dict[EnvVersion, tuple[tuple[str, str], ...]] = {
         ("neural", "knee_floor_deg"),
         ("gait", "stride_time_cv"),
         ("gait", "amplitude_cv"),
+        ("support", "implied_speed"),
     ),
-    1: (),
+    1: (("support", "implied_speed"),),
+    2: (),
 }
 # Keys a version gained after run folders of it had been saved (v1 changed while issue 13 was
 # open: the soft heel; issue 15 added the fitting and the limits' headroom), with the value
@@ -63,4 +71,5 @@ ADDED_LATER: dict[EnvVersion, dict[tuple[str, str], object]] = {
         ("observation", "fitting"): False,
         ("reward", "limit_headroom"): 0.0,
     },
+    2: {},
 }

@@ -300,10 +300,16 @@ def _reference_gait(preset: str, stride_time_s: float | None) -> GaitReference:
 def walking_speed_m_s(cfg: EnvConfig) -> float:
     """Belt / walking speed, m/s: the configured one, or the speed the gait implies.
 
-    The implied speed is the mean backward speed of the stance ankle relative to the hip over
-    stance (right heel strike to right toe off), from the reference angles (ankle neutral) and
-    the wearer's thigh and shank through :func:`exo_rl.robot.kinematics.joint_positions`: the
-    speed at which a treadmill belt carries a foot planted at heel strike to its toe-off position.
+    The implied speed is the mean backward speed of the right stance ankle relative to the hip,
+    from the reference angles (ankle neutral) and the wearer's thigh and shank through
+    :func:`exo_rl.robot.kinematics.joint_positions`, over ``cfg.support.implied_speed``'s part
+    of stance: ``single_support`` (v2), from the left foot's toe off (phase toe-off - 0.5) to
+    its heel strike (0.5), when the right foot alone is on the floor, flat or with its heel
+    rising; ``heel_strike_to_toe_off`` (v0, v1), over the whole stance, which counts the ankle
+    lifting and rolling forward over the toes in pre-swing and comes out about 12 % lower (0.86
+    against 0.97 m/s for the default wearer and gait). A belt slower than the planted foot's
+    reference leaves a tracking controller a stance bias (hip flexed, knee extended) on both
+    legs: the reason for env v2 (:mod:`exo_rl.config.versions`).
 
     Raises:
         ExoskeletonFitError: if the wearer does not fit Table 1 (only when the speed is implied).
@@ -314,11 +320,15 @@ def walking_speed_m_s(cfg: EnvConfig) -> float:
     check_fits_exoskeleton(wearer)
     seg = anth.segment_parameters(wearer)
     gait = reference_gait(cfg)
-    t_off = gait.toe_off_phase * gait.period_s
-    q = gait.state([0.0, t_off], "right").q
+    if cfg.support.implied_speed == "single_support":
+        phases = (gait.toe_off_phase - 0.5, 0.5)
+    else:
+        phases = (0.0, gait.toe_off_phase)
+    times = [phase * gait.period_s for phase in phases]
+    q = gait.state(times, "right").q
     lengths = (seg.thigh.length_m, seg.shank.length_m, seg.ankle_height_m)
     ankle_x = sagittal_from_dh(joint_positions(dh_from_clinical(q[:, 0], q[:, 1]), lengths))
-    return float((ankle_x[0, 2, 0] - ankle_x[1, 2, 0]) / t_off)
+    return float((ankle_x[0, 2, 0] - ankle_x[1, 2, 0]) / (times[1] - times[0]))
 
 
 def model_plan(cfg: EnvConfig, impairment: ImpairmentSample) -> ModelPlan:

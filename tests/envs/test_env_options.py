@@ -134,7 +134,7 @@ import numpy as np, glfw
 from OpenGL import GL
 import gymnasium as gym, exo_rl
 from exo_rl.config.env import EnvConfig
-env = gym.make("exo_rl/ExoAssist-v1", config=EnvConfig(support={"mode": "suspended"}),
+env = gym.make("exo_rl/ExoAssist-v2", config=EnvConfig(support={"mode": "suspended"}),
                render_mode="human")
 env.reset(seed=0)
 for _ in range(3):

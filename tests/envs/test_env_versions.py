@@ -13,8 +13,12 @@ from exo_rl.config.env import EnvConfig, NeuralConfig
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
+from exo_rl.control.baselines import build_baseline
 from exo_rl.envs import ENV_ID, env_id
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.observations import layout_for
+from exo_rl.evaluation.metrics import episode_metrics
+from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.training.run_folder import CONFIG_FILE, saved_config
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
@@ -37,7 +41,7 @@ def _value(cfg: EnvConfig, section: str, key: str) -> object:
 
 
 def test_every_version_is_registered_and_builds_its_own_dynamics():
-    assert env_id(LATEST_VERSION) == ENV_ID == "exo_rl/ExoAssist-v1"
+    assert env_id(LATEST_VERSION) == ENV_ID == "exo_rl/ExoAssist-v2"
     latest = EnvConfig()
     for version, table in VERSION_DEFAULTS.items():
         env = gym.make(env_id(version)).unwrapped
@@ -46,13 +50,14 @@ def test_every_version_is_registered_and_builds_its_own_dynamics():
             assert _value(env.cfg, section, key) == value
             assert _value(latest, section, key) != value  # a key that differs, differs
         env.close()
-    # v1's dynamics are the fields' defaults (the v0 table is what differs)
+    # the latest's dynamics are the fields' defaults (the older tables are what differs)
     assert latest.support.centre_of_pressure == "rolling"
     assert latest.neural.feedback_delay_s == pytest.approx(0.04)
+    assert latest.support.implied_speed == "single_support"
 
 
 def test_an_id_refuses_a_config_of_another_version():
-    with pytest.raises(ValueError, match=r"ExoAssist-v0 was given a config of env version 1"):
+    with pytest.raises(ValueError, match=r"ExoAssist-v0 was given a config of env version 2"):
         gym.make("exo_rl/ExoAssist-v0", config=EnvConfig())
     with pytest.raises(ValueError, match=r"make exo_rl/ExoAssist-v0"):
         gym.make(ENV_ID, config=EnvConfig(version=0))
@@ -81,7 +86,7 @@ def test_a_copied_config_that_breaks_its_version_is_refused_by_the_env():
     assert ExoAssistEnv(fine).cfg.support.mode == "overground"
 
 
-def test_the_v0_config_file_is_v0_and_base_is_v1():
+def test_the_v0_config_file_is_v0_and_base_is_the_latest():
     v0 = load_run_config(CONFIGS / "v0.yaml").env
     assert v0 == EnvConfig(version=0, **{k: getattr(v0, k) for k in ("wearer", "exo", "reward")})
     assert load_run_config(CONFIGS / "specialist.yaml").env == EnvConfig()
@@ -120,7 +125,7 @@ def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
     }
     text = dump_run_config(RunConfig(env=EnvConfig(version=0, **options)))
     new_keys = ("version", "feedback_delay_s", "knee_floor_deg", "knee_floor_width_deg")
-    new_keys += ("stride_time_cv", "amplitude_cv", "heel_time_constant_s")
+    new_keys += ("stride_time_cv", "amplitude_cv", "heel_time_constant_s", "implied_speed")
     lines = [line for line in text.splitlines() if line.strip().split(":")[0] not in new_keys]
     assert len(lines) == len(text.splitlines()) - len(new_keys)
     (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
@@ -128,7 +133,7 @@ def test_a_run_saved_before_versions_is_read_as_v0(tmp_path):
     assert old.env == EnvConfig(version=0, **options)
     assert old.env.neural.feedback_delay_s == 0.0 and old.env.gait.stride_time_cv == 0.0
     (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
-    assert saved_config(tmp_path).env.version == 1
+    assert saved_config(tmp_path).env.version == LATEST_VERSION
 
 
 def test_v0_walks_as_it_always_did():
@@ -147,7 +152,7 @@ def test_a_v1_run_saved_before_the_soft_heel_keeps_its_single_contact(tmp_path):
     """v1 gained sim.heel_time_constant_s while issue 13 was open: a v1 run folder without
     the key ran with one contact for heel and toes, and is read so."""
     sim = {"contact_time_constant_s": 0.02, "contact_damping_ratio": 2.0}
-    text = dump_run_config(RunConfig(env=EnvConfig(sim=sim)))
+    text = dump_run_config(RunConfig(env=EnvConfig(version=1, sim=sim)))
     lines = [line for line in text.splitlines() if "heel_time_constant_s" not in line]
     assert len(lines) == len(text.splitlines()) - 1
     (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
@@ -156,3 +161,46 @@ def test_a_v1_run_saved_before_the_soft_heel_keeps_its_single_contact(tmp_path):
     assert old.sim.contact_time_constant_s == 0.02
     (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
     assert saved_config(tmp_path).env.sim.heel_time_constant_s == 0.05
+
+
+def test_v2_changes_only_the_treadmill_s_belt():
+    """v2 is v1 with the belt at the single-support speed: overground the two walk alike,
+    step for step; on the treadmill v1 is v2 with v1's table, and the belts differ."""
+    rng = np.random.default_rng(5)
+    actions = rng.uniform(-1.0, 1.0, (60, 4)).astype(np.float32)
+
+    def rollout(cfg: EnvConfig) -> np.ndarray:
+        env = ExoAssistEnv(cfg)
+        obs, _ = env.reset(seed=5)
+        return np.array([obs] + [env.step(a)[0] for a in actions])
+
+    ground = {"mode": "overground"}
+    np.testing.assert_array_equal(
+        rollout(EnvConfig(version=1, support=ground)), rollout(EnvConfig(support=ground))
+    )
+    v1 = rollout(EnvConfig(version=1))
+    v1_keys = {"implied_speed": "heel_strike_to_toe_off"}
+    np.testing.assert_array_equal(v1, rollout(EnvConfig(support=v1_keys)))
+    assert not np.array_equal(v1, rollout(EnvConfig()))
+
+
+def test_v2_s_belt_halves_the_stance_bias_a_tracking_controller_keeps():
+    """Why v2: a belt slower than the planted foot's reference (v1's) holds the stance foot
+    ahead of it, so feedforward + PD walks its stances with the hip flexed and the knee
+    extended on both legs (about +2.1 / -2.3 deg impaired, +2.5 / -3.0 deg healthy in 6 s of
+    the specialist wearer); at v2's single-support speed each of the four is under 0.7 of it."""
+    biases = []
+    v1 = ["env.version=1", "env.support.implied_speed=heel_strike_to_toe_off"]
+    for overrides in (v1, []):
+        run = load_run_config(
+            CONFIGS / "specialist.yaml", ["env.sim.episode_duration_s=6", *overrides]
+        )
+        policy = build_baseline("lagrange_pd", run.env, layout_for(run.env), run.baselines)
+        record = record_episodes(run.env, policy, [3])[0]
+        assert not record.failure
+        legs = episode_metrics(record)["legs"]
+        joints = [legs[side][joint] for side in ("left", "right") for joint in ("hip", "knee")]
+        biases.append([joint["tracking_bias_deg"]["stance"] for joint in joints])
+    slow, single = np.array(biases)
+    assert np.all(slow[0::2] > 1.5) and np.all(slow[1::2] < -1.5)  # hips flexed, knees extended
+    assert np.all(np.abs(single) < 0.7 * np.abs(slow))

@@ -349,6 +349,10 @@ def test_walking_speed_is_the_gait_s_own_unless_configured():
         speed * reference_gait(DEFAULT).period_s / 2.0
     )
     assert _belt_speed_m_s(build_model(DEFAULT, WEAK)) == pytest.approx(speed)
+    # v0 and v1 average the stance ankle from heel strike to toe off: pre-swing, when the
+    # ankle lifts and rolls forward over the toes, makes it ~12 % slower than single support's
+    whole_stance = EnvConfig(version=1)
+    assert 0.85 < walking_speed_m_s(whole_stance) / speed < 0.92
     for mode in ("suspended", "overground"):
         assert _belt_speed_m_s(_model(mode)[1]) == 0.0
 

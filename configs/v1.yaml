@@ -1,0 +1,12 @@
+# ExoAssist-v1's dynamics (exo_rl/config/versions.py), for results of the second env version
+# (issue 13's overground wearer, the first three generalists): the treadmill's belt at the
+# stance ankle's mean speed from heel strike to toe off, about 12 % slower than the planted
+# foot's reference over single support (v2's). support.implied_speed is a setting v1 does not
+# have: it may only hold this value. Overground, v1 and v2 are the same env.
+extends: base.yaml
+name: v1
+
+env:
+  version: 1
+  support:
+    implied_speed: heel_strike_to_toe_off  # fixed: v1's belt
