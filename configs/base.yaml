@@ -109,9 +109,10 @@ env:
       design_limit_l2: -1.0         # torque beyond the design limits, quadratic
       effort_l2: -0.05              # (torque / peak)²
       action_rate_l2: -0.05         # change of the command between policy steps
-    tracking_sigma_deg: 3.0         # tracking error at which tracking_exp falls to 1/e, deg
-                                    # (issue 13's 10, issue 15's first generalist 5: the
-                                    # errors left are 1-3 deg, mostly a stance flexion bias)
+    tracking_sigma_deg: 2.0         # tracking error at which tracking_exp falls to 1/e, deg
+                                    # (issue 13's 10; issue 15's generalists 5, then 3 on v1,
+                                    # whose belt left a 1-3 deg stance bias; on v2 the errors
+                                    # left are 0.5-1.5 deg)
     impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
                                     # the healthy leg must not be made worse)
     limit_headroom: 0.1             # fraction of each design limit kept free: the limit terms

@@ -2,7 +2,8 @@
 # (issue 13's overground wearer, the first three generalists): the treadmill's belt at the
 # stance ankle's mean speed from heel strike to toe off, about 12 % slower than the planted
 # foot's reference over single support (v2's). support.implied_speed is a setting v1 does not
-# have: it may only hold this value. Overground, v1 and v2 are the same env.
+# have: it may only hold this value. Overground, v1 and v2 are the same env. The reward is
+# the third generalist's (tracking sigma 3 deg; 2 since v2).
 extends: base.yaml
 name: v1
 
@@ -10,3 +11,5 @@ env:
   version: 1
   support:
     implied_speed: heel_strike_to_toe_off  # fixed: v1's belt
+  reward:
+    tracking_sigma_deg: 3.0

@@ -73,7 +73,7 @@ class RewardConfig(Section):
 
     weights: RewardWeights = RewardWeights()
     tracking_sigma_deg: float = Field(
-        3.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+        2.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
     limit_headroom: float = Field(
         0.1,

@@ -1,6 +1,6 @@
 name: default
 env:
-  version: 1
+  version: 2
   wearer:
     height_m: [1.6, 1.74]
     mass_kg: [55.0, 85.0]
@@ -59,6 +59,7 @@ env:
     mode: [treadmill, overground]
     body_weight_support: [0.2, 0.4]
     walking_speed_m_s: null
+    implied_speed: single_support
     weight_share: phase
     centre_of_pressure: rolling
   gait:
@@ -82,7 +83,7 @@ env:
       design_limit_l2: -1.0
       effort_l2: -0.05
       action_rate_l2: -0.05
-    tracking_sigma_deg: 3.0
+    tracking_sigma_deg: 2.0
     limit_headroom: 0.1
     impaired_leg_weight: 2.0
   observation:
