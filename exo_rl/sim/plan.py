@@ -307,7 +307,7 @@ def walking_speed_m_s(cfg: EnvConfig) -> float:
     its heel strike (0.5), when the right foot alone is on the floor, flat or with its heel
     rising; ``heel_strike_to_toe_off`` (v0, v1), over the whole stance, which counts the ankle
     lifting and rolling forward over the toes in pre-swing and comes out about 12 % lower (0.86
-    against 0.97 m/s for the default wearer and gait). A belt slower than the planted foot's
+    against 0.96 m/s for the default wearer and gait). A belt slower than the planted foot's
     reference leaves a tracking controller a stance bias (hip flexed, knee extended) on both
     legs: the reason for env v2 (:mod:`exo_rl.config.versions`).
 

@@ -184,7 +184,7 @@ def test_v2_changes_only_the_treadmill_s_belt():
     assert not np.array_equal(v1, rollout(EnvConfig()))
 
 
-def test_v2_s_belt_halves_the_stance_bias_a_tracking_controller_keeps():
+def test_v2_s_belt_cuts_the_stance_bias_a_tracking_controller_keeps():
     """Why v2: a belt slower than the planted foot's reference (v1's) holds the stance foot
     ahead of it, so feedforward + PD walks its stances with the hip flexed and the knee
     extended on both legs (about +2.1 / -2.3 deg impaired, +2.5 / -3.0 deg healthy in 6 s of
