@@ -31,7 +31,7 @@ stance and swing per sample from the cleaned contact (suspended: the reference c
                                              healthy leg's angle half a period earlier, deg
     legs.<side>.<joint>.peak_torque_nm.<phase>   max |τ_exo| over that phase's samples, N·m
     legs.<side>.<joint>.rms_torque_nm.<phase>    RMS τ_exo over that phase's samples, N·m
-    legs.<side>.<joint>.fraction_over_limit  fraction of samples with |τ| > design limit
+    legs.<side>.<joint>.fraction_over_limit  fraction of samples over the design limit (over_limit)
     legs.<side>.<joint>.positive_work_j      Σ max(P, 0) dt, P = τ_exo · q̇, J
     legs.<side>.<joint>.energy_j             Σ |P| dt, J
     legs.<side>.<joint>.positive_power_w     positive_work_j / window_s, W
@@ -96,6 +96,16 @@ def _power_metrics(power_w: FloatArray, dt_s: float, window_s: float) -> dict[st
     }
 
 
+# A torque clipped to its design limit in float32 (the action: limit / peak, times the peak)
+# comes out up to 2 ulp of float32 above it (40 N·m: 40.0000012): not over the limit.
+LIMIT_ROUNDING = 1e-6  # relative
+
+
+def over_limit(tau_nm: FloatArray, limit_nm: FloatArray | float) -> BoolArray:
+    """Where |τ| is above the design limit by more than float32 rounding (LIMIT_ROUNDING)."""
+    return np.abs(tau_nm) > np.asarray(limit_nm) * (1.0 + LIMIT_ROUNDING)
+
+
 def _joint_metrics(
     record: EpisodeRecord, i: int, j: int, window: BoolArray, stance: BoolArray
 ) -> Metrics:
@@ -106,7 +116,7 @@ def _joint_metrics(
     phases = {"swing": tau[~in_stance], "stance": tau[in_stance]}
     errors = {"swing": error[~in_stance], "stance": error[in_stance]}
     window_s = float(np.count_nonzero(window)) * record.dt_s
-    over = np.abs(tau) > record.design_limit_nm[j]
+    over = over_limit(tau, record.design_limit_nm[j])
     return {
         "tracking_rmse_deg": math.degrees(rms(error)),
         # the signed mean error per phase (flexion positive): the part of the RMSE a constant
@@ -235,7 +245,7 @@ def _episode_section(record: EpisodeRecord, window_s: float) -> Metrics:
 
 def _exo_section(record: EpisodeRecord, window: BoolArray, window_s: float) -> Metrics:
     tau = record.exo_torque_nm[window]  # (n, 2, 2)
-    over = np.any(np.abs(tau) > record.design_limit_nm, axis=(1, 2))
+    over = np.any(over_limit(tau, record.design_limit_nm), axis=(1, 2))
     # Σ over motors of each motor's positive work is not the positive work of the summed
     # power (one motor may brake while another drives): sum the motors' own values.
     per_motor = [

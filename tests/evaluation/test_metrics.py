@@ -16,6 +16,7 @@ from synthetic_records import (
     walking_contact,
 )
 
+from exo_rl.envs.feedforward import torque_action
 from exo_rl.evaluation.metrics import episode_metrics, phase_lag_cycles
 
 
@@ -90,6 +91,20 @@ def test_torque_over_the_limit_a_quarter_of_the_time():
     assert m["legs"]["left"]["knee"]["fraction_over_limit"] == pytest.approx(0.25)
     assert m["legs"]["left"]["hip"]["fraction_over_limit"] == 0.0
     assert m["exo"]["fraction_over_limit_any"] == pytest.approx(0.5)
+
+
+def test_a_torque_clipped_to_the_limit_is_not_over_it():
+    # The baselines clip to the design limit; the action is float32 (limit / peak), so the
+    # torque the motor gives is a hair above it: 40.0000012 N·m.
+    knee = float(torque_action(100.0, 40.0, 60.0)) * 60.0
+    assert knee > 40.0
+    tau = np.zeros((N, 2, 2))
+    tau[:, LEFT, KNEE] = knee
+    m = episode_metrics(make_record(exo_torque_nm=tau))
+    assert m["legs"]["left"]["knee"]["fraction_over_limit"] == 0.0
+    tau[:, LEFT, KNEE] = 40.001  # a millinewton-metre over is over
+    m = episode_metrics(make_record(exo_torque_nm=tau))
+    assert m["legs"]["left"]["knee"]["fraction_over_limit"] == 1.0
 
 
 def test_impaired_leg_against_the_healthy_leg_half_a_period_earlier():
