@@ -175,11 +175,14 @@ baselines:                          # analytic controllers (and the residual pol
     share: 1.0                      # fraction of the Lagrange torque the exoskeleton gives, 0-1
     phases: all                     # all: whole gait cycle | swing: swing phase only
   pd:                               # PD feedback on the reference (lagrange_pd baseline); tuned
-                                    # by configs/sweeps/baselines.yaml (200 trials; README)
-    hip_kp_nm_per_rad: 1.88         # hip stiffness, N·m/rad
-    knee_kp_nm_per_rad: 259.0       # knee stiffness, N·m/rad
-    hip_kd_nm_s_per_rad: 3.29       # hip damping, N·m·s/rad
-    knee_kd_nm_s_per_rad: 18.8      # knee damping, N·m·s/rad
+                                    # by configs/sweeps/baselines.yaml (200 trials on this
+                                    # file's distribution, 2026-12-24; README "Sweeps"): stiff
+                                    # enough to sit on the design limits (the clip) at a few
+                                    # degrees of error
+    hip_kp_nm_per_rad: 2888.0       # hip stiffness, N·m/rad
+    knee_kp_nm_per_rad: 1495.0      # knee stiffness, N·m/rad
+    hip_kd_nm_s_per_rad: 1.60       # hip damping, N·m·s/rad
+    knee_kd_nm_s_per_rad: 19.5      # knee damping, N·m·s/rad
 
 evaluation:                         # after training, on held-out seeds
   episodes: 8                       # episodes per controller

@@ -3,7 +3,7 @@
 # stance ankle's mean speed from heel strike to toe off, about 12 % slower than the planted
 # foot's reference over single support (v2's). support.implied_speed is a setting v1 does not
 # have: it may only hold this value. Overground, v1 and v2 are the same env. The reward is
-# the third generalist's (tracking sigma 3 deg; 2 since v2).
+# the third generalist's (tracking sigma 3 deg; 2 since v2), and so are its baselines' gains.
 extends: base.yaml
 name: v1
 
@@ -13,3 +13,10 @@ env:
     implied_speed: heel_strike_to_toe_off  # fixed: v1's belt
   reward:
     tracking_sigma_deg: 3.0
+
+baselines:
+  pd:                               # the gains the v1 results were compared with: the 2026-12-17
+    hip_kp_nm_per_rad: 1.88         # study on the specialist's wearer, whose no-limit constraint
+    knee_kp_nm_per_rad: 259.0       # counted a knee clipped to 40 N·m as over it (base.yaml's
+    hip_kd_nm_s_per_rad: 3.29       # are the 2026-12-24 study's)
+    knee_kd_nm_s_per_rad: 18.8

@@ -2,15 +2,18 @@
 # evaluations of 4 validation episodes of 10 s (seeds 500-503, never the held-out 1000-1007),
 # TPE. Objective as the policy's sweeps: the impaired leg's hip + knee RMSE, never over the
 # design limits, no falls. The feedforward is the Lagrange baseline's (baselines.lagrange).
+# The gains range over four decades, log-uniform: the best (2,888 / 1,495 N·m/rad at hip /
+# knee, 2026-12-24) lies inside; two narrower boxes (up to 600 / 400 and 30 / 20 N·m·s/rad,
+# then 3,000 / 300) each put it on their edge.
 name: baselines
 base:
   config: ../base.yaml
 trial: evaluate
 space:
-  baselines.pd.hip_kp_nm_per_rad: {type: float, low: 0.0, high: 600.0}
-  baselines.pd.knee_kp_nm_per_rad: {type: float, low: 0.0, high: 400.0}
-  baselines.pd.hip_kd_nm_s_per_rad: {type: float, low: 0.0, high: 30.0}
-  baselines.pd.knee_kd_nm_s_per_rad: {type: float, low: 0.0, high: 20.0}
+  baselines.pd.hip_kp_nm_per_rad: {type: float, low: 1.0, high: 30000.0, log: true}
+  baselines.pd.knee_kp_nm_per_rad: {type: float, low: 1.0, high: 30000.0, log: true}
+  baselines.pd.hip_kd_nm_s_per_rad: {type: float, low: 0.1, high: 1000.0, log: true}
+  baselines.pd.knee_kd_nm_s_per_rad: {type: float, low: 0.1, high: 1000.0, log: true}
 objective:
   policy: lagrange_pd
   metrics:

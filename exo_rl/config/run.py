@@ -225,10 +225,10 @@ class PDConfig(Section):
     those).
     """
 
-    hip_kp_nm_per_rad: float = Field(1.88, ge=0.0, description="hip stiffness, N·m/rad")
-    knee_kp_nm_per_rad: float = Field(259.0, ge=0.0, description="knee stiffness, N·m/rad")
-    hip_kd_nm_s_per_rad: float = Field(3.29, ge=0.0, description="hip damping, N·m·s/rad")
-    knee_kd_nm_s_per_rad: float = Field(18.8, ge=0.0, description="knee damping, N·m·s/rad")
+    hip_kp_nm_per_rad: float = Field(2888.0, ge=0.0, description="hip stiffness, N·m/rad")
+    knee_kp_nm_per_rad: float = Field(1495.0, ge=0.0, description="knee stiffness, N·m/rad")
+    hip_kd_nm_s_per_rad: float = Field(1.60, ge=0.0, description="hip damping, N·m·s/rad")
+    knee_kd_nm_s_per_rad: float = Field(19.5, ge=0.0, description="knee damping, N·m·s/rad")
 
 
 class BaselinesConfig(Section):

@@ -103,7 +103,8 @@ LIMIT_ROUNDING = 1e-6  # relative
 
 def over_limit(tau_nm: FloatArray, limit_nm: FloatArray | float) -> BoolArray:
     """Where |τ| is above the design limit by more than float32 rounding (LIMIT_ROUNDING)."""
-    return np.abs(tau_nm) > np.asarray(limit_nm) * (1.0 + LIMIT_ROUNDING)
+    over: BoolArray = np.abs(tau_nm) > np.asarray(limit_nm) * (1.0 + LIMIT_ROUNDING)
+    return over
 
 
 def _joint_metrics(
