@@ -15,7 +15,8 @@
 name: default                       # run name (in the run folder name): letters, digits, _ - .
 
 env:
-  version: 2                        # env version (exo_rl/ExoAssist-v2): 2, the belt at the
+  version: 3                        # env version (exo_rl/ExoAssist-v3): 3, the motors' full
+                                    # command at the design limits; 2, the belt at the
                                     # single-support speed; 1, the overground wearer; 0, the
                                     # first (keys left out take its version's values)
   wearer:                           # a number: fixed; [lo, hi]: drawn per episode (uniform);
@@ -28,8 +29,11 @@ env:
     table: [de_leva_1996, winter_2009]  # de_leva_1996 | winter_2009 | opensim_gait2354
   exo:
     actuated: both                  # both: motors on both legs | impaired: on that leg only
-    hip_peak_torque_nm: 80.0        # hip motor hardware peak (the action scale), N·m
-    knee_peak_torque_nm: 60.0       # knee motor hardware peak, N·m
+    hip_peak_torque_nm: 60.0        # hip motor torque at full command (the action scale), N·m:
+                                    # the design limit (the drive clamps there: never over it);
+                                    # v0-v2 ran at the hardware peaks 80 / 60, the limits left
+                                    # to the reward's limit terms
+    knee_peak_torque_nm: 40.0       # knee motor torque at full command, N·m
     hip_design_limit_nm: 60.0       # hip torque the device is sized for (penalised above), N·m
     knee_design_limit_nm: 40.0      # knee design limit, N·m
     torque_rate_limit_nm_per_s: null  # motor slew-rate limit, N·m/s; null: none
@@ -107,18 +111,20 @@ env:
       tracking_exp: 1.0             # exp(-(error / sigma)²) joint tracking
       design_limit_l1: -10.0        # torque beyond the design limits, linear (no free margin)
       design_limit_l2: -1.0         # torque beyond the design limits, quadratic
-      effort_l2: -0.05              # (torque / peak)²
-      action_rate_l2: -0.05         # change of the command between policy steps
-    tracking_sigma_deg: 2.0         # tracking error at which tracking_exp falls to 1/e, deg
+      effort_l2: -0.01              # (torque / peak)² (-0.05 before the residual on
+                                    # feedforward + PD: it paid the policy to cancel the PD)
+      action_rate_l2: -0.01         # change of the command between policy steps (-0.05 before)
+    tracking_sigma_deg: 1.0         # tracking error at which tracking_exp falls to 1/e, deg
                                     # (issue 13's 10; issue 15's generalists 5, then 3 on v1,
-                                    # whose belt left a 1-3 deg stance bias; on v2 the errors
-                                    # left are 0.5-1.5 deg)
+                                    # whose belt left a 1-3 deg stance bias, then 2; on v2
+                                    # feedforward + PD leaves 0.5-1.5 deg)
     impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
                                     # the healthy leg must not be made worse)
-    limit_headroom: 0.1             # fraction of each design limit kept free: the limit terms
-                                    # count the torque above 0.9 x 60 / 40 N·m, so that heavier
-                                    # and faster wearers than those trained on stay within the
-                                    # limits themselves (0 before: 4.6 % over on a 95 kg wearer)
+    limit_headroom: 0.0             # fraction of each design limit kept free: the limit terms
+                                    # count the torque above (1 - this) x 60 / 40 N·m. With the
+                                    # peaks at the limits nothing goes over, and 0.1 (v1's
+                                    # generalist: 4.6 % over on a 95 kg wearer without it) would
+                                    # only pay the policy to pull feedforward + PD off them
   observation:
     lookahead_s: [0.05, 0.1, 0.2]   # times ahead at which the reference is also shown, s
     velocity_clip_deg_s: 1500.0     # joint velocities clipped to ± this, deg/s
@@ -144,12 +150,13 @@ ppo:                                # stable-baselines3 PPO (same names as its a
   target_kl: null                   # stop an update's epochs above this KL; null: never
   net_arch: [128, 128]              # hidden layer widths (policy and value networks)
   activation: tanh                  # tanh | relu
-  log_std_init: -2.0                # initial log std of the Gaussian policy (std 0.14 of [-1, 1],
-                                    # 11 / 8 N·m at the hip / knee; -1 before)
+  log_std_init: -2.5                # initial log std of the Gaussian policy (std 0.082 of
+                                    # [-1, 1], 4.9 / 3.3 N·m at the hip / knee; -2, then -1 before)
   use_sde: false                    # state-dependent exploration (gSDE)
 
 train:                              # step counts are environment steps over all envs
-  total_timesteps: 3_000_000        # training budget, steps (the generalist's; 1.5M before)
+  total_timesteps: 6_000_000        # training budget, steps (the generalist's: 19 min on 2 cores
+                                    # on 2026-12-24; 3M, then 1.5M before)
   n_envs: 8                         # parallel environments (env i is seeded seed + i)
   vec_env: threads                  # threads: in this process, on a pool of threads (the
                                     # fastest on 2 cores) | dummy: in this process, one after
@@ -161,7 +168,10 @@ train:                              # step counts are environment steps over all
   checkpoint_every_steps: 100_000   # save the model every this many steps
   eval_every_steps: 100_000         # evaluate during training every this many steps
   eval_episodes: 4                  # episodes per evaluation during training
-  residual: true                    # true: the action adds to the Lagrange feedforward
+  residual: true                    # true: the action adds to an analytic baseline's
+  residual_base: lagrange_pd        # that baseline: lagrange_pd (the feedforward plus the tuned
+                                    # PD of baselines.pd; the policy corrects the best baseline)
+                                    # | lagrange (the feedforward alone; v0, v1)
   mirror: true                      # true: every episode shown as if the right leg were the
                                     # impaired one (legs swapped, phase half a cycle on; one
                                     # mapping for both sides); needs observation.fitting

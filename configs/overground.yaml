@@ -6,10 +6,14 @@ name: overground
 env:
   support:
     mode: overground                # pelvis free fore-aft and vertically
+  exo:                              # the motors at their hardware peaks (the limits left to
+    hip_peak_torque_nm: 80.0        # the reward), as in this config's results
+    knee_peak_torque_nm: 60.0
   observation:
     fitting: false                  # the observation, reward and budget of this config's
   reward:                           # results in the README (issue 13), before the generalist
     tracking_sigma_deg: 10.0
+    weights: {effort_l2: -0.05, action_rate_l2: -0.05}
     impaired_leg_weight: 3.0
     limit_headroom: 0.0             # penalised from the limits themselves
 
@@ -18,6 +22,7 @@ ppo:
 
 train:
   total_timesteps: 1_500_000
+  residual_base: lagrange           # the residual on the feedforward alone
 
 baselines:
   pd:                               # lagrange_pd's gains tuned overground with the treadmill's

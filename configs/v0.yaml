@@ -2,7 +2,7 @@
 # the support synergy's force at a fixed point under the ankle, equal shares over double
 # support, the stiff foot contact, no neural delay, no knee floor, no stride variability.
 # The neural and gait keys, sim.heel_time_constant_s and support.implied_speed are settings v0
-# does not have: they may only hold these values (set env.version: 2 to choose others); the
+# does not have: they may only hold these values (set env.version: 3 to choose others); the
 # other support keys and the other sim keys are v0's defaults, options v0 had.
 extends: specialist.yaml
 name: v0
@@ -25,8 +25,12 @@ env:
     contact_damping_ratio: 1.0
   observation:
     fitting: false                  # v0's observation: no fitting part
+  exo:                              # v0's motors at their hardware peaks (base.yaml sets v3's)
+    hip_peak_torque_nm: 80.0
+    knee_peak_torque_nm: 60.0
   reward:                           # the reward of v0's results (issue 15 sharpened the
     tracking_sigma_deg: 10.0        # default's)
+    weights: {effort_l2: -0.05, action_rate_l2: -0.05}
     impaired_leg_weight: 3.0
     limit_headroom: 0.0             # penalised from the limits themselves
 
@@ -35,6 +39,7 @@ ppo:
 
 train:
   total_timesteps: 1_500_000        # the budget of v0's results
+  residual_base: lagrange           # the residual on the feedforward alone
 
 baselines:
   pd:                               # the lagrange_pd gains of v0's results (by hand, before

@@ -22,19 +22,21 @@ _MAX_PART_KG = 50.0
 class ExoConfig(Section):
     """The exoskeleton: motors and link masses.
 
-    The hardware peak is what a motor can deliver (the action scale); the design limit is the
-    torque the device is sized for (the paper's 60 / 40 N·m), which the reward penalises
-    exceeding, so that a policy must learn to respect it.
+    The peak is what a motor delivers at full command (the action scale); the design limit is
+    the torque the device is sized for (the paper's 60 / 40 N·m). By default the peaks are the
+    limits: the drive clamps its command there, as a device's current limit does, so no
+    controller can go over them. Peaks above the limits (the motors' hardware peaks, 80 / 60
+    N·m, in v0 and v1's results) leave the limits to the reward, which penalises the excess.
     """
 
     actuated: Literal["both", "impaired"] = Field(
         "both", description="motors on both legs, or on the impaired leg only"
     )
     hip_peak_torque_nm: float = Field(
-        80.0, ge=1.0, le=_MAX_TORQUE_NM, description="hip motor hardware peak, N·m"
+        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="hip motor peak (full command), N·m"
     )
     knee_peak_torque_nm: float = Field(
-        60.0, ge=1.0, le=_MAX_TORQUE_NM, description="knee motor hardware peak, N·m"
+        40.0, ge=1.0, le=_MAX_TORQUE_NM, description="knee motor peak (full command), N·m"
     )
     hip_design_limit_nm: float = Field(
         60.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's hip sizing, N·m"

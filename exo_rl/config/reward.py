@@ -41,10 +41,10 @@ class RewardWeights(Section):
         description="Σ squared relative excess over the limits",
     )
     effort_l2: float = Field(
-        -0.05, ge=-_MAX_WEIGHT, le=_MAX_WEIGHT, description="mean squared torque / hardware peak"
+        -0.01, ge=-_MAX_WEIGHT, le=_MAX_WEIGHT, description="mean squared torque / motor peak"
     )
     action_rate_l2: float = Field(
-        -0.05, ge=-_MAX_WEIGHT, le=_MAX_WEIGHT, description="mean squared change of the action"
+        -0.01, ge=-_MAX_WEIGHT, le=_MAX_WEIGHT, description="mean squared change of the action"
     )
 
     @model_validator(mode="before")
@@ -73,15 +73,16 @@ class RewardConfig(Section):
 
     weights: RewardWeights = RewardWeights()
     tracking_sigma_deg: float = Field(
-        2.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
+        1.0, ge=0.1, le=180.0, description="tracking error at which tracking_exp falls to 1/e, deg"
     )
     limit_headroom: float = Field(
-        0.1,
+        0.0,
         ge=0.0,
         le=0.5,
         description="fraction of each design limit kept free: the limit terms count the "
         "torque above (1 - headroom) x the limit, so that a wearer heavier or faster than "
-        "those trained on still stays within the limits themselves",
+        "those trained on still stays within the limits themselves (with the peaks above "
+        "the limits; at the limits, the default, a headroom only taxes the last of the range)",
     )
     impaired_leg_weight: float = Field(
         2.0,

@@ -111,11 +111,11 @@ class PPOConfig(Section):
     )
     activation: Literal["tanh", "relu"] = Field("tanh", description="hidden layer activation")
     log_std_init: float = Field(
-        -2.0,
+        -2.5,
         ge=-10.0,
         le=2.0,
         description="initial log standard deviation of the Gaussian policy, in normalised "
-        "action units (actions lie in [-1, 1]; -2 gives a std of 0.14)",
+        "action units (actions lie in [-1, 1]; -2.5 gives a std of 0.082)",
     )
     use_sde: bool = Field(False, description="state-dependent exploration (gSDE)")
 
@@ -124,7 +124,7 @@ class TrainConfig(Section):
     """How training runs (budget, vectorisation, normalisation, checkpoints)."""
 
     total_timesteps: Count = Field(
-        3_000_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
+        6_000_000, ge=1, le=10**10, description="training budget, environment steps over all envs"
     )
     n_envs: Count = Field(8, ge=1, le=256, description="parallel environments")
     vec_env: Literal["dummy", "subproc", "threads"] = Field(
@@ -160,8 +160,14 @@ class TrainConfig(Section):
     )
     residual: bool = Field(
         True,
-        description="True: the policy's action adds to the Lagrange feedforward baseline "
-        "(baselines.lagrange); False: the policy gives the whole exoskeleton torque",
+        description="True: the policy's action adds to an analytic baseline (residual_base); "
+        "False: the policy gives the whole exoskeleton torque",
+    )
+    residual_base: Literal["lagrange", "lagrange_pd"] = Field(
+        "lagrange_pd",
+        description="with residual: the baseline the action adds to: lagrange (the "
+        "feedforward of baselines.lagrange) | lagrange_pd (that feedforward plus the PD "
+        "feedback of baselines.pd: the tuned baseline, which the policy corrects)",
     )
     mirror: bool = Field(
         False,

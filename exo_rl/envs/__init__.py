@@ -1,10 +1,10 @@
 """Gymnasium environments of exo_rl; importing this module registers them.
 
-- ``exo_rl/ExoAssist-v2`` (:data:`ENV_ID`, the latest), ``-v1`` and ``-v0``:
+- ``exo_rl/ExoAssist-v3`` (:data:`ENV_ID`, the latest), ``-v2``, ``-v1`` and ``-v0``:
   :class:`exo_rl.envs.exo_assist.ExoAssistEnv`, constructed with
-  ``gymnasium.make("exo_rl/ExoAssist-v2", config=EnvConfig(...))``. The version is the
+  ``gymnasium.make("exo_rl/ExoAssist-v3", config=EnvConfig(...))``. The version is the
   config's ``env.version`` (:mod:`exo_rl.config.versions`: the dynamics that
-  differ); an id given a config of another version refuses it. v0 and v1 are kept, as
+  differ); an id given a config of another version refuses it. v0-v2 are kept, as
   Gymnasium's convention keeps a version whose dynamics a newer one changed (its results stay
   reproducible).
 

@@ -9,7 +9,7 @@ Here the *agent* is SB3's ``PPO`` object (policy and value networks, optimiser, 
   start, ``training.json``, package versions, :class:`~exo_rl.training.run_folder.TrainingError`.
 - :mod:`exo_rl.training.lock`: the run folder's lock (one writer at a time).
 - :mod:`exo_rl.training.logs`: the logs kept over sessions (progress, evaluations, best agent).
-- :mod:`exo_rl.training.residual`: the residual action (policy action + Lagrange feedforward).
+- :mod:`exo_rl.training.residual`: the residual action (policy action + an analytic baseline).
 - :mod:`exo_rl.training.vec_env`: the vectorised training and evaluation envs, normalisation.
 - :mod:`exo_rl.training.threaded_vec_env`: the vector env of ``train.vec_env: threads``.
 - :mod:`exo_rl.training.callbacks`: checkpoints, reward terms.

@@ -34,7 +34,7 @@ class TrainedPolicy:
 
     Observations are seen through the run's mirrored view if it has one, then normalised with
     the saved statistics (frozen); the action's legs are swapped back where mirrored, and with
-    a residual run the Lagrange feedforward is added to it, as in training.
+    a residual run its base (``train.residual_base``) is added to it, as in training.
     """
 
     def __init__(

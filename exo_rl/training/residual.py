@@ -1,10 +1,17 @@
-"""The residual action: the policy's action added to the Lagrange feedforward, then clipped.
+"""The residual action: the policy's action added to an analytic base controller, then clipped.
 
-With ``train.residual`` the agent learns a correction to the feedforward of
-``run.baselines.lagrange``. In the training envs the env's compiled step adds it
-(:func:`base_torque_for` is the env's ``base_torque``); in evaluation
-:class:`exo_rl.training.policy.TrainedPolicy` adds it with :func:`with_feedforward`. Both run
-the definitions of :mod:`exo_rl.envs.feedforward`.
+With ``train.residual`` the agent learns a correction to the baseline named by
+``train.residual_base``:
+
+- ``lagrange``: the feedforward of ``run.baselines.lagrange``, a table over the gait phase. In
+  the training envs the env's compiled step adds it (:func:`base_torque_for` is the env's
+  ``base_torque``);
+- ``lagrange_pd``: that feedforward plus the PD feedback of ``run.baselines.pd``, a function of
+  the observation, added by :class:`ResidualVecEnv` around the training envs.
+
+In evaluation :class:`exo_rl.training.policy.TrainedPolicy` adds either with
+:func:`with_feedforward`, the baseline's own ``predict`` (the one the evaluation reports as the
+baseline). All run the clip of :func:`exo_rl.envs.feedforward.residual_actions`.
 """
 
 from __future__ import annotations
@@ -14,29 +21,31 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import (
     LagrangeFeedforward,
-    MotorMap,
+    build_baseline,
     device_feedforward,
     episode_base_torque,
-    motors_of,
 )
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import residual_actions
+from exo_rl.envs.observations import ObservationLayout
 from exo_rl.envs.wearers import BaseTorque
 
 
 def base_torque_for(run: RunConfig) -> BaseTorque | None:
-    """The training envs' ``base_torque`` with ``train.residual`` (else None).
+    """The training envs' ``base_torque`` with ``train.residual`` on ``lagrange`` (else None).
 
     With the fitting in the observation, the function of an episode's config that gives the
     Lagrange table of its fitting (:func:`exo_rl.control.baselines.episode_base_torque`,
     what the feedforward reads from that episode's observations); without it, the table of
     the fixed config.
     """
-    if not run.train.residual:
+    if not run.train.residual or run.train.residual_base != "lagrange":
         return None
     lag = run.baselines.lagrange
     options = (lag.equations, lag.share, lag.phases)
@@ -46,10 +55,51 @@ def base_torque_for(run: RunConfig) -> BaseTorque | None:
 
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
-    """The Lagrange feedforward of ``run.baselines.lagrange`` for ``env`` (its own config)."""
-    lag = run.baselines.lagrange
-    motors = MotorMap.for_config(env.cfg, motors_of(env.cfg))
-    return LagrangeFeedforward(env.cfg, env.layout, motors, lag.equations, lag.share, lag.phases)
+    """The residual's base (``run.train.residual_base``) for ``env`` (its own config)."""
+    return base_controller(run, env.cfg, env.layout)
+
+
+def base_controller(
+    run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout
+) -> LagrangeFeedforward:
+    """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout)."""
+    base = build_baseline(run.train.residual_base, env_cfg, layout, run.baselines)
+    assert isinstance(base, LagrangeFeedforward)
+    return base
+
+
+class ResidualVecEnv(VecEnvWrapper):
+    """Envs whose actions are residuals on a base controller computed from the observation.
+
+    For a base the env's compiled step cannot add (``residual_base: lagrange_pd``, whose PD
+    reads the joint angles and velocities): the action sent to the envs is
+    :func:`with_feedforward` of the policy's action at each env's last (raw) observation, as
+    :class:`exo_rl.training.policy.TrainedPolicy` does in evaluation. It sits inside the
+    mirror and the normalisation, next to the envs.
+    """
+
+    def __init__(self, venv: VecEnv, base: LagrangeFeedforward) -> None:
+        super().__init__(venv)
+        self.base = base
+        self._obs: NDArray[Any] | None = None
+
+    def reset(self) -> Any:
+        """The envs' first observations (kept: the base acts on them)."""
+        obs = self.venv.reset()
+        self._obs = np.asarray(obs)
+        return obs
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        """Sends the residual ``actions`` plus the base at the last observations."""
+        if self._obs is None:
+            raise RuntimeError("ResidualVecEnv.step_async before reset")
+        self.venv.step_async(with_feedforward(actions, self.base, self._obs))
+
+    def step_wait(self) -> Any:
+        """The step's results (the observations kept for the next step's base)."""
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._obs = np.asarray(obs)
+        return obs, rewards, dones, infos
 
 
 def with_feedforward(

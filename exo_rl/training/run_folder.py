@@ -50,7 +50,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import EXECUTION_KEYS, RunConfig
-from exo_rl.config.versions import ADDED_LATER
+from exo_rl.config.versions import saved_overrides
 
 CONFIG_FILE = "config.yaml"
 COMMAND_FILE = "command.txt"
@@ -332,7 +332,8 @@ def saved_config(run_dir: Path) -> RunConfig:
 
     A run saved before env versions existed has no ``env.version``: it was trained on v0
     (every key it holds is v0's; the keys v1 added take v0's values). A key its version gained
-    after it was saved takes the value it ran with (``ADDED_LATER``).
+    after it was saved takes the value it ran with (``ADDED_LATER``), as does a training key
+    added after it (``TRAIN_ADDED_LATER``; :func:`exo_rl.config.versions.saved_overrides`).
 
     Raises:
         DamagedArtefact: the file is missing, unreadable or not a valid run config.
@@ -349,29 +350,15 @@ def saved_config(run_dir: Path) -> RunConfig:
 
 
 def _saved_overrides(path: Path) -> tuple[str, ...]:
-    """The ``--set`` overrides that load the saved config at ``path`` as it was trained.
+    """:func:`exo_rl.config.versions.saved_overrides` of the file at ``path``.
 
-    No ``env.version``: v0. A key its version gained later (``ADDED_LATER``) that it lacks:
-    the value it ran with. Unreadable or not a mapping: none (load_run_config reports it).
+    Unreadable: none (load_run_config reports it).
     """
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return ()
-    env = data.get("env") if isinstance(data, dict) else None
-    if not isinstance(env, dict):
-        return ()
-    if "version" not in env:
-        return ("env.version=0",)
-    version = env["version"]
-    exact = isinstance(version, int) and not isinstance(version, bool)
-    added = ADDED_LATER.get(version, {}) if exact else {}  # a bad version: the loader says so
-    overrides = []
-    for (section, key), value in added.items():
-        held = env.get(section)
-        if not isinstance(held, dict) or key not in held:
-            overrides.append(f"env.{section}.{key}={'null' if value is None else value}")
-    return tuple(overrides)
+    return saved_overrides(data)
 
 
 def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:

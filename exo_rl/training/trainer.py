@@ -6,8 +6,9 @@ step count) in the envs of :mod:`exo_rl.training.vec_env` and writes the run fol
 optimiser, normalisation statistics, step count) and runs the remaining steps on the same
 learning-rate schedule. The observation and reward normalisation statistics (``VecNormalize``)
 are saved with every agent and restored on load (:func:`exo_rl.training.policy.load_policy`).
-With ``train.residual`` the policy's action adds to the Lagrange feedforward
-(:mod:`exo_rl.training.residual`), in training and in evaluation alike.
+With ``train.residual`` the policy's action adds to an analytic baseline
+(``train.residual_base``: feedforward + PD, or the feedforward;
+:mod:`exo_rl.training.residual`), in training and in evaluation alike.
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 """The vectorised envs of a run and their normalisation statistics (``VecNormalize``).
 
-Each env is ``run.env``, its action a residual on the Lagrange feedforward if configured
-(:func:`exo_rl.training.residual.base_torque_for`), monitored (SB3 ``Monitor``); with
+Each env is ``run.env``, its action a residual on the configured base if ``train.residual``
+(the Lagrange feedforward in the env's step, :func:`exo_rl.training.residual.base_torque_for`;
+feedforward + PD around the envs, :class:`exo_rl.training.residual.ResidualVecEnv`), monitored
+(SB3 ``Monitor``); with
 ``train.mirror`` the envs are seen through the mirrored view (:mod:`exo_rl.training.mirror`).
 """
 
@@ -17,9 +19,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.observations import layout_for
 from exo_rl.envs.wearers import BaseTorque
 from exo_rl.training.mirror import Mirror, MirroredVecEnv
-from exo_rl.training.residual import base_torque_for
+from exo_rl.training.residual import ResidualVecEnv, base_controller, base_torque_for
 from exo_rl.training.threaded_vec_env import ThreadedVecEnv
 
 
@@ -73,6 +76,8 @@ def vec_env_for(
     fns = [_env_factory(run, base, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
     venv = _VEC_ENVS[run.train.vec_env](fns, run)
     venv.seed(seed)
+    if run.train.residual and base is None:  # a base of the observation, not of the phase
+        venv = ResidualVecEnv(venv, base_controller(run, run.env, layout_for(run.env)))
     if run.train.mirror:
         return MirroredVecEnv(venv, Mirror.for_env(run.env))
     return venv

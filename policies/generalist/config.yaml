@@ -1,6 +1,6 @@
 name: default
 env:
-  version: 2
+  version: 3
   wearer:
     height_m: [1.6, 1.74]
     mass_kg: [55.0, 85.0]
@@ -9,8 +9,8 @@ env:
     table: [de_leva_1996, winter_2009]
   exo:
     actuated: both
-    hip_peak_torque_nm: 80.0
-    knee_peak_torque_nm: 60.0
+    hip_peak_torque_nm: 60.0
+    knee_peak_torque_nm: 40.0
     hip_design_limit_nm: 60.0
     knee_design_limit_nm: 40.0
     torque_rate_limit_nm_per_s: null
@@ -81,10 +81,10 @@ env:
       tracking_exp: 1.0
       design_limit_l1: -10.0
       design_limit_l2: -1.0
-      effort_l2: -0.05
-      action_rate_l2: -0.05
-    tracking_sigma_deg: 2.0
-    limit_headroom: 0.1
+      effort_l2: -0.01
+      action_rate_l2: -0.01
+    tracking_sigma_deg: 1.0
+    limit_headroom: 0.0
     impaired_leg_weight: 2.0
   observation:
     lookahead_s: [0.05, 0.1, 0.2]
@@ -108,10 +108,10 @@ ppo:
   target_kl: null
   net_arch: [128, 128]
   activation: tanh
-  log_std_init: -2.0
+  log_std_init: -2.5
   use_sde: false
 train:
-  total_timesteps: 3000000
+  total_timesteps: 6000000
   n_envs: 8
   vec_env: threads
   vec_env_threads: null
@@ -122,6 +122,7 @@ train:
   eval_every_steps: 100000
   eval_episodes: 4
   residual: true
+  residual_base: lagrange_pd
   mirror: true
   update_threads: null
   progress_bar: true
@@ -131,10 +132,10 @@ baselines:
     share: 1.0
     phases: all
   pd:
-    hip_kp_nm_per_rad: 1.88
-    knee_kp_nm_per_rad: 259.0
-    hip_kd_nm_s_per_rad: 3.29
-    knee_kd_nm_s_per_rad: 18.8
+    hip_kp_nm_per_rad: 2888.0
+    knee_kp_nm_per_rad: 1495.0
+    hip_kd_nm_s_per_rad: 1.6
+    knee_kd_nm_s_per_rad: 19.5
 evaluation:
   episodes: 8
   seed: 1000

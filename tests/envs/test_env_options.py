@@ -28,7 +28,8 @@ def test_torque_rate_limit_slews_the_motor_command():
 @pytest.mark.parametrize("headroom", [0.0, 0.2])
 def test_the_limit_terms_count_the_torque_above_the_limit_less_its_headroom(headroom):
     # 56 N·m at the left hip: within its 60 N·m design limit, above 48 N·m (20 % headroom).
-    cfg = EnvConfig(support=SUSPENDED, reward={"limit_headroom": headroom})
+    peaks = {"hip_peak_torque_nm": 80.0, "knee_peak_torque_nm": 60.0}  # above the limits
+    cfg = EnvConfig(support=SUSPENDED, exo=peaks, reward={"limit_headroom": headroom})
     env = ExoAssistEnv(cfg)
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.array([0.7, 0.0, 0.0, 0.0], np.float32))
@@ -134,7 +135,7 @@ import numpy as np, glfw
 from OpenGL import GL
 import gymnasium as gym, exo_rl
 from exo_rl.config.env import EnvConfig
-env = gym.make("exo_rl/ExoAssist-v2", config=EnvConfig(support={"mode": "suspended"}),
+env = gym.make("exo_rl/ExoAssist-v3", config=EnvConfig(support={"mode": "suspended"}),
                render_mode="human")
 env.reset(seed=0)
 for _ in range(3):

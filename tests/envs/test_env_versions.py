@@ -41,7 +41,7 @@ def _value(cfg: EnvConfig, section: str, key: str) -> object:
 
 
 def test_every_version_is_registered_and_builds_its_own_dynamics():
-    assert env_id(LATEST_VERSION) == ENV_ID == "exo_rl/ExoAssist-v2"
+    assert env_id(LATEST_VERSION) == ENV_ID == "exo_rl/ExoAssist-v3"
     latest = EnvConfig()
     for version, table in VERSION_DEFAULTS.items():
         env = gym.make(env_id(version)).unwrapped
@@ -57,7 +57,7 @@ def test_every_version_is_registered_and_builds_its_own_dynamics():
 
 
 def test_an_id_refuses_a_config_of_another_version():
-    with pytest.raises(ValueError, match=r"ExoAssist-v0 was given a config of env version 2"):
+    with pytest.raises(ValueError, match=r"ExoAssist-v0 was given a config of env version 3"):
         gym.make("exo_rl/ExoAssist-v0", config=EnvConfig())
     with pytest.raises(ValueError, match=r"make exo_rl/ExoAssist-v0"):
         gym.make(ENV_ID, config=EnvConfig(version=0))
@@ -163,6 +163,19 @@ def test_a_v1_run_saved_before_the_soft_heel_keeps_its_single_contact(tmp_path):
     assert saved_config(tmp_path).env.sim.heel_time_constant_s == 0.05
 
 
+def test_a_run_saved_before_the_residual_base_keeps_its_feedforward(tmp_path):
+    """train.residual_base came with issue 15's residual on feedforward + PD: a run folder
+    without the key was trained on the feedforward alone, and is read so."""
+    text = dump_run_config(RunConfig())
+    lines = [line for line in text.splitlines() if "residual_base" not in line]
+    assert len(lines) == len(text.splitlines()) - 1
+    (tmp_path / CONFIG_FILE).write_text("\n".join(lines) + "\n")
+    assert RunConfig().train.residual_base == "lagrange_pd"
+    assert saved_config(tmp_path).train.residual_base == "lagrange"
+    (tmp_path / CONFIG_FILE).write_text(dump_run_config(RunConfig()))
+    assert saved_config(tmp_path).train.residual_base == "lagrange_pd"
+
+
 def test_v2_changes_only_the_treadmill_s_belt():
     """v2 is v1 with the belt at the single-support speed: overground the two walk alike,
     step for step; on the treadmill v1 is v2 with v1's table, and the belts differ."""
@@ -176,12 +189,38 @@ def test_v2_changes_only_the_treadmill_s_belt():
 
     ground = {"mode": "overground"}
     np.testing.assert_array_equal(
-        rollout(EnvConfig(version=1, support=ground)), rollout(EnvConfig(support=ground))
+        rollout(EnvConfig(version=1, support=ground)),
+        rollout(EnvConfig(version=2, support=ground)),
     )
     v1 = rollout(EnvConfig(version=1))
     v1_keys = {"implied_speed": "heel_strike_to_toe_off"}
-    np.testing.assert_array_equal(v1, rollout(EnvConfig(support=v1_keys)))
-    assert not np.array_equal(v1, rollout(EnvConfig()))
+    np.testing.assert_array_equal(v1, rollout(EnvConfig(version=2, support=v1_keys)))
+    assert not np.array_equal(v1, rollout(EnvConfig(version=2)))
+
+
+def test_v3_changes_only_the_motors_full_command():
+    """v3 is v2 with the motors' peaks at the design limits: v2 given those peaks walks as v3
+    step for step, v2's own peaks scale the same actions to more torque, and v3 never goes
+    over the limits at full command."""
+    actions = np.random.default_rng(6).uniform(-1.0, 1.0, (60, 4)).astype(np.float32)
+    actions[::3] = np.sign(actions[::3])  # full command every third step
+
+    def rollout(cfg: EnvConfig) -> tuple[np.ndarray, np.ndarray]:
+        env = ExoAssistEnv(cfg)
+        obs, _ = env.reset(seed=6)
+        steps = [env.step(a) for a in actions]
+        return np.array([obs] + [s[0] for s in steps]), np.array(
+            [s[4]["exo_torque_nm"] for s in steps]
+        )
+
+    at_limits = {"hip_peak_torque_nm": 60.0, "knee_peak_torque_nm": 40.0}
+    v3, torque = rollout(EnvConfig())
+    np.testing.assert_array_equal(v3, rollout(EnvConfig(version=2, exo=at_limits))[0])
+    assert EnvConfig(version=2).exo.hip_peak_torque_nm == 80.0
+    assert not np.array_equal(v3, rollout(EnvConfig(version=2))[0])
+    limits = np.array([60.0, 40.0, 60.0, 40.0])
+    assert np.all(np.abs(torque) <= limits * (1 + 1e-6))
+    assert np.any(np.isclose(np.abs(torque), limits, rtol=1e-6))  # it reached them
 
 
 def test_v2_s_belt_cuts_the_stance_bias_a_tracking_controller_keeps():

@@ -16,7 +16,7 @@ import pytest
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import load_run_config
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import lagrange_torque
+from exo_rl.control.baselines import build_baseline, lagrange_torque
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import (
     PhaseTorque,
@@ -114,7 +114,7 @@ def test_batched_forms_are_the_wrappers_arithmetic():
     )
     np.testing.assert_array_equal(residual_actions(residual, base), expected)
     # The trained policy's path in evaluation: one observation and a batch.
-    feedforward = feedforward_for(RunConfig(), env)
+    feedforward = feedforward_for(RunConfig(train={"residual_base": "lagrange"}), env)
     np.testing.assert_array_equal(with_feedforward(residual, feedforward, obs), expected)
     np.testing.assert_array_equal(with_feedforward(residual[3], feedforward, obs[3]), expected[3])
     with pytest.raises(ValueError, match="actions of shape"):
@@ -128,7 +128,10 @@ def test_a_residual_policy_in_evaluation_acts_as_in_training(config):
     For the generalist, each episode's base is the feedforward of the wearer it drew, as the
     evaluation reads it from the observed fitting.
     """
-    run = RunConfig() if config == "specialist" else load_run_config(ROOT / "configs/base.yaml")
+    if config == "specialist":
+        run = RunConfig(train={"residual_base": "lagrange"})
+    else:
+        run = load_run_config(ROOT / "configs/base.yaml", ["train.residual_base=lagrange"])
     env = ExoAssistEnv(run.env, base_torque=base_torque_for(run))
     plain = ExoAssistEnv(run.env)
 
@@ -152,12 +155,50 @@ def test_a_residual_policy_in_evaluation_acts_as_in_training(config):
 
 @pytest.mark.parametrize("residual", [True, False])
 def test_the_training_envs_have_a_base_with_a_residual_only(residual):
-    run = RunConfig(train={"residual": residual, "vec_env": "dummy"})
+    run = RunConfig(train={"residual": residual, "residual_base": "lagrange", "vec_env": "dummy"})
     venv = vec_env_for(run, 2, 0)
     bases = venv.get_attr("_base_torque")
     venv.close()
     assert [base is not None for base in bases] == [residual, residual]
     assert (base_torque_for(run) is not None) == residual
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror):
+    """``residual_base: lagrange_pd``: the training envs apply the residual plus the baseline.
+
+    A zero residual walks exactly as the ``lagrange_pd`` baseline of the evaluation (its own
+    ``predict``, at each step's raw observation); a non-zero one as that baseline's action plus
+    the residual (seen through the mirror, when on), clipped. The envs' compiled step has no
+    base of its own then.
+    """
+    run = load_run_config(
+        ROOT / "configs/base.yaml",
+        [
+            "train.residual_base=lagrange_pd",
+            "train.vec_env=dummy",
+            f"train.mirror={str(mirror).lower()}",
+        ],
+    )
+    assert base_torque_for(run) is None
+    plain = ExoAssistEnv(run.env)
+    baseline = build_baseline("lagrange_pd", run.env, plain.layout, run.baselines)
+    walked = []
+    for residual in (np.zeros(4, np.float32), np.array([0.3, -0.2, 0.1, 0.5], np.float32)):
+        venv = vec_env_for(run, 1, 7)
+        assert venv.get_attr("_base_torque") == [None]
+        obs = venv.reset()
+        plain_obs, _ = plain.reset(seed=7)
+        for _ in range(40):
+            seen = venv.mirror.observations(plain_obs) if mirror else plain_obs
+            np.testing.assert_array_equal(obs[0], seen)
+            base, _ = baseline.predict(plain_obs)
+            applied = venv.mirror.actions(residual, plain_obs) if mirror else residual
+            obs, *_ = venv.step(residual[None])
+            plain_obs, *_ = plain.step(residual_actions(applied[None], base[None])[0])
+        venv.close()
+        walked.append(plain_obs)
+    assert not np.array_equal(*walked)  # the residual reached the motors
 
 
 @pytest.mark.parametrize(

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]  # the checkout whose exo_rl the scri
 FRAME_SCRIPT = """
 import gymnasium as gym, numpy as np
 import exo_rl
-env = gym.make("exo_rl/ExoAssist-v2", render_mode="rgb_array")
+env = gym.make("exo_rl/ExoAssist-v3", render_mode="rgb_array")
 env.reset(seed=0)
 frame = env.render()
 import os
@@ -32,7 +32,7 @@ GLFW_FIRST_SCRIPT = """
 import mujoco  # before exo_rl, with MUJOCO_GL=glfw: the user's choice stands
 import gymnasium as gym
 import exo_rl
-env = gym.make("exo_rl/ExoAssist-v2", render_mode="rgb_array")
+env = gym.make("exo_rl/ExoAssist-v3", render_mode="rgb_array")
 env.reset(seed=0)
 env.render()
 """

@@ -260,31 +260,37 @@ SPASTIC_ROM = {
     },
     "hip": {"spasticity_nm_s_per_rad": (1.0, 1.0), "spasticity_threshold_deg_s": 20.0},
 }
+# The motors' hardware peaks above the design limits (v0-v2's), so that the limit terms act.
+PEAKS = {"hip_peak_torque_nm": 80.0, "knee_peak_torque_nm": 60.0}
 CASES = {
-    "treadmill": {},
+    "treadmill, peaks at the limits": {},
+    "treadmill": {"exo": PEAKS},
     "overground, v0": {"version": 0, "support": {"mode": "overground"}},
     "overground, rolling centre of pressure": {
-        "support": {"mode": "overground", "centre_of_pressure": "rolling", "weight_share": "equal"}
+        "exo": PEAKS,
+        "support": {"mode": "overground", "centre_of_pressure": "rolling", "weight_share": "equal"},
     },
     "overground, rolling, phase shares": {
+        "exo": PEAKS,
         "support": {
             "mode": "overground",
             "centre_of_pressure": "rolling",
             "weight_share": "phase",
-        }
+        },
     },
     "overground, knee floor": {
+        "exo": PEAKS,
         "support": {"mode": "overground"},
         "neural": {"knee_floor_deg": 6.0, "knee_floor_width_deg": 2.0},
     },
-    "suspended": {"support": {"mode": "suspended"}},
+    "suspended": {"exo": PEAKS, "support": {"mode": "suspended"}},
     "impaired motors, spasticity, range": {
-        "exo": {"actuated": "impaired"},
+        "exo": {"actuated": "impaired", **PEAKS},
         "impairment": SPASTIC_ROM,
         "support": {"mode": "suspended"},
     },
     "rate limit, body-weight support": {
-        "exo": {"torque_rate_limit_nm_per_s": 2000.0},
+        "exo": {"torque_rate_limit_nm_per_s": 2000.0, **PEAKS},
         "support": {"body_weight_support": 0.4},
     },
 }
@@ -352,7 +358,10 @@ def test_steps_equal_the_definitions(case):
         over_limit_steps += info["raw_design_limit_l1"] > 0.0
         previous = clipped
     assert stance_steps > 0 or env.physics.index.mode == "suspended"
-    assert over_limit_steps > 0  # the design-limit term was exercised
+    if env.cfg.exo.hip_peak_torque_nm > env.cfg.exo.hip_design_limit_nm:
+        assert over_limit_steps > 0  # the design-limit term was exercised
+    else:
+        assert over_limit_steps == 0  # at full command the motors sit at the limits
     if case.startswith("impaired"):
         assert reflex_steps > 0  # spasticity or the range limit acted
 

@@ -70,8 +70,8 @@ def test_record_episode_passes_observations_to_the_policy_and_stops_at_max_steps
     record = record_episode(env, policy, seed=4, max_steps=25)
     env.close()
     assert record.n_steps == 25 == policy.calls and record.truncated and not record.terminated
-    # The impaired (left) knee's motor delivers 0.2 of its 60 N·m peak; the right leg has none.
-    assert record.exo_torque_nm[-1, LEFT, KNEE] == pytest.approx(12.0, rel=1e-3)
+    # The impaired (left) knee's motor delivers 0.2 of its 40 N·m peak; the right leg has none.
+    assert record.exo_torque_nm[-1, LEFT, KNEE] == pytest.approx(8.0, rel=1e-3)
     assert np.all(record.exo_torque_nm[:, RIGHT] == 0.0)
     with pytest.raises(ValueError, match="max_steps"):
         record_episode(env, policy, seed=4, max_steps=0)

@@ -35,9 +35,11 @@ WORKERS = "ThreadedVecEnv-"  # the worker threads' names start so
 def _pair(sets, n_envs, n_threads, seed=3):
     """A DummyVecEnv and a ThreadedVecEnv of vec_env_for, same seeds (smoke.yaml + sets).
 
-    Unmirrored (the mirrored view wraps either; tests/training/test_mirror.py tests it).
+    Unmirrored, and residual on the feedforward in the envs' step: the mirrored view and the
+    residual on feedforward + PD wrap either (tests/training/test_mirror.py and
+    tests/envs/test_feedforward.py test them).
     """
-    sets = (*sets, "train.mirror=false")
+    sets = (*sets, "train.mirror=false", "train.residual_base=lagrange")
     dummy = vec_env_for(load_run_config(SMOKE, [*sets, "train.vec_env=dummy"]), n_envs, seed)
     run = load_run_config(
         SMOKE, [*sets, "train.vec_env=threads", f"train.vec_env_threads={n_threads}"]
