@@ -172,6 +172,9 @@ train:                              # step counts are environment steps over all
   residual_base: lagrange_pd        # that baseline: lagrange_pd (the feedforward plus the tuned
                                     # PD of baselines.pd; the policy corrects the best baseline)
                                     # | lagrange (the feedforward alone; v0, v1)
+  residual_authority: 1.0           # with lagrange_pd: the fraction of the full command the
+                                    # residual may add to its base, 0-1 (0.5 in a 3M trial: 3
+                                    # falls of 120 against 9, tracking nearer the PD's; README)
   mirror: true                      # true: every episode shown as if the right leg were the
                                     # impaired one (legs swapped, phase half a cycle on; one
                                     # mapping for both sides); needs observation.fitting

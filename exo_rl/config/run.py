@@ -169,6 +169,13 @@ class TrainConfig(Section):
         "feedforward of baselines.lagrange) | lagrange_pd (that feedforward plus the PD "
         "feedback of baselines.pd: the tuned baseline, which the policy corrects)",
     )
+    residual_authority: float = Field(
+        1.0,
+        gt=0.0,
+        le=1.0,
+        description="with residual on lagrange_pd: the fraction of the motors' full command "
+        "the residual may add to its base (the action is scaled by it), 0-1; 1: all of it",
+    )
     mirror: bool = Field(
         False,
         description="True: the policy sees every episode as if the right leg were the impaired "
@@ -198,6 +205,15 @@ class TrainConfig(Section):
             return self.seed
         k = max(1, resumed_from_steps // self.checkpoint_every_steps)
         return self.seed + RESUME_SEED_OFFSET + self.n_envs * k
+
+    @model_validator(mode="after")
+    def _authority_with_its_base(self) -> TrainConfig:
+        if self.residual_authority != 1.0 and self.residual_base != "lagrange_pd":
+            raise ValueError(
+                f"residual_authority {self.residual_authority} scales a residual on lagrange_pd: "
+                f"set residual_base: lagrange_pd (not {self.residual_base!r}), or leave it at 1"
+            )
+        return self
 
     @property
     def periodic_eval_seed(self) -> int:

@@ -43,6 +43,7 @@ class TrainedPolicy:
         stats: VecNormalize | None,
         feedforward: LagrangeFeedforward | None,
         mirror: Mirror | None = None,
+        authority: float = 1.0,
     ) -> None:
         """Wraps an agent.
 
@@ -51,9 +52,11 @@ class TrainedPolicy:
             stats: its normalisation statistics (None: observations as they are).
             feedforward: the feedforward its action adds to (None: the agent's action alone).
             mirror: the mirrored view it was trained through (None: none).
+            authority: the scale of its action before the feedforward adds
+                (``train.residual_authority``).
         """
         self.agent, self.stats, self.feedforward = agent, stats, feedforward
-        self.mirror = mirror
+        self.mirror, self.authority = mirror, authority
 
     def predict(
         self,
@@ -72,7 +75,7 @@ class TrainedPolicy:
         if self.mirror is not None:
             action = self.mirror.actions(action, obs)
         if self.feedforward is not None:
-            action = with_feedforward(action, self.feedforward, obs)
+            action = with_feedforward(action, self.feedforward, obs, self.authority)
         return action, state
 
 
@@ -166,4 +169,5 @@ def load_policy(
     stats.training, stats.norm_reward = False, False
     feedforward = feedforward_for(run, env) if run.train.residual else None
     mirror = Mirror.for_env(target) if run.train.mirror else None
-    return LoadedPolicy(TrainedPolicy(agent, stats, feedforward, mirror), run, used, note)
+    policy = TrainedPolicy(agent, stats, feedforward, mirror, run.train.residual_authority)
+    return LoadedPolicy(policy, run, used, note)

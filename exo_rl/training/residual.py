@@ -78,9 +78,9 @@ class ResidualVecEnv(VecEnvWrapper):
     mirror and the normalisation, next to the envs.
     """
 
-    def __init__(self, venv: VecEnv, base: LagrangeFeedforward) -> None:
+    def __init__(self, venv: VecEnv, base: LagrangeFeedforward, authority: float = 1.0) -> None:
         super().__init__(venv)
-        self.base = base
+        self.base, self.authority = base, authority
         self._obs: NDArray[Any] | None = None
 
     def reset(self) -> Any:
@@ -93,7 +93,7 @@ class ResidualVecEnv(VecEnvWrapper):
         """Sends the residual ``actions`` plus the base at the last observations."""
         if self._obs is None:
             raise RuntimeError("ResidualVecEnv.step_async before reset")
-        self.venv.step_async(with_feedforward(actions, self.base, self._obs))
+        self.venv.step_async(with_feedforward(actions, self.base, self._obs, self.authority))
 
     def step_wait(self) -> Any:
         """The step's results (the observations kept for the next step's base)."""
@@ -103,14 +103,21 @@ class ResidualVecEnv(VecEnvWrapper):
 
 
 def with_feedforward(
-    action: Any, feedforward: LagrangeFeedforward, observation: NDArray[Any]
+    action: Any,
+    feedforward: LagrangeFeedforward,
+    observation: NDArray[Any],
+    authority: float = 1.0,
 ) -> NDArray[np.float32]:
-    """``action`` plus the feedforward at ``observation`` (raw), clipped to [-1, 1].
+    """``authority`` x ``action`` plus the feedforward at ``observation`` (raw), clipped.
 
-    One observation or a batch (leading axis), as the env's step adds its base.
+    Clipped to [-1, 1]; ``authority`` is ``train.residual_authority``, how far from its base
+    the residual may move. One observation or a batch (leading axis), as the env's step adds
+    its base.
     """
     base, _ = feedforward.predict(observation)
     residual = np.asarray(action, dtype=np.float32)
+    if authority != 1.0:
+        residual = residual * np.float32(authority)
     if residual.shape != base.shape:
         raise ValueError(
             f"actions of shape {residual.shape} for observations giving {base.shape} actions"

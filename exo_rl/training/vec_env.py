@@ -77,7 +77,8 @@ def vec_env_for(
     venv = _VEC_ENVS[run.train.vec_env](fns, run)
     venv.seed(seed)
     if run.train.residual and base is None:  # a base of the observation, not of the phase
-        venv = ResidualVecEnv(venv, base_controller(run, run.env, layout_for(run.env)))
+        base_pd = base_controller(run, run.env, layout_for(run.env))
+        venv = ResidualVecEnv(venv, base_pd, run.train.residual_authority)
     if run.train.mirror:
         return MirroredVecEnv(venv, Mirror.for_env(run.env))
     return venv

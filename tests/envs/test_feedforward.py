@@ -163,14 +163,15 @@ def test_the_training_envs_have_a_base_with_a_residual_only(residual):
     assert (base_torque_for(run) is not None) == residual
 
 
-@pytest.mark.parametrize("mirror", [False, True])
-def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror):
+@pytest.mark.parametrize(("mirror", "authority"), [(False, 1.0), (True, 1.0), (True, 0.5)])
+def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror, authority):
     """``residual_base: lagrange_pd``: the training envs apply the residual plus the baseline.
 
     A zero residual walks exactly as the ``lagrange_pd`` baseline of the evaluation (its own
     ``predict``, at each step's raw observation); a non-zero one as that baseline's action plus
-    the residual (seen through the mirror, when on), clipped. The envs' compiled step has no
-    base of its own then.
+    the residual (seen through the mirror, when on) times ``train.residual_authority``,
+    clipped, in training and in evaluation alike. The envs' compiled step has no base of its
+    own then.
     """
     run = load_run_config(
         ROOT / "configs/base.yaml",
@@ -178,12 +179,20 @@ def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror):
             "train.residual_base=lagrange_pd",
             "train.vec_env=dummy",
             f"train.mirror={str(mirror).lower()}",
+            f"train.residual_authority={authority}",
         ],
     )
     assert base_torque_for(run) is None
     plain = ExoAssistEnv(run.env)
     baseline = build_baseline("lagrange_pd", run.env, plain.layout, run.baselines)
     walked = []
+
+    class Fixed:
+        """An 'agent' answering the residual of the loop below."""
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=False):
+            return residual, None
+
     for residual in (np.zeros(4, np.float32), np.array([0.3, -0.2, 0.1, 0.5], np.float32)):
         venv = vec_env_for(run, 1, 7)
         assert venv.get_attr("_base_torque") == [None]
@@ -195,10 +204,22 @@ def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror):
             base, _ = baseline.predict(plain_obs)
             applied = venv.mirror.actions(residual, plain_obs) if mirror else residual
             obs, *_ = venv.step(residual[None])
-            plain_obs, *_ = plain.step(residual_actions(applied[None], base[None])[0])
+            total = residual_actions(applied[None] * np.float32(authority), base[None])[0]
+            mirrored = venv.mirror if mirror else None
+            policy = TrainedPolicy(Fixed(), None, baseline, mirrored, authority)  # type: ignore[arg-type]
+            np.testing.assert_array_equal(policy.predict(plain_obs)[0], total)  # evaluation
+            plain_obs, *_ = plain.step(total)
         venv.close()
         walked.append(plain_obs)
     assert not np.array_equal(*walked)  # the residual reached the motors
+
+
+def test_an_authority_needs_the_base_it_scales():
+    with pytest.raises(
+        ValueError,
+        match=r"residual_authority 0\.5 scales a residual on lagrange_pd: set residual_base",
+    ):
+        RunConfig(train={"residual_base": "lagrange", "residual_authority": 0.5})
 
 
 @pytest.mark.parametrize(
