@@ -67,8 +67,9 @@ from exo_rl.evaluation.metrics import episode_metrics
 from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.evaluation.runner import evaluation_seeds
 from exo_rl.training.logs import read_training_time
+from exo_rl.training.mirror import Mirror
 from exo_rl.training.policy import TrainedPolicy
-from exo_rl.training.residual import base_torque_for, feedforward_for
+from exo_rl.training.residual import base_torque_for, feedforward_for, with_residual_base
 from exo_rl.training.threaded_vec_env import available_cores
 from exo_rl.training.trainer import train
 from exo_rl.training.vec_env import normalized, vec_env_for
@@ -197,6 +198,7 @@ def bare_sb3_rate(run: RunConfig, steps: int, walker: bool = False) -> float:
         cfg, base = run.env, base_torque_for(run)
         venv = DummyVecEnv([lambda: gym.make(ENV_ID, config=cfg, base_torque=base)] * n)
         venv.seed(0)
+        venv = with_residual_base(run, venv)  # feedforward + PD, as the pipeline's envs
     agent = _ppo(run, VecNormalize(venv, gamma=run.ppo.gamma))
     threads = torch.get_num_threads()
     try:
@@ -297,7 +299,9 @@ class TimeToTarget(BaseCallback):
         wall = paused - self._start - self._evaluating
         stats = self.model.get_env()
         env = ExoAssistEnv(self.run.env)
-        policy = TrainedPolicy(self.model, stats, feedforward_for(self.run, env))  # type: ignore[arg-type]
+        base, train = feedforward_for(self.run, env), self.run.train
+        mirror = Mirror.for_env(self.run.env) if train.mirror else None  # as it trains
+        policy = TrainedPolicy(self.model, stats, base, mirror, train.residual_authority)  # type: ignore[arg-type]
         records = record_episodes(
             self.run.env, policy, evaluation_seeds(self.run), self.run.evaluation.episode_duration_s
         )

@@ -173,8 +173,8 @@ train:                              # step counts are environment steps over all
                                     # PD of baselines.pd; the policy corrects the best baseline)
                                     # | lagrange (the feedforward alone; v0, v1)
   residual_authority: 1.0           # with lagrange_pd: the fraction of the full command the
-                                    # residual may add to its base, 0-1 (0.5 in a 3M trial: 3
-                                    # falls of 120 against 9, tracking nearer the PD's; README)
+                                    # residual may add to its base, 0-1 (0.5: 3 falls of 120 at
+                                    # 3M steps and 6 at 6M, against 9 and 11 at 1; README)
   mirror: true                      # true: every episode shown as if the right leg were the
                                     # impaired one (legs swapped, phase half a cycle on; one
                                     # mapping for both sides); needs observation.fitting

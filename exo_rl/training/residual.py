@@ -33,7 +33,7 @@ from exo_rl.control.baselines import (
 )
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import residual_actions
-from exo_rl.envs.observations import ObservationLayout
+from exo_rl.envs.observations import ObservationLayout, layout_for
 from exo_rl.envs.wearers import BaseTorque
 
 
@@ -56,10 +56,22 @@ def base_torque_for(run: RunConfig) -> BaseTorque | None:
 
 def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
     """The residual's base (``run.train.residual_base``) for ``env`` (its own config)."""
-    return base_controller(run, env.cfg, env.layout)
+    return _base_controller(run, env.cfg, env.layout)
 
 
-def base_controller(
+def with_residual_base(run: RunConfig, venv: VecEnv) -> VecEnv:
+    """``venv`` (envs of ``run.env``) inside its residual base, if that base reads observations.
+
+    ``lagrange_pd``: in :class:`ResidualVecEnv`; no residual, or the feedforward (which the
+    envs' own step adds): ``venv`` itself.
+    """
+    if not run.train.residual or run.train.residual_base != "lagrange_pd":
+        return venv
+    base = _base_controller(run, run.env, layout_for(run.env))
+    return ResidualVecEnv(venv, base, run.train.residual_authority)
+
+
+def _base_controller(
     run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout
 ) -> LagrangeFeedforward:
     """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout)."""
@@ -115,9 +127,7 @@ def with_feedforward(
     its base.
     """
     base, _ = feedforward.predict(observation)
-    residual = np.asarray(action, dtype=np.float32)
-    if authority != 1.0:
-        residual = residual * np.float32(authority)
+    residual = np.asarray(action, dtype=np.float32) * np.float32(authority)
     if residual.shape != base.shape:
         raise ValueError(
             f"actions of shape {residual.shape} for observations giving {base.shape} actions"

@@ -19,10 +19,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.envs.observations import layout_for
 from exo_rl.envs.wearers import BaseTorque
 from exo_rl.training.mirror import Mirror, MirroredVecEnv
-from exo_rl.training.residual import ResidualVecEnv, base_controller, base_torque_for
+from exo_rl.training.residual import base_torque_for, with_residual_base
 from exo_rl.training.threaded_vec_env import ThreadedVecEnv
 
 
@@ -76,9 +75,7 @@ def vec_env_for(
     fns = [_env_factory(run, base, monitor_dir, rank, append_monitor) for rank in range(n_envs)]
     venv = _VEC_ENVS[run.train.vec_env](fns, run)
     venv.seed(seed)
-    if run.train.residual and base is None:  # a base of the observation, not of the phase
-        base_pd = base_controller(run, run.env, layout_for(run.env))
-        venv = ResidualVecEnv(venv, base_pd, run.train.residual_authority)
+    venv = with_residual_base(run, venv)
     if run.train.mirror:
         return MirroredVecEnv(venv, Mirror.for_env(run.env))
     return venv
