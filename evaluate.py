@@ -33,6 +33,7 @@ from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.report import ReportContext, prepare_folder, write_report
 from exo_rl.evaluation.runner import (
     evaluation_seeds,
+    healthy_reference,
     parse_run,
     resolve_folder,
     resolve_policies,
@@ -130,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
         policies = resolve_policies(run, args.run, baselines)
         start = time.perf_counter()
         records = run_policies(run, policies.policies)
+        reference = healthy_reference(run)
         command = shlex.join(["python", "evaluate.py", *(sys.argv[1:] if argv is None else argv)])
         context = ReportContext(
             title=f"exo_rl evaluation: config '{run.name}'",
@@ -138,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
             seeds=evaluation_seeds(run),
             notes=policies.notes,
         )
-        files = write_report(records, out, context)
+        files = write_report(records, out, context, reference=reference)
     except (ConfigError, TrainingError, ValueError, OSError) as error:
         print(f"evaluate.py: {error}", file=sys.stderr)
         return 2

@@ -66,3 +66,15 @@ class ImpairmentConfig(Section):
         strength=(0.3, 0.3), spasticity_nm_s_per_rad=(0.5, 0.5)
     )
     ankle: JointImpairmentConfig = JointImpairmentConfig(strength=(0.3, 0.3))
+
+
+def without_impairment(cfg: ImpairmentConfig) -> ImpairmentConfig:
+    """``cfg`` with every joint at full strength, without spasticity or a reduced range.
+
+    The side is kept, so that the legs keep their roles: the healthy reference of the
+    evaluation reports (:func:`exo_rl.evaluation.runner.healthy_reference`).
+    """
+    healthy = JointImpairmentConfig(
+        strength=(1.0, 1.0), spasticity_nm_s_per_rad=(0.0, 0.0), rom_deg=None
+    )
+    return ImpairmentConfig(side=cfg.side, hip=healthy, knee=healthy, ankle=healthy)

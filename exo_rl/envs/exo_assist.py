@@ -74,6 +74,7 @@ Version History:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -162,6 +163,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.render_mode = render_mode
         self._clock = np.zeros((0, 3))  # the wearer's strides; reset() draws an episode's
         self._renderer: Any = None
+        # called after every physics step of step() when set (the rollouts' means over a step)
+        self.physics_step_hook: Callable[[], None] | None = None
         self._base_torque = base_torque
         self.wearers = WearerModels(base_torque)  # the episodes' models, built once each
         # The centre of the draws and a nominal impairment size the spaces; reset() draws
@@ -189,6 +192,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             gym.logger.warn(
                 f"every episode will end at its first step: {self.physics.stability.message}"
             )
+
+    def support_torque_nm(self) -> NDArray[np.float64]:
+        """This step's support feedforward in the servos, N·m, (2, 3) (``delivered_support``)."""
+        return self.wearer_controller.delivered_support(self._state[0]["support_nm"])
 
     @property
     def dt(self) -> float:
@@ -343,7 +350,12 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self._delay_line,
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
-        mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
+        if self.physics_step_hook is None:
+            mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
+        else:  # the same physics, one step at a time (mj_step's nstep loops the same way)
+            for _ in range(self._frame_skip):
+                mujoco.mj_step(*self._model_and_data)
+                self.physics_step_hook()
         self._t += self._dt
         self._steps += 1
         obs = np.empty(self._obs_size, np.float32)

@@ -163,6 +163,7 @@ STATE = np.dtype(
         ("detail", _i8),  # of a failed step: the warning's position, or the joint
         ("delay_head", _i8),  # the delay line's slot read and written this step
         ("delay_filled", _i8),  # 1 once the delay line holds the episode's first values
+        ("support_nm", _f8, (N_LEG,)),  # the support feedforward acting this step (healthy)
     ],
     align=True,
 )
@@ -206,7 +207,8 @@ def control(
     the sum is clipped to [-1, 1]. The exo commands step towards the clipped action
     (rate-limited by ``max_delta``); the wearer's servos get their targets
     (:func:`exo_rl.envs.wearer_control.servo_target`) from the reference at the step's middle
-    and the support feedforward at its start, the reflex motors the resistance torques
+    and the support feedforward at its start (kept in ``support_nm``, as the healthy servo's
+    torque), the reflex motors the resistance torques
     (:func:`exo_rl.envs.wearer_control.resistance_torque`) in their ctrlrange. Records the
     warning counters that :func:`observe` compares against.
 
@@ -263,6 +265,8 @@ def control(
             p.rom_stiffness,
         )
     acting = _delayed(p, s, delay_line, feedback)
+    for k in range(N_LEG):
+        s.support_nm[k] = acting[k]
     at_mid = gait_time(clock, p.period_s, t + 0.5 * p.dt_s)
     for k in range(N_LEG):
         q_ref, qd_ref = wearer_reference(gait, k, at_mid, p.reference_floor[k], p.floor_width)

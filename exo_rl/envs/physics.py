@@ -27,7 +27,7 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.config.section import fixed_number
 from exo_rl.envs.compiled import compiled
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import LEG_SITES, SIDES
+from exo_rl.names import FOOT_POINTS, LEG_SITES, SIDES
 from exo_rl.sim.builder import build_model
 from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import model_plan
@@ -37,7 +37,7 @@ from exo_rl.sim.stability import StabilityAssessment, gait_stability
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
-_Z = 2  # component of a world position: superior
+_X, _Z = 0, 2  # components of a world position: anterior, superior
 
 
 class Physics:
@@ -85,6 +85,11 @@ class Physics:
         self.joint_range = (lo.reshape(2, 3), hi.reshape(2, 3))
         self.sole_sites = index.site[:, LEG_SITES.index("sole")]  # [left, right]
         self.hip_sites = index.site[:, LEG_SITES.index("hip")]
+        human = index.human_actuator
+        # what each servo can give (strength × healthy peak, its force range), N·m
+        self.wearer_capacity_nm = np.asarray(model.actuator_forcerange[human, 1], dtype=np.float64)
+        self._foot_of_geom = {int(g): side for side in range(2) for g in index.foot_geom[side]}
+        self._contact_force = np.zeros(6)
 
     def reset(self, t: float) -> None:
         """Puts the state on the reference at time ``t`` (s since right heel strike)."""
@@ -111,6 +116,51 @@ class Physics:
         tx, tz = self.index.pelvis_tx_dof, self.index.pelvis_tz_dof
         qvel = self.data.qvel
         return np.array([0.0 if tx is None else qvel[tx], 0.0 if tz is None else qvel[tz]])
+
+    def wearer_torques(self) -> tuple[FloatArray, FloatArray]:
+        """The wearer's joint torques at the last physics step, N·m, each shape (2, 3).
+
+        Returns:
+            The servos' (the wearer's muscles, within ± :attr:`wearer_capacity_nm`), and the
+            reflex motors' (spasticity and contracture, :mod:`exo_rl.envs.wearer_control`).
+        """
+        force, gear, index = self.data.actuator_force, self.model.actuator_gear[:, 0], self.index
+        servo = force[index.human_actuator] * gear[index.human_actuator]
+        reflex = force[index.reflex_actuator] * gear[index.reflex_actuator]
+        return np.asarray(servo, dtype=np.float64), np.asarray(reflex, dtype=np.float64)
+
+    def ground_forces(self) -> FloatArray:
+        """The floor's force on each foot (anterior, superior), N, shape (2, 2) [side, axis].
+
+        The sum over the foot's contacts with the floor of MuJoCo's contact force
+        (``mj_contactForce``, in the contact frame) turned into the world frame.
+        """
+        out = np.zeros((len(SIDES), 2))
+        data, floor, f = self.data, self.index.floor_geom, self._contact_force
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            g1, g2 = int(contact.geom1), int(contact.geom2)
+            if floor not in (g1, g2):
+                continue
+            side = self._foot_of_geom.get(g2 if g1 == floor else g1)
+            if side is None:
+                continue
+            mujoco.mj_contactForce(self.model, data, i, f)
+            world = contact.frame.reshape(3, 3).T @ f[:3]  # the force geom1 exerts on geom2
+            on_foot = world if g1 == floor else -world
+            out[side] += on_foot[[_X, _Z]]
+        return out
+
+    def foot_points(self) -> FloatArray:
+        """Anterior position and height of each foot's heel and toe, m, shape (2, 2, 2).
+
+        [side, (heel, toe), (anterior, height)]: the lowest point of each contact sphere
+        (its centre less its radius), the floor's plane at height 0.
+        """
+        geoms = self.index.foot_geom  # (2, 2) [side, point]
+        xpos = self.data.geom_xpos[geoms]  # (2, 2, 3)
+        out = np.stack([xpos[..., _X], xpos[..., _Z] - self.model.geom_size[geoms, 0]], axis=-1)
+        return np.asarray(out, dtype=np.float64).reshape(len(SIDES), len(FOOT_POINTS), 2)
 
     def foot_contacts(self) -> FloatArray:
         """1.0 where a foot touches the floor (left, right), else 0.0 (:func:`foot_contacts`)."""

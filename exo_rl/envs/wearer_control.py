@@ -94,6 +94,17 @@ class WearerController:
             q.flat[k], qd.flat[k] = wearer_reference(self.gait_rows, k, at, floor[k], width)
         return q, qd
 
+    def delivered_support(self, acting: FloatArray) -> FloatArray:
+        """The servos' share of the support torques ``acting``, N·m, shape (2, 3).
+
+        ``acting`` is the support synergy's torque as the healthy servos would give it (flat,
+        side-major: the kernel's ``support_nm``); a servo of strength s carries s times it in
+        its target (:func:`servo_target`), before its torque limit.
+        """
+        shape = self.servo_kp.shape
+        delivered = np.asarray(acting, dtype=np.float64).reshape(shape) * self.servo_kp
+        return np.asarray(delivered / self.healthy_kp, dtype=np.float64)
+
     def gait_time(self, t: float) -> float:
         """The gait time τ at ``t`` (s): the reference's clock as the wearer walks it."""
         return float(gait_time(self.clock, self.gait.period_s, t)[0])

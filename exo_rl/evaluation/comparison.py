@@ -25,6 +25,8 @@ from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
 MISSING = "–"  # a cell without any finite value
 PERCENT = 100.0
 PAPER_LABEL = "paper (Ning et al. 2025, loaded walking)"
+REFERENCE_LABEL = "healthy reference (no impairment, unassisted)"
+NO_ASSISTANCE = "zero"  # the baseline the healthy leg's effort is compared with
 LegRole = Literal["impaired", "healthy"]
 
 
@@ -72,6 +74,24 @@ def _com(role: LegRole, segment: str) -> Callable[[Metrics], Any]:
     return lambda m: _leg(m, role)["com_excursion_mm"][segment]
 
 
+def _effort(role: LegRole, *path: str) -> Callable[[Metrics], Any]:
+    def value(m: Metrics) -> Any:
+        node: Any = _leg(m, role)["effort"]
+        for key in path:
+            node = node[key]
+        return node
+
+    return value
+
+
+def _share(joint: str) -> Callable[[Metrics], Any]:
+    return lambda m: _leg(m, "impaired")[joint]["exo_share"]["all"]
+
+
+def _clinical(role: LegRole, key: str) -> Callable[[Metrics], Any]:
+    return lambda m: _leg(m, role)["clinical"][key]
+
+
 COMPARISON_COLUMNS: tuple[Column, ...] = (
     *(
         Column(f"{role} {joint} RMSE (deg)", _rmse(role, joint), best=role == "impaired")
@@ -98,6 +118,73 @@ COM_COLUMNS: tuple[Column, ...] = tuple(
     Column(f"{role} {segment} (mm)", _com(role, segment), decimals=1)
     for role in ("impaired", "healthy")
     for segment in SEGMENTS
+)
+EFFORT_COLUMNS: tuple[Column, ...] = (
+    Column("impaired leg effort, RMS (N·m)", _effort("impaired", "rms_torque_nm"), decimals=1),
+    *(
+        Column(
+            f"impaired {joint} capacity used (%)",
+            _effort("impaired", joint, "capacity_used"),
+            decimals=0,
+            scale=PERCENT,
+        )
+        for joint in MOTORISED_JOINTS
+    ),
+    *(
+        Column(f"impaired {joint} exo share (%)", _share(joint), decimals=0, scale=PERCENT)
+        for joint in MOTORISED_JOINTS
+    ),
+    Column("impaired leg positive power (W)", _effort("impaired", "positive_power_w"), 1),
+    Column("healthy leg effort, RMS (N·m)", _effort("healthy", "rms_torque_nm"), decimals=1),
+    Column("healthy leg positive power (W)", _effort("healthy", "positive_power_w"), 1),
+)
+HEALTHY_EFFORT_CHANGE = "healthy leg effort vs no assistance (%)"
+CLINICAL_COLUMNS: tuple[Column, ...] = (
+    *(
+        Column(f"{role} peak knee flexion, swing (deg)", _clinical(role, key), decimals=1)
+        for role in ("impaired", "healthy")
+        for key in ("peak_knee_flexion_swing_deg",)
+    ),
+    Column(
+        "impaired knee flexion range, swing (deg)",
+        _clinical("impaired", "knee_flexion_range_swing_deg"),
+        decimals=1,
+    ),
+    Column("stance time ratio", lambda m: m["clinical"]["stance_time_ratio"]),
+    Column("swing time ratio", lambda m: m["clinical"]["swing_time_ratio"]),
+    Column("impaired step length (m)", _clinical("impaired", "step_length_m"), decimals=3),
+    Column("step length ratio", lambda m: m["clinical"]["step_length_ratio"]),
+    Column(
+        "impaired propulsion share (%)",
+        lambda m: m["clinical"]["impaired_propulsion_share"],
+        decimals=1,
+        scale=PERCENT,
+    ),
+    *(
+        Column(
+            f"{role} toe clearance (mm)",
+            _clinical(role, "toe_clearance_m"),
+            decimals=1,
+            scale=1000.0,
+        )
+        for role in ("impaired", "healthy")
+    ),
+)
+EFFORT_NOTE = (
+    "The wearer's own joint torques (its servos: the muscles), mean ± SD over episodes. "
+    "Effort: √(Σ over hip, knee and ankle of the RMS torque²). Capacity used: RMS torque over "
+    "what the joint can give (strength × healthy peak). Exo share: ∫|τ_exo| / ∫(|τ_exo| + "
+    "|τ_wearer|) over the episode (0: the wearer does it all; per stance and swing in "
+    "metrics.json). Healthy leg effort vs no assistance: the change of its mean effort "
+    "against the zero baseline on the same seeds. The healthy reference walks the same "
+    "seeds without the impairment and without the exoskeleton's torque."
+)
+CLINICAL_NOTE = (
+    "Means over each leg's complete gait cycles, then mean ± SD over episodes (definitions "
+    "and sources: exo_rl.evaluation.clinical). Ratios: impaired leg over healthy leg (1: "
+    "symmetric). Propulsion share: the impaired leg's part of both legs' anterior "
+    "ground-reaction impulse (50 %: symmetric; on the treadmill the harness holds the pelvis, "
+    "so propulsion does not move the body). Toe clearance: the lowest toe height in mid-swing."
 )
 COMPARISON_NOTE = (
     "Mean ± SD over episodes. Impaired / healthy: each episode's own legs. RMSE: joint angle "
@@ -196,3 +283,65 @@ def com_excursion_table(episodes_by_policy: Mapping[str, Sequence[Metrics]]) -> 
     table = _policy_table(episodes_by_policy, COM_COLUMNS)
     paper = [Cell(_fixed(PAPER_COM_EXCURSION_MM[s], 1)) for _ in range(2) for s in SEGMENTS]
     return replace(table, rows=(*table.rows, (Cell(PAPER_LABEL), *paper)))
+
+
+def _with_reference(
+    episodes_by_policy: Mapping[str, Sequence[Metrics]], reference: Sequence[Metrics]
+) -> dict[str, Sequence[Metrics]]:
+    rows = dict(episodes_by_policy)
+    if reference:
+        rows[REFERENCE_LABEL] = reference
+    return rows
+
+
+def _healthy_effort_change(
+    episodes_by_policy: Mapping[str, Sequence[Metrics]], names: Sequence[str]
+) -> list[Cell]:
+    """Each row's mean healthy-leg effort against the zero baseline's, in % change."""
+    healthy = _effort("healthy", "rms_torque_nm")
+
+    def mean_effort(episodes: Sequence[Metrics]) -> float:
+        summary = _summary([float(healthy(m)) for m in episodes])
+        return float(summary["mean"]) if summary["n"] else math.nan
+
+    zero = episodes_by_policy.get(NO_ASSISTANCE)
+    base = mean_effort(zero) if zero else math.nan
+    cells = []
+    for name in names:
+        if name == REFERENCE_LABEL or not math.isfinite(base) or base <= 0.0:
+            cells.append(Cell(MISSING))
+            continue
+        change = PERCENT * (mean_effort(episodes_by_policy[name]) / base - 1.0)
+        cells.append(Cell(MISSING if not math.isfinite(change) else f"{change:+.1f}"))
+    return cells
+
+
+def effort_table(
+    episodes_by_policy: Mapping[str, Sequence[Metrics]], reference: Sequence[Metrics] = ()
+) -> Table:
+    """The wearer's effort and the exoskeleton's share: a row per policy, then the reference.
+
+    Args:
+        episodes_by_policy: each policy's :func:`episode_metrics`, one per episode.
+        reference: the healthy reference's episodes (none: no reference row).
+
+    Returns:
+        The table, columns :data:`EFFORT_COLUMNS` and the healthy leg's effort change against
+        the ``zero`` baseline ("–" without one).
+    """
+    rows = _with_reference(episodes_by_policy, reference)
+    table = _policy_table(rows, EFFORT_COLUMNS)
+    change = _healthy_effort_change(episodes_by_policy, list(rows))
+    return replace(
+        table,
+        header=(*table.header, HEALTHY_EFFORT_CHANGE),
+        rows=tuple((*row, cell) for row, cell in zip(table.rows, change, strict=True)),
+        align=(*(table.align or ()), "right"),
+    )
+
+
+def clinical_table(
+    episodes_by_policy: Mapping[str, Sequence[Metrics]], reference: Sequence[Metrics] = ()
+) -> Table:
+    """Clinical gait measures: a row per policy, then the healthy reference (if given)."""
+    return _policy_table(_with_reference(episodes_by_policy, reference), CLINICAL_COLUMNS)

@@ -36,6 +36,10 @@ stance and swing per sample from the cleaned contact (suspended: the reference c
     legs.<side>.<joint>.energy_j             Σ |P| dt, J
     legs.<side>.<joint>.positive_power_w     positive_work_j / window_s, W
     legs.<side>.<joint>.mean_abs_power_w     energy_j / window_s, W
+    legs.<side>.<joint>.exo_share.<phase>    the device's share of the joint's active torque
+    legs.<side>.effort.*              the wearer's own effort (:mod:`exo_rl.evaluation.effort`)
+    legs.<side>.clinical.*            clinical gait measures (:mod:`exo_rl.evaluation.clinical`)
+    clinical.*                        their symmetry between the legs (the same module)
     exo.fraction_over_limit_any       fraction of samples with any motor over its limit
     exo.positive_work_j / energy_j / positive_power_w / mean_abs_power_w   all motors
     symmetry.<joint>.rom_left_deg / rom_right_deg   range of motion of the leg's mean cycle
@@ -58,6 +62,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.evaluation.clinical import episode_clinical, leg_clinical
 from exo_rl.evaluation.cycles import (
     SETTLE_S,
     TIME_SLACK_S,
@@ -69,6 +74,7 @@ from exo_rl.evaluation.cycles import (
     resample_cycles,
     window_mask,
 )
+from exo_rl.evaluation.effort import exo_shares, leg_effort
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.reductions import mean, peak_abs, ratio, rms
 from exo_rl.names import HALF_CYCLE, MOTORISED_JOINTS, SEGMENTS, SIDES, Side
@@ -282,9 +288,13 @@ def episode_metrics(record: EpisodeRecord, settle_s: float = SETTLE_S) -> Metric
             "cycle_duration_s": mean(cycles[side].duration_s),
             "stance_percent": cycles[side].mean_toe_off_percent,
             "com_excursion_mm": _com_excursion_mm(record, ev),
+            "effort": leg_effort(record, i, window),
+            "clinical": leg_clinical(record, ev),
         }
+        shares = exo_shares(record, i, window, ev.stance)
         for j, joint in enumerate(MOTORISED_JOINTS):
             leg[joint] = _joint_metrics(record, i, j, window, ev.stance)
+            leg[joint]["exo_share"] = shares[joint]
             if impaired:
                 leg[joint]["rmse_vs_healthy_deg"] = _rmse_vs_healthy_deg(record, j, window, t_from)
         legs[side] = leg
@@ -293,4 +303,7 @@ def episode_metrics(record: EpisodeRecord, settle_s: float = SETTLE_S) -> Metric
         "legs": legs,
         "exo": _exo_section(record, window, window_s),
         "symmetry": _symmetry(cycles, record, window),
+        "clinical": episode_clinical(
+            {side: legs[side]["clinical"] for side in SIDES}, record.impaired_side
+        ),
     }

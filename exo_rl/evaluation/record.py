@@ -1,8 +1,9 @@
 """The episode record: the per-step state of one episode that gait analysis needs (plain data).
 
 An :class:`EpisodeRecord` holds, after every policy step, the joint angles and velocities, the
-reference, the exoskeleton's torques, the foot contacts, the segments' centre-of-mass heights
-and the reward terms, as numpy arrays. It imports no simulator:
+reference, the exoskeleton's and the wearer's torques, the foot contacts, ground reactions and
+heel and toe positions, the segments' centre-of-mass heights and the reward terms, as numpy
+arrays. It imports no simulator:
 :mod:`exo_rl.evaluation.rollout` fills records by running the environment;
 :mod:`exo_rl.evaluation.metrics` turns them into numbers and :mod:`exo_rl.evaluation.plots`
 into figures.
@@ -19,10 +20,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl import names
-from exo_rl.names import MOTORISED_JOINTS, SEGMENTS, SIDES
+from exo_rl.names import FOOT_POINTS, MOTORISED_JOINTS, SEGMENTS, SIDES
 
 FloatArray = NDArray[np.float64]
 N_SIDES, N_JOINTS, N_SEGMENTS = len(SIDES), len(names.JOINTS), len(SEGMENTS)
+N_FOOT_POINTS = len(FOOT_POINTS)
+ANTERIOR, SUPERIOR = 0, 1  # last axis of ground_force_n and foot_point_m
 MOTORS_PER_SIDE = len(MOTORISED_JOINTS)  # exo_torque_nm's last axis: (hip, knee)
 
 # Shape of one step's value of each per-step field of EpisodeRecord (terms aside).
@@ -33,7 +36,12 @@ STEP_SHAPES: dict[str, tuple[int, ...]] = {
     "qd": (N_SIDES, N_JOINTS),
     "q_ref": (N_SIDES, N_JOINTS),
     "exo_torque_nm": (N_SIDES, MOTORS_PER_SIDE),
+    "wearer_torque_nm": (N_SIDES, N_JOINTS),
+    "support_torque_nm": (N_SIDES, N_JOINTS),
+    "resistance_torque_nm": (N_SIDES, N_JOINTS),
     "contact": (N_SIDES,),
+    "ground_force_n": (N_SIDES, 2),
+    "foot_point_m": (N_SIDES, N_FOOT_POINTS, 2),
     "com_height_m": (N_SIDES, N_SEGMENTS),
     "reward": (),
 }
@@ -44,7 +52,10 @@ class EpisodeRecord:
     """One episode, sampled after every policy step (N steps; the reset state is not kept).
 
     Per-step arrays, first axis the step; ``[side]`` is ``names.SIDES`` (left, right),
-    ``[joint]`` (hip, knee, ankle), ``[motor]`` (hip, knee), ``[segment]`` (thigh, shank, foot).
+    ``[joint]`` (hip, knee, ankle), ``[motor]`` (hip, knee), ``[segment]`` (thigh, shank, foot),
+    ``[point]`` (heel, toe), ``[axis]`` (anterior, superior). Torques are sampled at the step's
+    last physics step (the exoskeleton's are constant over a step; the wearer's servos vary
+    within it), in clinical signs (flexion positive).
 
     Attributes:
         time_s: the env's clock after each step, s since a right heel strike of the reference
@@ -57,8 +68,22 @@ class EpisodeRecord:
         q_ref: the reference angles at time_s, rad, shape (N, 2, 3).
         exo_torque_nm: torques the exoskeleton's motors delivered, N·m, shape (N, 2, 2)
             [step, side, motor] (zeros on the legs without motors).
+        wearer_torque_nm: torques the wearer's servos (its muscles) delivered, N·m, shape
+            (N, 2, 3) [step, side, joint]: tracking of the reference plus the support
+            feedforward, within ± ``wearer_capacity_nm``
+            (:mod:`exo_rl.envs.wearer_control`).
+        support_torque_nm: the support feedforward's part of them, N·m, shape (N, 2, 3):
+            strength × the support synergy's torque, as commanded (before the servo's
+            limit).
+        resistance_torque_nm: the impaired joints' spasticity and contracture torque (the
+            reflex motors'), N·m, shape (N, 2, 3) (zeros on a healthy leg).
         contact: 1.0 where a foot touches the floor, else 0.0, shape (N, 2) (all zeros when
             suspended).
+        ground_force_n: the floor's force on each foot, N, shape (N, 2, 2) [step, side,
+            (anterior, superior)] (zeros when suspended).
+        foot_point_m: anterior position and height above the floor of each foot's heel and
+            toe (the lowest point of its contact sphere), m, shape (N, 2, 2, 2) [step, side,
+            point, axis].
         com_height_m: height of each segment's centre of mass above the floor's plane, m,
             shape (N, 2, 3) [step, side, segment].
         reward: reward of each step, shape (N,).
@@ -74,6 +99,8 @@ class EpisodeRecord:
         dt_s: policy step, s.
         design_limit_nm: the motors' design limits (hip, knee), N·m, shape (2,).
         peak_torque_nm: their hardware peaks (hip, knee), N·m, shape (2,).
+        wearer_capacity_nm: the most each of the wearer's servos can give (strength × the
+            healthy peak), N·m, shape (2, 3) [side, joint].
         period_s: stride time of the reference gait, s.
         toe_off_phase: the reference's toe-off, fraction of the cycle.
         mode: support mode, "suspended", "treadmill" or "overground".
@@ -85,7 +112,12 @@ class EpisodeRecord:
     qd: FloatArray
     q_ref: FloatArray
     exo_torque_nm: FloatArray
+    wearer_torque_nm: FloatArray
+    support_torque_nm: FloatArray
+    resistance_torque_nm: FloatArray
     contact: FloatArray
+    ground_force_n: FloatArray
+    foot_point_m: FloatArray
     com_height_m: FloatArray
     reward: FloatArray
     terms: Mapping[str, FloatArray] = field(repr=False)
@@ -98,6 +130,7 @@ class EpisodeRecord:
     dt_s: float
     design_limit_nm: FloatArray
     peak_torque_nm: FloatArray
+    wearer_capacity_nm: FloatArray
     period_s: float
     toe_off_phase: float
     mode: str
@@ -106,6 +139,7 @@ class EpisodeRecord:
         n = self.n_steps
         shapes = {name: (n, *shape) for name, shape in STEP_SHAPES.items()}
         shapes |= {"design_limit_nm": (MOTORS_PER_SIDE,), "peak_torque_nm": (MOTORS_PER_SIDE,)}
+        shapes |= {"wearer_capacity_nm": (N_SIDES, N_JOINTS)}
         for name, shape in shapes.items():
             got = np.shape(getattr(self, name))
             if got != shape:
@@ -132,6 +166,15 @@ class EpisodeRecord:
         if self.n_steps == 0:
             return float("nan")
         return float(self.time_s[0]) - self.dt_s
+
+    @property
+    def interaction_power_w(self) -> FloatArray:
+        """Power the exoskeleton's motors give the wearer's joints, τ_exo · q̇, W, (N, 2, 2).
+
+        Positive where the device drives the joint, negative where the joint drives (or the
+        device brakes) it.
+        """
+        return np.asarray(self.exo_torque_nm * self.qd[:, :, :MOTORS_PER_SIDE])
 
     @property
     def elapsed_s(self) -> FloatArray:

@@ -5,7 +5,9 @@
     metrics.json              every metric of every episode, and their aggregate (schema below)
     episodes.csv              one row per (policy, episode): the episode's metrics, flattened
     figures/gait_cycles.png   :func:`exo_rl.evaluation.plots.plot_gait_cycles` of all policies
-    report.md                 summary line, comparison table, centre-of-mass table, the figure,
+    report.md                 summary line, comparison table, the wearer's effort and the
+                              clinical gait measures (beside a healthy reference), the
+                              centre-of-mass table, the figure,
                               how to reproduce, the config (collapsed), the notes
     report.html               the same document on one self-contained page (the figure inline
                               as base64 PNG; no JavaScript, no external resource)
@@ -18,6 +20,8 @@
     settle_s                    start-up time left out of every metric, s
     policies.<name>.episodes    [episode_metrics(record, settle_s), ...], in the records' order
     policies.<name>.aggregate   aggregate(episodes)
+    reference.episodes          the healthy reference's episode_metrics (the same seeds without
+    reference.aggregate         the impairment, unassisted), when the report has one
 
 The leaves of the episodes are described in :mod:`exo_rl.evaluation.metrics`' docstring, the
 aggregate's in :mod:`exo_rl.evaluation.aggregation`'s.
@@ -46,10 +50,14 @@ from typing import Any
 
 from exo_rl.evaluation.aggregation import aggregate, to_jsonable
 from exo_rl.evaluation.comparison import (
+    CLINICAL_NOTE,
     COM_NOTE,
     COMPARISON_NOTE,
+    EFFORT_NOTE,
+    clinical_table,
     com_excursion_table,
     comparison_table,
+    effort_table,
 )
 from exo_rl.evaluation.cycles import SETTLE_S
 from exo_rl.evaluation.document import (
@@ -140,6 +148,7 @@ def _document(
     context: ReportContext,
     settle_s: float,
     figure: Path,
+    reference: Sequence[Metrics],
 ) -> list[Block]:
     blocks: list[Block] = [
         Heading(context.title, 1),
@@ -147,6 +156,12 @@ def _document(
         Heading("Comparison", 2),
         comparison_table(episodes_by_policy),
         Paragraph(COMPARISON_NOTE, note=True),
+        Heading("The wearer's effort and the exoskeleton's share", 2),
+        effort_table(episodes_by_policy, reference),
+        Paragraph(EFFORT_NOTE, note=True),
+        Heading("Clinical gait measures", 2),
+        clinical_table(episodes_by_policy, reference),
+        Paragraph(CLINICAL_NOTE, note=True),
         Heading("Centre-of-mass excursions", 2),
         com_excursion_table(episodes_by_policy),
         Paragraph(COM_NOTE, note=True),
@@ -218,9 +233,12 @@ def _write_csv(path: Path, episodes_by_policy: Mapping[str, Sequence[Metrics]]) 
 
 
 def _metrics_json(
-    episodes_by_policy: Mapping[str, Sequence[Metrics]], context: ReportContext, settle_s: float
+    episodes_by_policy: Mapping[str, Sequence[Metrics]],
+    context: ReportContext,
+    settle_s: float,
+    reference: Sequence[Metrics],
 ) -> str:
-    document = {
+    document: dict[str, Any] = {
         "schema": SCHEMA,
         "title": context.title,
         "command": context.command,
@@ -231,6 +249,8 @@ def _metrics_json(
             for name, episodes in episodes_by_policy.items()
         },
     }
+    if reference:
+        document["reference"] = {"aggregate": aggregate(reference), "episodes": list(reference)}
     return json.dumps(to_jsonable(document, strict=True), indent=2, allow_nan=False) + "\n"
 
 
@@ -252,6 +272,7 @@ def write_report(
     out_dir: Path,
     context: ReportContext,
     settle_s: float = SETTLE_S,
+    reference: Sequence[EpisodeRecord] = (),
 ) -> dict[str, Path]:
     """Writes metrics.json, episodes.csv, the gait-cycle figure, report.md and report.html.
 
@@ -260,6 +281,9 @@ def write_report(
         out_dir: the report's folder (created).
         context: title, command, config and seeds of the evaluation.
         settle_s: start-up time after each reset left out of every metric, s.
+        reference: the healthy reference's episodes
+            (:func:`exo_rl.evaluation.runner.healthy_reference`), shown beside the policies
+            in the effort and clinical tables and kept in metrics.json; none: no reference.
 
     Returns:
         The paths written, keyed "metrics", "episodes_csv", "markdown", "html", "figure".
@@ -279,12 +303,15 @@ def write_report(
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {key: out_dir / name for key, name in FILES.items()}
     episodes = {name: [episode_metrics(r, settle_s) for r in rs] for name, rs in records.items()}
-    paths["metrics"].write_text(_metrics_json(episodes, context, settle_s), encoding="utf-8")
+    reference_metrics = [episode_metrics(r, settle_s) for r in reference]
+    paths["metrics"].write_text(
+        _metrics_json(episodes, context, settle_s, reference_metrics), encoding="utf-8"
+    )
     _write_csv(paths["episodes_csv"], episodes)
     # matplotlib reads text between two "$" as mathtext: a title is shown literally.
     figure_title = context.title.replace("$", r"\$")
     plot_gait_cycles(records, paths["figure"], title=figure_title, settle_s=settle_s)
-    blocks = _document(records, episodes, context, settle_s, paths["figure"])
+    blocks = _document(records, episodes, context, settle_s, paths["figure"], reference_metrics)
     paths["markdown"].write_text(markdown_page(blocks), encoding="utf-8")
     paths["html"].write_text(html_page(context.title, blocks), encoding="utf-8")
     return paths

@@ -19,7 +19,15 @@ from exo_rl.config.env import EnvConfig, SimConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.evaluation.record import MOTORS_PER_SIDE, N_SIDES, STEP_SHAPES, EpisodeRecord
+from exo_rl.envs.physics import Physics
+from exo_rl.evaluation.record import (
+    MOTORS_PER_SIDE,
+    N_JOINTS,
+    N_SIDES,
+    STEP_SHAPES,
+    EpisodeRecord,
+    FloatArray,
+)
 from exo_rl.names import SEGMENTS, SIDES
 
 
@@ -39,10 +47,43 @@ def _action_of(
     return np.asarray(action, dtype=np.float32).reshape(idle.shape), state
 
 
+class _StepMeans:
+    """Means over a control step's physics steps of what varies within one (the env's hook).
+
+    The wearer's servos and the contacts change at every physics step: a sample at the
+    step's end aliases them (the stance's mean vertical ground reaction came out 3.7 % below
+    the weight the floor carries, the mean over physics steps matches it to 1e-5).
+    """
+
+    def __init__(self, physics: Physics) -> None:
+        self._physics = physics
+        self._sums = [np.zeros((N_SIDES, N_JOINTS)), np.zeros((N_SIDES, N_JOINTS))]
+        self._sums.append(np.zeros((N_SIDES, 2)))
+        self._n = 0
+
+    def __call__(self) -> None:
+        servo, resistance = self._physics.wearer_torques()
+        values = (servo, resistance, self._physics.ground_forces())
+        for total, value in zip(self._sums, values, strict=True):
+            total += value
+        self._n += 1
+
+    def take(self) -> list[FloatArray]:
+        """The means since the last take (servo, resistance torques, ground forces)."""
+        if self._n == 0:
+            raise RuntimeError("no physics step since the last sample: is the hook set?")
+        means = [total / self._n for total in self._sums]
+        for total in self._sums:
+            total[:] = 0.0
+        self._n = 0
+        return means
+
+
 class _Buffers:
     """Per-step values of one episode, appended after every recorded step."""
 
     def __init__(self, env: ExoAssistEnv) -> None:
+        self.step_means = _StepMeans(env.physics)
         self._com_bodies = np.array(
             [[env.model.body(names.body_name(s, seg)).id for seg in SEGMENTS] for s in SIDES]
         )
@@ -58,7 +99,13 @@ class _Buffers:
         rows["qd"].append(physics.joint_velocities().copy())
         rows["q_ref"].append(env.wearer_controller.reference(t)[0])
         rows["exo_torque_nm"].append(np.reshape(info["exo_torque_nm"], (N_SIDES, MOTORS_PER_SIDE)))
+        servo, resistance, ground = self.step_means.take()
+        rows["wearer_torque_nm"].append(servo)
+        rows["support_torque_nm"].append(env.support_torque_nm())
+        rows["resistance_torque_nm"].append(resistance)
         rows["contact"].append(physics.foot_contacts())
+        rows["ground_force_n"].append(ground)
+        rows["foot_point_m"].append(physics.foot_points())
         rows["com_height_m"].append(env.data.xipos[self._com_bodies, 2].copy())
         rows["reward"].append(float(reward))
         for name in TERM_NAMES:
@@ -81,6 +128,7 @@ def _episode_constants(env: ExoAssistEnv) -> dict[str, Any]:
         "dt_s": float(env.dt),
         "design_limit_nm": np.array(exo.motor_limits_nm[:2]),  # (hip, knee)
         "peak_torque_nm": np.array(exo.motor_peaks_nm[:2]),
+        "wearer_capacity_nm": env.physics.wearer_capacity_nm.copy(),
         "period_s": float(env.gait.period_s),
         "toe_off_phase": float(env.gait.toe_off_phase),
         "mode": str(env.physics.index.mode),
@@ -118,17 +166,21 @@ def record_episode(
     failure, physics_error, terminated, truncated = "", "", False, False
     state: Any = None
     steps = 0
-    while not (terminated or truncated):
-        action, state = _action_of(policy, obs, state, steps == 0, idle)
-        obs, reward, terminated, truncated, info = env.step(action)
-        steps += 1
-        failure, physics_error = str(info["failure"]), str(info["physics_error"])
-        if physics_error:
-            break
-        buffers.append(env, reward, info)
-        if max_steps is not None and steps >= max_steps:
-            truncated = not terminated
-            break
+    env.physics_step_hook = buffers.step_means
+    try:
+        while not (terminated or truncated):
+            action, state = _action_of(policy, obs, state, steps == 0, idle)
+            obs, reward, terminated, truncated, info = env.step(action)
+            steps += 1
+            failure, physics_error = str(info["failure"]), str(info["physics_error"])
+            if physics_error:
+                break
+            buffers.append(env, reward, info)
+            if max_steps is not None and steps >= max_steps:
+                truncated = not terminated
+                break
+    finally:
+        env.physics_step_hook = None
     return EpisodeRecord(
         **buffers.arrays(),
         seed=seed,

@@ -14,6 +14,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from exo_rl.config.env import EnvConfig
+from exo_rl.config.impairment import without_impairment
 from exo_rl.config.run import RunConfig, seed_overlaps
 from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
@@ -121,3 +123,15 @@ def run_policies(
     return {
         name: record_episodes(run.env, policy, seeds, duration) for name, policy in policies.items()
     }
+
+
+def healthy_reference(run: RunConfig) -> list[EpisodeRecord]:
+    """The evaluation's seeds walked by its wearers without the impairment, unassisted.
+
+    The reference the reports set the clinical measures and the wearer's effort beside: the
+    same body, support and stride draws, every joint at full strength
+    (:func:`exo_rl.config.impairment.without_impairment`), no exoskeleton torque.
+    """
+    healthy = without_impairment(run.env.impairment)
+    env = EnvConfig.model_validate({**run.env.model_dump(), "impairment": healthy.model_dump()})
+    return record_episodes(env, None, evaluation_seeds(run), run.evaluation.episode_duration_s)

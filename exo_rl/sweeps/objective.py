@@ -69,6 +69,10 @@ def _synthetic_record() -> EpisodeRecord:
     contact = np.stack([np.sin(phase) > 0, np.sin(phase + np.pi) > 0], axis=1).astype(float)
     com = 0.5 + 0.01 * np.sin(phase)[:, None, None] * np.ones((1, len(SIDES), len(SEGMENTS)))
     torque = 10.0 * np.sin(phase)[:, None, None] * np.ones((1, len(SIDES), 2))
+    feet = np.zeros((n, len(SIDES), 2, 2))  # heel and toe: forward and back, lifted in swing
+    for s, shift in enumerate((0.0, np.pi)):
+        feet[:, s, :, 0] = 0.3 * np.cos(phase + shift)[:, None]
+        feet[:, s, :, 1] = (0.05 * np.abs(np.sin(phase + shift)) * (1.0 - contact[:, s]))[:, None]
     return EpisodeRecord(
         time_s=t,
         gait_time_s=t,
@@ -76,7 +80,12 @@ def _synthetic_record() -> EpisodeRecord:
         qd=np.diff(q, axis=0, prepend=q[:1]) / _DT_S,
         q_ref=q * 0.9,
         exo_torque_nm=torque,
+        wearer_torque_nm=3.0 * np.concatenate([torque, torque[:, :, :1]], axis=2),
+        support_torque_nm=np.zeros_like(q),
+        resistance_torque_nm=np.zeros_like(q),
         contact=contact,
+        ground_force_n=np.stack([-50.0 * np.cos(phase)[:, None] * contact, 400.0 * contact], -1),
+        foot_point_m=feet,
         com_height_m=com,
         reward=np.zeros(n),
         terms={name: np.zeros(n) for name in TERM_NAMES},
@@ -89,6 +98,7 @@ def _synthetic_record() -> EpisodeRecord:
         dt_s=_DT_S,
         design_limit_nm=np.array([60.0, 40.0]),
         peak_torque_nm=np.array([80.0, 60.0]),
+        wearer_capacity_nm=np.full((len(SIDES), len(JOINTS)), 100.0),
         period_s=_PERIOD_S,
         toe_off_phase=0.6,
         mode="treadmill",

@@ -10,10 +10,13 @@ import pytest
 from walking_records import CONFIG_YAML, TITLE, context, synthetic_records
 
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.aggregation import aggregate, to_jsonable
+from exo_rl.evaluation.comparison import REFERENCE_LABEL
 from exo_rl.evaluation.metrics import episode_metrics
 from exo_rl.evaluation.report import write_report
 from exo_rl.evaluation.rollout import record_episodes
+from exo_rl.evaluation.runner import evaluation_seeds, healthy_reference
 
 
 @pytest.fixture(scope="module")
@@ -200,3 +203,38 @@ def test_bad_input_is_rejected(tmp_path):
         write_report({}, tmp_path, context())
     with pytest.raises(ValueError, match="without episodes: idle"):
         write_report({"idle": []}, tmp_path, context())
+
+
+def test_effort_and_clinical_tables_beside_the_healthy_reference(tmp_path):
+    run = RunConfig.model_validate(
+        {"env": {"sim": {"episode_duration_s": 4.0}}, "evaluation": {"episodes": 2}}
+    )
+    reference = healthy_reference(run)
+    assert all(r.wearer_capacity_nm[0, 1] == r.wearer_capacity_nm[1, 1] for r in reference)
+    records = {"zero": record_episodes(run.env, None, evaluation_seeds(run))}
+    paths = write_report(records, tmp_path, context(TITLE, (1000, 1001)), reference=reference)
+    text = paths["markdown"].read_text()
+    header, rows = markdown_table(text, "## The wearer's effort and the exoskeleton's share")
+    col = {name: k for k, name in enumerate(header)}
+    assert [unescape_md(r[0]) for r in rows] == ["zero", REFERENCE_LABEL]
+    zero, healthy = rows
+    assert zero[col["healthy leg effort vs no assistance (%)"]] == "+0.0"
+    assert healthy[col["healthy leg effort vs no assistance (%)"]] == "–"
+    assert zero[col["impaired knee exo share (%)"]] == "0 ± 0"
+    # the impaired leg works less than the same leg at full strength (it cannot give more)
+    effort = col["impaired leg effort, RMS (N·m)"]
+    assert float(zero[effort].split(" ± ")[0]) < float(healthy[effort].split(" ± ")[0])
+    header, rows = markdown_table(text, "## Clinical gait measures")
+    col = {name: k for k, name in enumerate(header)}
+    assert unescape_md(rows[-1][0]) == REFERENCE_LABEL
+    ratio = float(rows[-1][col["stance time ratio"]].split(" ± ")[0])
+    assert ratio == pytest.approx(1.0, abs=0.05)  # the healthy wearer walks symmetrically
+    share = float(rows[-1][col["impaired propulsion share (%)"]].split(" ± ")[0])
+    assert share == pytest.approx(50.0, abs=5.0)
+    doc = json.loads(paths["metrics"].read_text(), parse_constant=no_nan)
+    assert doc["reference"]["aggregate"]["n_episodes"] == 2
+    assert "reference" not in json.loads(
+        write_report(records, tmp_path / "bare", context(TITLE, (1000, 1001)))[
+            "metrics"
+        ].read_text()
+    )

@@ -55,6 +55,19 @@ def make_record(
         stance = contact[:, i] > 0
         tau[:, i, HIP] = np.where(stance, 20.0, 8.0)
         tau[:, i, KNEE] = np.where(stance, 45.0, 10.0)  # over the 40 N·m limit in stance
+    wearer = np.zeros((N, 2, 3))
+    force = np.zeros((N, 2, 2))
+    feet = np.zeros((N, 2, 2, 2))
+    for i, side in enumerate(SIDES):
+        strength = 0.5 if side == impaired_side else 1.0
+        wearer[:, i, :2] = strength * 30.0 * q_ref[:, i, :2] - np.pad(tau[:, i], ((0, 0), (0, 0)))
+        stance = contact[:, i] > 0
+        force[:, i, 1] = np.where(stance, 400.0, 0.0)
+        since = np.mod(steps - 10 - 30 * (i == 0), 60) / STANCE_STEPS  # 0-1 over stance
+        force[:, i, 0] = np.where(stance, 60.0 * np.sin(2 * np.pi * since) * -1.0, 0.0)
+        feet[:, i, :, 0] = 0.3 * np.cos(2 * np.pi * t / PERIOD + np.pi * i)[:, None]
+        swing_height = np.where(stance, 0.0, 0.05 * np.sin(np.pi * np.clip(since - 1, 0, 1)))
+        feet[:, i, :, 1] = swing_height[:, None]
     reward = np.full(N, 0.5)
     terms = {name: np.zeros(N) for name in TERM_NAMES}
     terms[TERM_NAMES[0]] = reward
@@ -65,7 +78,12 @@ def make_record(
         qd=np.gradient(q, DT, axis=0),
         q_ref=q_ref,
         exo_torque_nm=tau,
+        wearer_torque_nm=wearer,
+        support_torque_nm=np.zeros((N, 2, 3)),
+        resistance_torque_nm=np.zeros((N, 2, 3)),
         contact=contact,
+        ground_force_n=force,
+        foot_point_m=feet,
         com_height_m=com,
         reward=reward,
         terms=terms,
@@ -78,6 +96,9 @@ def make_record(
         dt_s=DT,
         design_limit_nm=np.array([60.0, 40.0]),
         peak_torque_nm=np.array([80.0, 60.0]),
+        wearer_capacity_nm=np.array([[60.0, 30.0, 30.0], [120.0, 120.0, 120.0]])
+        if impaired_side == "left"
+        else np.array([[120.0, 120.0, 120.0], [60.0, 30.0, 30.0]]),
         period_s=PERIOD,
         toe_off_phase=0.6,
         mode="treadmill",
