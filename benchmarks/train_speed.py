@@ -59,7 +59,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from exo_rl.config.loader import load_run_config
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import build_baseline
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs import ENV_ID
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.aggregation import aggregate

@@ -196,12 +196,30 @@ baselines:                          # analytic controllers (and the residual pol
     knee_kp_nm_per_rad: 1495.0      # knee stiffness, N·m/rad
     hip_kd_nm_s_per_rad: 1.60       # hip damping, N·m·s/rad
     knee_kd_nm_s_per_rad: 19.5      # knee damping, N·m·s/rad
+  profile:                          # phase_profile baseline: mass × (flexion - extension bump)
+                                    # on the impaired leg over its cycle (raised cosines);
+                                    # tuned by configs/sweeps/profile.yaml (200 trials, the PD's
+                                    # budget, 2026-12-24; README "Sweeps")
+    hip_flexion_nm_per_kg: 1.27     # peak, N·m/kg
+    hip_flexion_peak_percent: 61.6  # when it peaks, % of the leg's cycle (heel strike 0)
+    hip_flexion_width_percent: 46.0 # zero to zero, % of the cycle
+    hip_extension_nm_per_kg: 0.106
+    hip_extension_peak_percent: 33.3
+    hip_extension_width_percent: 15.2
+    knee_flexion_nm_per_kg: 0.294
+    knee_flexion_peak_percent: 7.38
+    knee_flexion_width_percent: 18.7
+    knee_extension_nm_per_kg: 1.21
+    knee_extension_peak_percent: 18.6
+    knee_extension_width_percent: 42.2
 
 evaluation:                         # after training, on held-out seeds
   episodes: 8                       # episodes per controller
   seed: 1000                        # first evaluation seed (episode k: seed + k); must not
                                     # overlap the training seeds train.seed .. + n_envs - 1
-  baselines: [zero, lagrange, lagrange_pd]  # analytic controllers evaluated beside the policy
+  baselines: [zero, lagrange, lagrange_pd, phase_profile, impedance_privileged]  # analytic
+                                    # controllers evaluated beside the policy (the last is
+                                    # told the impairment: a reference, never "the best")
   episode_duration_s: null          # episode length, s; null: env.sim.episode_duration_s
 
 sizing:                             # motor-sizing grid: python -m exo_rl.studies.sizing --config FILE

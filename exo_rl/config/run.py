@@ -17,11 +17,9 @@ from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, model_validator
 
+from exo_rl.config.baselines import BASELINE_NAMES, BaselineName, BaselinesConfig
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.section import Section, whole_multiple
-
-BaselineName = Literal["zero", "lagrange", "lagrange_pd"]
-BASELINE_NAMES: tuple[BaselineName, ...] = ("zero", "lagrange", "lagrange_pd")
 
 # Largest seed numpy accepts (np.random.seed takes 32-bit unsigned integers).
 _MAX_SEED = 2**32 - 1
@@ -219,45 +217,6 @@ class TrainConfig(Section):
     def periodic_eval_seed(self) -> int:
         """The seed of the env of the evaluations during training."""
         return self.seed + EVAL_SEED_OFFSET
-
-
-class LagrangeConfig(Section):
-    """The Lagrange feedforward baseline: inverse dynamics of the reference gait."""
-
-    equations: Literal["corrected", "paper"] = Field(
-        "corrected", description="the paper's eqs. 19-20 as printed, or corrected"
-    )
-    share: float = Field(
-        1.0,
-        ge=0.0,
-        le=1.0,
-        description="fraction of the Lagrange torque the exoskeleton supplies, 0-1",
-    )
-    phases: Literal["all", "swing"] = Field(
-        "all", description="assist through the whole gait cycle, or in swing only"
-    )
-
-
-class PDConfig(Section):
-    """Gains of the PD feedback on the reference gait (the ``lagrange_pd`` baseline).
-
-    The defaults are the best of ``python sweep.py --config configs/sweeps/baselines.yaml
-    --workers 1`` (200 TPE trials on 4 validation episodes of the default config, rounded to 3
-    digits); before it, 100 / 60 N·m/rad and 5 / 3 N·m·s/rad by hand (``configs/v0.yaml`` keeps
-    those).
-    """
-
-    hip_kp_nm_per_rad: float = Field(2888.0, ge=0.0, description="hip stiffness, N·m/rad")
-    knee_kp_nm_per_rad: float = Field(1495.0, ge=0.0, description="knee stiffness, N·m/rad")
-    hip_kd_nm_s_per_rad: float = Field(1.60, ge=0.0, description="hip damping, N·m·s/rad")
-    knee_kd_nm_s_per_rad: float = Field(19.5, ge=0.0, description="knee damping, N·m·s/rad")
-
-
-class BaselinesConfig(Section):
-    """The analytic controllers a policy is compared with (and the residual policy's base)."""
-
-    lagrange: LagrangeConfig = LagrangeConfig()
-    pd: PDConfig = PDConfig()
 
 
 class EvaluationConfig(Section):

@@ -31,9 +31,7 @@ from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import exo_links
 from exo_rl.config.draw import centre_env, require_fixed
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.run import BASELINE_NAMES, BaselinesConfig
 from exo_rl.config.section import fixed_number
-from exo_rl.control.predictor import Predictor
 from exo_rl.envs.feedforward import (
     PhaseTorque,
     observed_phases,
@@ -98,7 +96,7 @@ def motors_of(env_cfg: EnvConfig) -> tuple[int, ...]:
     return actuated_motors(env_cfg.exo.actuated, "left" if side == "random" else side)
 
 
-def _phase(layout: ObservationLayout, obs: FloatArray) -> FloatArray:
+def phase_of(layout: ObservationLayout, obs: FloatArray) -> FloatArray:
     """The right leg's gait phase in [0, 1) of each observation of a batch (n, size)."""
     sin_cos = np.ascontiguousarray(layout.part(obs, "gait_phase_sin_cos"), dtype=np.float64)
     return observed_phases(sin_cos)
@@ -326,21 +324,14 @@ class LagrangeFeedforward(Controller):
         torque = phase_torques(table.phase, table.torque_nm, p.ravel())
         return torque.reshape(*p.shape, N_MOTOR)
 
-    def _rows_by_fitting(self, obs: FloatArray) -> dict[Fitting | None, NDArray[np.intp]]:
-        """The rows of a batch grouped by the fitting they show."""
-        groups: dict[Fitting | None, list[int]] = {}
-        for row, fitting in enumerate(observed_fittings(self.layout, obs)):
-            groups.setdefault(fitting, []).append(row)
-        return {k: np.asarray(v, dtype=np.intp) for k, v in groups.items()}
-
     def _commanded(self, obs: FloatArray, fitting: Fitting | None) -> FloatArray:
         """Motor torques for observations of one fitting before clipping, N·m, (n, 4)."""
-        return self.torque_nm(_phase(self.layout, obs), fitting)
+        return self.torque_nm(phase_of(self.layout, obs), fitting)
 
     def commanded_torque_nm(self, obs: FloatArray) -> FloatArray:
         """Motor torques for a batch of observations before clipping, N·m, (n, 4)."""
         out = np.empty((obs.shape[0], N_MOTOR))
-        for fitting, rows in self._rows_by_fitting(obs).items():
+        for fitting, rows in rows_by_fitting(self.layout, obs).items():
             out[rows] = self._commanded(obs[rows], fitting)
         return out
 
@@ -376,49 +367,36 @@ class FeedforwardPD(LagrangeFeedforward):
 
     def _commanded(self, obs: FloatArray, fitting: Fitting | None) -> FloatArray:
         """Feedforward plus feedback, N·m, (n, 4), before clipping."""
-        table = self.table_for(fitting)
-        qd_table = device_reference_velocity(self.env_cfg, fitting)
-        phase = _phase(self.layout, obs)
-        q = self.layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
-        qd = self.layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
-        q_ref = self.layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
-        qd_ref = np.stack(
-            [np.interp(phase, table.phase, qd_table[:, m]) for m in range(N_MOTOR)],
-            axis=-1,
-        )
-        feedback = self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
-        return self.torque_nm(phase, fitting) + feedback
+        error, rate_error = tracking_errors(self.env_cfg, self.layout, obs, fitting)
+        feedback = self.kp * error + self.kd * rate_error
+        return self.torque_nm(phase_of(self.layout, obs), fitting) + feedback
 
 
-def build_baseline(
-    name: str, env_cfg: EnvConfig, layout: ObservationLayout, baselines: BaselinesConfig
-) -> Predictor:
-    """The baseline ``name`` ("zero", "lagrange", "lagrange_pd") for an env of ``env_cfg``.
+def tracking_errors(
+    env_cfg: EnvConfig, layout: ObservationLayout, obs: FloatArray, fitting: Fitting | None
+) -> tuple[FloatArray, FloatArray]:
+    """q_ref - q and q̇_ref - q̇ of every motor's joint for observations of one fitting, (n, 4).
 
-    Args:
-        name: one of :data:`exo_rl.config.run.BASELINE_NAMES`.
-        env_cfg: the env the baseline acts in.
-        layout: that env's observation layout.
-        baselines: the options (``RunConfig.baselines``).
-
-    Raises:
-        ValueError: an unknown name, or motors whose leg changes per episode (:func:`motors_of`).
+    q_ref is the observation's reference now, q̇_ref the reference gait's velocity at the
+    observed phase (of the device's model of the fitting, :func:`device_reference_velocity`).
     """
-    motors = MotorMap.for_config(env_cfg, motors_of(env_cfg))
-    lag, pd = baselines.lagrange, baselines.pd
-    if name == "zero":
-        return ZeroAssist(layout, motors)
-    if name == "lagrange":
-        return LagrangeFeedforward(env_cfg, layout, motors, lag.equations, lag.share, lag.phases)
-    if name == "lagrange_pd":
-        return FeedforwardPD(
-            env_cfg,
-            layout,
-            motors,
-            (pd.hip_kp_nm_per_rad, pd.knee_kp_nm_per_rad),
-            (pd.hip_kd_nm_s_per_rad, pd.knee_kd_nm_s_per_rad),
-            lag.equations,
-            lag.share,
-            lag.phases,
-        )
-    raise ValueError(f"unknown baseline {name!r}; known: {', '.join(BASELINE_NAMES)}")
+    qd_table = device_reference_velocity(env_cfg, fitting)
+    phase = phase_of(layout, obs)
+    table_phase = device_feedforward(env_cfg, fitting).phase  # the velocity's phases
+    q = layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
+    qd = layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
+    q_ref = layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
+    qd_ref = np.stack(
+        [np.interp(phase, table_phase, qd_table[:, m]) for m in range(N_MOTOR)], axis=-1
+    )
+    return q_ref - q, qd_ref - qd
+
+
+def rows_by_fitting(
+    layout: ObservationLayout, obs: FloatArray
+) -> dict[Fitting | None, NDArray[np.intp]]:
+    """The rows of a batch grouped by the fitting they show."""
+    groups: dict[Fitting | None, list[int]] = {}
+    for row, fitting in enumerate(observed_fittings(layout, obs)):
+        groups.setdefault(fitting, []).append(row)
+    return {k: np.asarray(v, dtype=np.intp) for k, v in groups.items()}

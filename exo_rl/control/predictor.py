@@ -2,7 +2,9 @@
 
 Trained PPO agents (:class:`exo_rl.training.policy.TrainedPolicy`) and the analytic baselines
 (:mod:`exo_rl.control.baselines`) both answer SB3's ``predict``, so one evaluation path
-(:mod:`exo_rl.evaluation`) serves them all.
+(:mod:`exo_rl.evaluation`) serves them all. A privileged baseline also has
+``begin_episode(env)``, which the rollouts call after each reset to tell it the episode's
+wearer (:mod:`exo_rl.control.impedance`).
 """
 
 from __future__ import annotations

@@ -141,7 +141,9 @@ def record_episode(
     """Runs one episode of ``policy`` on ``env`` and records the state after every step.
 
     The policy acts deterministically (``predict(..., deterministic=True)``); recurrent
-    policies get their state back and ``episode_start`` True on the first step. A step that
+    policies get their state back and ``episode_start`` True on the first step; a policy
+    with a ``begin_episode(env)`` method (a privileged baseline,
+    :mod:`exo_rl.control.impedance`) gets the env after each reset. A step that
     ends on a MuJoCo instability is not recorded (its state is not physical and its reward is
     0); ``failure`` and ``physics_error`` still say what happened.
 
@@ -161,6 +163,9 @@ def record_episode(
     if max_steps is not None and max_steps < 1:
         raise ValueError(f"max_steps must be >= 1 or None, got {max_steps}")
     obs, reset_info = env.reset(seed=seed)
+    begin_episode = getattr(policy, "begin_episode", None)
+    if begin_episode is not None:  # a privileged controller, told the episode's wearer
+        begin_episode(env)
     idle = np.zeros(tuple(env.action_space.shape or ()), np.float32)
     buffers = _Buffers(env)
     failure, physics_error, terminated, truncated = "", "", False, False

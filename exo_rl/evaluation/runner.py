@@ -2,7 +2,7 @@
 
 A policy is a trained run (a folder written by :func:`exo_rl.training.trainer.train`, optionally
 ``DIR:best``, ``DIR:final`` or ``DIR:latest``) or an analytic baseline by name
-(:func:`exo_rl.control.baselines.build_baseline`). All of them act in one evaluation env, built
+(:func:`exo_rl.control.registry.build_baseline`). All of them act in one evaluation env, built
 from the evaluation's run config ``run``, which may describe another wearer, impairment or support
 than the runs were trained on; every policy is recorded on the same seeds
 (``run.evaluation.seed``, ``run.evaluation.seed + 1``, ...).
@@ -17,8 +17,8 @@ from pathlib import Path
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.impairment import without_impairment
 from exo_rl.config.run import RunConfig, seed_overlaps
-from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.record import EpisodeRecord
 from exo_rl.evaluation.rollout import record_episodes

@@ -18,7 +18,8 @@ The criteria of a condition (:data:`CRITERIA`) are those of the generalist's iss
 impaired leg's hip and knee RMSE each at most 0.7 times the best baseline's, the healthy leg's
 each at most 1.1 times no assistance's, no sample over the design limits, no episode ended by
 a fall (or any other failure). The best baseline of a joint is the baseline with the lowest
-RMSE among those that finished every episode (one that falls is no reference to beat).
+RMSE among those that finished every episode (one that falls is no reference to beat) and
+that a device could run (not a privileged one).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from exo_rl.config.baselines import PRIVILEGED_BASELINES
 from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.aggregation import to_jsonable
 from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table
@@ -128,8 +130,16 @@ class Verdict:
 
 
 def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict[str, Verdict]:
-    """Each policy of one condition against :data:`CRITERIA` (baselines judged too)."""
-    finished = [b for b in baselines if b in means and means[b].failures == 0]
+    """Each policy of one condition against :data:`CRITERIA` (baselines judged too).
+
+    The best baseline is the best of those a device could run: a privileged one
+    (:data:`exo_rl.config.baselines.PRIVILEGED_BASELINES`) is judged, never the reference.
+    """
+    finished = [
+        b
+        for b in baselines
+        if b in means and means[b].failures == 0 and b not in PRIVILEGED_BASELINES
+    ]
     judgeable = NO_ASSISTANCE in means and any(b in means for b in baselines)
     out = {}
     for name, m in means.items():

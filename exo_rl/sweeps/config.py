@@ -43,8 +43,9 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
+from exo_rl.config.baselines import BASELINE_NAMES
 from exo_rl.config.loader import ConfigError, load_config, load_run_config, yaml_text
-from exo_rl.config.run import BASELINE_NAMES, Count, RunConfig
+from exo_rl.config.run import Count, RunConfig
 from exo_rl.config.section import Section
 from exo_rl.sweeps.objective import unknown_keys
 

@@ -30,8 +30,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from exo_rl.config.loader import ConfigError, dump_run_config
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import build_baseline
 from exo_rl.control.predictor import Predictor
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.report import ReportContext, write_report
 from exo_rl.evaluation.runner import evaluation_seeds, run_policies

@@ -27,10 +27,10 @@ from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import (
     LagrangeFeedforward,
-    build_baseline,
     device_feedforward,
     episode_base_torque,
 )
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import residual_actions
 from exo_rl.envs.observations import ObservationLayout, layout_for

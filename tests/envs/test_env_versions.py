@@ -13,7 +13,7 @@ from exo_rl.config.env import EnvConfig, NeuralConfig
 from exo_rl.config.loader import ConfigError, dump_run_config, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS
-from exo_rl.control.baselines import build_baseline
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs import ENV_ID, env_id
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.observations import layout_for

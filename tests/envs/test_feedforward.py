@@ -16,7 +16,8 @@ import pytest
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import load_run_config
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import build_baseline, lagrange_torque
+from exo_rl.control.baselines import lagrange_torque
+from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import (
     PhaseTorque,

@@ -6,6 +6,8 @@ from pathlib import Path
 import pytest
 from conftest import run_script
 
+from exo_rl.config.baselines import BASELINE_NAMES
+
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"
 
@@ -20,7 +22,7 @@ def test_a_run_and_every_baseline_go_through_one_evaluation_path(smoke_run, tmp_
     assert done.returncode == 0, done.stderr[-3000:]
     metrics = json.loads((out / "metrics.json").read_text())
     names = set(metrics["policies"])
-    assert names == {"PPO smoke (final)", "zero", "lagrange", "lagrange_pd"}
+    assert names == {"PPO smoke (final)", *BASELINE_NAMES}  # smoke.yaml's: every baseline
     for name in names:
         episodes = metrics["policies"][name]["episodes"]
         assert [e["episode"]["seed"] for e in episodes] == metrics["seeds"] == [1000, 1001]
