@@ -139,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             config_yaml=dump_run_config(run),
             seeds=evaluation_seeds(run),
             notes=policies.notes,
+            groups=policies.groups,
         )
         files = write_report(records, out, context, reference=reference)
     except (ConfigError, TrainingError, ValueError, OSError) as error:

@@ -114,12 +114,17 @@ env:
       effort_l2: -0.01              # (torque / peak)² (-0.05 before the residual on
                                     # feedforward + PD: it paid the policy to cancel the PD)
       action_rate_l2: -0.01         # change of the command between policy steps (-0.05 before)
+      unused_capacity_l1: 0.0       # assist as needed: device torque × the wearer's unused
+                                    # capacity (configs/assist_as_needed.yaml switches it on)
+      healthy_harm_l2: 0.0          # do no harm: the healthy leg's error beyond the band below
     tracking_sigma_deg: 1.0         # tracking error at which tracking_exp falls to 1/e, deg
                                     # (issue 13's 10; issue 15's generalists 5, then 3 on v1,
                                     # whose belt left a 1-3 deg stance bias, then 2; on v2
                                     # feedforward + PD leaves 0.5-1.5 deg)
     impaired_leg_weight: 2.0        # weight of the impaired leg's error (healthy leg: 1; was 3:
                                     # the healthy leg must not be made worse)
+    do_no_harm_band_deg: [1.6, 3.6] # (hip, knee) error the healthy leg shows unassisted, deg
+                                    # (zero baseline, specialist's wearer: 1.56 / 3.63)
     limit_headroom: 0.0             # fraction of each design limit kept free: the limit terms
                                     # count the torque above (1 - this) x 60 / 40 N·m. With the
                                     # peaks at the limits nothing goes over, and 0.1 (v1's

@@ -46,6 +46,18 @@ class RewardWeights(Section):
     action_rate_l2: float = Field(
         -0.01, ge=-_MAX_WEIGHT, le=_MAX_WEIGHT, description="mean squared change of the action"
     )
+    unused_capacity_l1: float = Field(
+        0.0,
+        ge=-_MAX_WEIGHT,
+        le=_MAX_WEIGHT,
+        description="assist as needed: device torque / peak × the wearer's unused capacity",
+    )
+    healthy_harm_l2: float = Field(
+        0.0,
+        ge=-_MAX_WEIGHT,
+        le=_MAX_WEIGHT,
+        description="do no harm: the healthy leg's error beyond do_no_harm_band_deg, squared",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -90,6 +102,21 @@ class RewardConfig(Section):
         le=100.0,
         description="weight of the impaired leg's error against the healthy leg's 1",
     )
+
+    do_no_harm_band_deg: tuple[float, float] = Field(
+        (1.6, 3.6),
+        description="(hip, knee) error the healthy leg shows unassisted, deg: healthy_harm_l2 "
+        "counts the error beyond it (the zero baseline's healthy-leg RMSE on the specialist's "
+        "wearer: 1.56 / 3.63 deg)",
+    )
+
+    @model_validator(mode="after")
+    def _positive_band(self) -> RewardConfig:
+        if not all(0.0 < b <= 90.0 for b in self.do_no_harm_band_deg):
+            raise ValueError(
+                f"do_no_harm_band_deg must lie in (0, 90] deg, got {self.do_no_harm_band_deg}"
+            )
+        return self
 
     @property
     def tracking_sigma_rad(self) -> float:

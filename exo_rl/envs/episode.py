@@ -1,4 +1,4 @@
-"""The per-episode constants of the compiled step: one record of :data:`kernels.CONSTANTS`.
+"""The per-episode constants of the compiled step: one record of :data:`records.CONSTANTS`.
 
 :func:`fill_constants` writes what the kernels read of an episode (model addresses, the
 wearer's gains and impairment, the exoskeleton's limits, the reward's weights, the
@@ -25,7 +25,7 @@ from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, actuated_motors
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 
 FloatArray = NDArray[np.float64]
-# Where each observation part starts, by its field in kernels.CONSTANTS.
+# Where each observation part starts, by its field in records.CONSTANTS.
 OBS_FIELDS = {
     "joint_angle_rad": "obs_angle",
     "joint_velocity_rad_s": "obs_velocity",
@@ -73,7 +73,7 @@ def fill_constants(
     *,
     has_base: bool,
 ) -> None:
-    """Writes the episode's constants into ``c`` (a record of :data:`kernels.CONSTANTS`).
+    """Writes the episode's constants into ``c`` (a :data:`records.CONSTANTS` record).
 
     Args:
         c: the record.
@@ -109,6 +109,14 @@ def fill_constants(
     c["pelvis_tz_dof"] = -1 if index.pelvis_tz_dof is None else index.pelvis_tz_dof
     c["exo_actuator"] = index.exo_actuator.ravel()
     c["servo_actuator"] = index.human_actuator.ravel()
+    servo_gear = model.actuator_gear[index.human_actuator.ravel(), 0]
+    if not np.all(servo_gear == 1.0):  # the reward reads their actuator_force as torque
+        raise ValueError(f"the wearer's servos must have gear 1, got {servo_gear}")
+    c["servo_capacity"] = p.wearer_capacity_nm.ravel()
+    healthy = np.zeros((len(SIDES), len(MOTORISED_JOINTS)))
+    healthy[1 - impaired] = 1.0
+    c["healthy_motor"] = healthy.ravel()
+    c["harm_band"] = np.tile(np.radians(cfg.reward.do_no_harm_band_deg), len(SIDES))
     c["reflex_actuator"] = index.reflex_actuator.ravel()
     c["n_warnings"] = len(INSTABILITY_WARNINGS)
     c["warning"][: len(INSTABILITY_WARNINGS)] = [int(w) for w in INSTABILITY_WARNINGS]

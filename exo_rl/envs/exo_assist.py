@@ -89,7 +89,7 @@ from exo_rl.body.impairment import ImpairmentSample, sample_impairment
 from exo_rl.config.draw import centre_env, draw_env
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
-from exo_rl.envs import kernels
+from exo_rl.envs import kernels, records
 from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
 from exo_rl.envs.observations import layout_for
 from exo_rl.envs.rendering import backend_help
@@ -181,8 +181,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._dt = self.cfg.sim.control_dt_s
         self._frame_skip = self.cfg.sim.frame_skip
         self._max_steps = self.cfg.sim.max_episode_steps
-        self._constants = kernels.new_constants()
-        self._state = kernels.new_state()
+        self._constants = records.new_constants()
+        self._state = records.new_state()
         self._terms = np.zeros(kernels.TERMS_SIZE)
         self._obs_size = self.layout.size
         self._obs_low, self._obs_high = self.layout.low, self.layout.high
@@ -282,9 +282,9 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self.layout,
             has_base=self._base_torque is not None,
         )
-        self._state[0] = np.zeros((), kernels.STATE)
+        self._state[0] = np.zeros((), records.STATE)
         n_delay = max(int(self._constants[0]["delay_steps"]), 1)
-        self._delay_line = np.zeros((n_delay, kernels.DELAY_WIDTH))
+        self._delay_line = np.zeros((n_delay, records.DELAY_WIDTH))
         self._side = p.impairment.side
         self._unstable = not p.stability.stable
         self._bind_data()

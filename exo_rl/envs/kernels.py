@@ -29,7 +29,8 @@ reward terms                   :data:`exo_rl.envs.rewards.TERMS` (one function p
 reward                         :func:`exo_rl.envs.rewards.combine`
 =============================  ==========================================================
 
-Data: what is fixed for an episode is one record of :data:`CONSTANTS` (numba unboxes a
+Data (:mod:`exo_rl.envs.records`): what is fixed for an episode is one record of
+:data:`CONSTANTS` (numba unboxes a
 one-element structured array in one argument; a tuple of 40 arrays would cost about 7 µs per
 call); what a step changes is one record of :data:`STATE`; the MuJoCo arrays are passed as the
 views the bindings return, and the kernels write ``ctrl`` in place.
@@ -46,8 +47,9 @@ from numpy.typing import NDArray
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.envs.compiled import Record, compiled
 from exo_rl.envs.feedforward import motor_torques, observed_phase, residual_action, torque_action
-from exo_rl.envs.observations import N_FITTING, write_observation
+from exo_rl.envs.observations import write_observation
 from exo_rl.envs.physics import foot_contacts
+from exo_rl.envs.records import DELAY_WIDTH
 from exo_rl.envs.reference import gait_time, wearer_reference
 from exo_rl.envs.rewards import (
     action_rate_l2,
@@ -55,16 +57,25 @@ from exo_rl.envs.rewards import (
     design_limit_l1,
     design_limit_l2,
     effort_l2,
+    healthy_harm_l2,
     tracking_exp,
+    unused_capacity_l1,
 )
 from exo_rl.envs.support import centre_of_pressure, support_torques
 from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
 
-MAX_WARNINGS = 8  # room for the instability warnings watched (sim.builder.INSTABILITY_WARNINGS)
 # The terms observe() computes (the functions of rewards.TERMS), in the order _reward
 # writes them, checked against the config's TERM_NAMES.
-KERNEL_TERMS = ("tracking_exp", "design_limit_l1", "design_limit_l2", "effort_l2", "action_rate_l2")
+KERNEL_TERMS = (
+    "tracking_exp",
+    "design_limit_l1",
+    "design_limit_l2",
+    "effort_l2",
+    "action_rate_l2",
+    "unused_capacity_l1",
+    "healthy_harm_l2",
+)
 if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")
 N_TERMS = len(KERNEL_TERMS)
@@ -75,98 +86,7 @@ GAIT_TIME = TORQUE + N_MOTOR
 TERMS_SIZE = GAIT_TIME + 1
 # Status of a step (observe's return value; the detail is in STATE's "detail").
 OK, WARNING, NON_FINITE, JOINT_STOP, COLLAPSE = 0, 1, 2, 3, 4
-DELAY_WIDTH = 2 * N_LEG  # one row of control()'s delay line: support, then spasticity
 
-_i8, _f8 = np.int64, np.float64
-CONSTANTS = np.dtype(
-    [
-        # Addresses in the model (MuJoCo ids and qpos/dof addresses).
-        ("qpos", _i8, (N_LEG,)),
-        ("dof", _i8, (N_LEG,)),
-        ("joint", _i8, (N_LEG,)),
-        ("sole_site", _i8, (2,)),
-        ("hip_site", _i8, (2,)),
-        ("foot_geom", _i8, (4,)),  # contact spheres [left heel, left toe, right heel, toe]
-        ("contact_radius", _f8),  # of the foot's contact spheres, m
-        ("toe_off_phase", _f8),  # of the reference gait (stance: phase below it)
-        ("rolling_cop", _i8),  # 1: support.centre_of_pressure rolls heel to toe
-        ("phase_share", _i8),  # 1: two feet share the weight by support.stance_share
-        ("foot_floor_sensor", _i8, (2,)),  # sensordata address of each foot's contact count
-        ("pelvis_body", _i8),
-        ("pelvis_tx_dof", _i8),  # -1 where the pelvis has no such slide
-        ("pelvis_tz_dof", _i8),
-        ("exo_actuator", _i8, (N_MOTOR,)),
-        ("servo_actuator", _i8, (N_LEG,)),
-        ("reflex_actuator", _i8, (N_LEG,)),
-        ("warning", _i8, (MAX_WARNINGS,)),
-        ("n_warnings", _i8),
-        # The exoskeleton and its action.
-        ("n_actions", _i8),
-        ("motor_of_action", _i8, (N_MOTOR,)),
-        ("max_delta", _f8, (N_MOTOR,)),  # largest change of a command per step (inf: none)
-        ("has_base", _i8),  # 1: the action is a residual on the base torque (feedforward.py)
-        ("exo_gear", _f8, (N_MOTOR,)),
-        # The wearer.
-        ("dt_s", _f8),
-        ("period_s", _f8),
-        ("lead_s", _f8, (N_LEG,)),
-        ("healthy_kp", _f8, (N_LEG,)),
-        ("reference_floor", _f8, (N_LEG,)),  # of the servos' reference, rad (-inf: none)
-        ("floor_width", _f8),  # how gradually the reference bends onto it, rad
-        ("delay_steps", _i8),  # the wearer's feedback delay, control steps (0: none)
-        ("delay_s", _f8),  # the same, s
-        ("carries_weight", _i8),  # 0 when suspended: no support feedforward
-        ("supported_weight_n", _f8),
-        ("spasticity_gain", _f8, (N_LEG,)),
-        ("spasticity_threshold", _f8, (N_LEG,)),
-        ("spasticity_direction", _f8, (N_LEG,)),
-        ("rom_lo", _f8, (N_LEG,)),  # -inf / inf where the range is not reduced
-        ("rom_hi", _f8, (N_LEG,)),
-        ("rom_stiffness", _f8),
-        ("reflex_lo", _f8, (N_LEG,)),
-        ("reflex_hi", _f8, (N_LEG,)),
-        # The reward (per action entry where a term is over the actuated motors).
-        ("joint_weight", _f8, (N_MOTOR,)),
-        ("joint_weight_sum", _f8),
-        ("sigma_sq", _f8),
-        ("design_limit", _f8, (N_MOTOR,)),
-        ("penalty_limit", _f8, (N_MOTOR,)),  # the limit terms' threshold (less the headroom)
-        ("peak_torque", _f8, (N_MOTOR,)),
-        ("term_weight", _f8, (N_TERMS,)),
-        # Termination.
-        ("stop_lo", _f8, (N_LEG,)),
-        ("stop_hi", _f8, (N_LEG,)),
-        ("collapse_height_m", _f8),  # -inf where the pelvis cannot collapse
-        # Start of each observation part (observations.make_layout's order).
-        ("obs_angle", _i8),
-        ("obs_velocity", _i8),
-        ("obs_pelvis_height", _i8),
-        ("obs_pelvis_velocity", _i8),
-        ("obs_phase", _i8),
-        ("obs_reference", _i8),
-        ("obs_contact", _i8),
-        ("obs_action", _i8),
-        ("obs_fitting", _i8),  # -1: no fitting part (observation.fitting false)
-        ("n_fitting", _i8),  # 0 or N_FITTING
-        ("fitting", _f8, (N_FITTING,)),  # the fitting's values (observations.FITTING)
-        ("obs_history", _i8),  # -1: no history part (observation.history_steps 0)
-        ("n_history", _i8),  # its blocks (past steps)
-    ],
-    align=True,
-)
-STATE = np.dtype(
-    [
-        ("exo_cmd", _f8, (N_MOTOR,)),  # normalised command of each motor
-        ("action", _f8, (N_MOTOR,)),  # this step's clipped action (first n_actions entries)
-        ("previous_action", _f8, (N_MOTOR,)),
-        ("warnings_before", _i8, (MAX_WARNINGS,)),
-        ("detail", _i8),  # of a failed step: the warning's position, or the joint
-        ("delay_head", _i8),  # the delay line's slot read and written this step
-        ("delay_filled", _i8),  # 1 once the delay line holds the episode's first values
-        ("support_nm", _f8, (N_LEG,)),  # the support feedforward acting this step (healthy)
-    ],
-    align=True,
-)
 IntArray = NDArray[np.integer[Any]]
 FloatArray = NDArray[np.float64]
 Float32Array = NDArray[np.float32]
@@ -346,7 +266,7 @@ def _reward(
 ) -> None:
     """Writes the exo torques, the terms, the reward and the gait time (s) into ``terms``."""
     n = p.n_actions
-    q, q_ref = np.empty(N_MOTOR), np.empty(N_MOTOR)
+    q, q_ref, error = np.empty(N_MOTOR), np.empty(N_MOTOR), np.empty(N_MOTOR)
     at = gait_time(clock, p.period_s, t)
     terms[GAIT_TIME] = at[0]
     for m in range(N_MOTOR):
@@ -354,14 +274,21 @@ def _reward(
         k = MOTOR_JOINT[m]
         q_ref[m] = wearer_reference(gait, k, at, p.reference_floor[k], p.floor_width)[0]
         terms[TORQUE + m] = actuator_force[p.exo_actuator[m]] * p.exo_gear[m]
+        error[m] = q[m] - q_ref[m]
     torque = np.empty(n)  # of the actuated motors, in action order
+    wearer, capacity = np.empty(n), np.empty(n)  # the wearer's servo at each one's joint
     for i in range(n):
-        torque[i] = terms[TORQUE + p.motor_of_action[i]]
+        m = p.motor_of_action[i]
+        torque[i] = terms[TORQUE + m]
+        wearer[i] = actuator_force[p.servo_actuator[MOTOR_JOINT[m]]]  # gear 1 (episode.py)
+        capacity[i] = p.servo_capacity[MOTOR_JOINT[m]]
     terms[RAW] = tracking_exp(q, q_ref, p.joint_weight, p.joint_weight_sum, p.sigma_sq)
     terms[RAW + 1] = design_limit_l1(torque, p.penalty_limit[:n])
     terms[RAW + 2] = design_limit_l2(torque, p.penalty_limit[:n])
     terms[RAW + 3] = effort_l2(torque, p.peak_torque[:n])
     terms[RAW + 4] = action_rate_l2(s.action[:n], s.previous_action[:n])
+    terms[RAW + 5] = unused_capacity_l1(torque, p.peak_torque[:n], wearer, capacity)
+    terms[RAW + 6] = healthy_harm_l2(error, p.harm_band, p.healthy_motor)
     raw, weighted = terms[RAW : RAW + N_TERMS], terms[WEIGHTED : WEIGHTED + N_TERMS]
     terms[TOTAL] = combine(raw, p.term_weight, weighted)
 
@@ -436,13 +363,3 @@ def observe(
     if xpos[p.pelvis_body, 2] < p.collapse_height_m:
         return COLLAPSE
     return OK
-
-
-def new_constants() -> NDArray[np.void]:
-    """A zeroed one-record array of :data:`CONSTANTS` (the env fills it by field name)."""
-    return np.zeros(1, CONSTANTS)
-
-
-def new_state() -> NDArray[np.void]:
-    """A zeroed one-record array of :data:`STATE`."""
-    return np.zeros(1, STATE)

@@ -191,7 +191,7 @@ def write_observation(
     become the newest block (unless ``first``).
 
     Args:
-        p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the model's
+        p: the episode's record of :data:`exo_rl.envs.records.CONSTANTS` (the model's
             addresses, where each part starts, the action count, the gait period, the
             fitting's values).
         gait: the gait's rows (:func:`exo_rl.envs.reference.gait_coefficients`).

@@ -118,6 +118,57 @@ def action_rate_l2(action: FloatArray, previous_action: FloatArray) -> float:
 
 
 @compiled
+def unused_capacity_l1(
+    torque: FloatArray,
+    peak_torque: FloatArray,
+    wearer_torque: FloatArray,
+    capacity: FloatArray,
+) -> float:
+    """Mean |τ_exo| / peak × (1 - |τ_wearer| / capacity)₊: help the wearer did not need. In [0, 1].
+
+    Assist as needed: the device's torque counts in proportion to the share of the joint's own
+    capacity (strength × healthy peak) the wearer leaves unused at that moment, so that it
+    costs nothing where the wearer's servo is at its limit and most where the wearer is
+    idle and the device does the work.
+
+    Args:
+        torque: torque each actuated motor delivers, N·m, shape (k,).
+        peak_torque: their hardware peaks, N·m, shape (k,).
+        wearer_torque: the wearer's servo torque at each motor's joint, N·m, shape (k,).
+        capacity: what that servo can give, N·m, shape (k,).
+    """
+    n: int = torque.shape[0]
+    total = 0.0
+    for i in range(n):
+        used = abs(wearer_torque[i]) / capacity[i]
+        unused = 1.0 - used if used < 1.0 else 0.0
+        total += abs(torque[i]) / peak_torque[i] * unused
+    return total / n
+
+
+@compiled
+def healthy_harm_l2(error: FloatArray, band: FloatArray, healthy: FloatArray) -> float:
+    """Mean over the healthy leg's joints of (max(|e| - band, 0) / band)². >= 0.
+
+    Do no harm: the healthy leg's tracking error beyond what it shows unassisted (``band``,
+    the reward's ``do_no_harm_band_deg``) costs, quadratically in units of that band.
+
+    Args:
+        error: q - q_ref at each motor's joint, rad, shape (4,) [left hip, knee, right ...].
+        band: the error allowed at each, rad, shape (4,).
+        healthy: 1.0 at the healthy leg's joints, 0.0 at the impaired leg's, shape (4,).
+    """
+    total, count = 0.0, 0.0
+    for j in range(error.shape[0]):
+        if healthy[j] > 0.0:
+            excess = abs(error[j]) - band[j]
+            if excess > 0.0:
+                total += (excess / band[j]) ** 2
+            count += 1.0
+    return total / count if count > 0.0 else 0.0
+
+
+@compiled
 def combine(raw: FloatArray, weight: FloatArray, weighted: FloatArray) -> float:
     """The reward: writes weighted[j] = weight[j] · raw[j] and returns their sum.
 
@@ -142,6 +193,8 @@ TERMS: dict[str, Callable[..., float]] = {
     "design_limit_l2": design_limit_l2,
     "effort_l2": effort_l2,
     "action_rate_l2": action_rate_l2,
+    "unused_capacity_l1": unused_capacity_l1,
+    "healthy_harm_l2": healthy_harm_l2,
 }
 if tuple(TERMS) != TERM_NAMES:
     raise ImportError(f"exo_rl.envs.rewards defines {tuple(TERMS)}, the config weighs {TERM_NAMES}")

@@ -103,7 +103,7 @@ def support_torques(
     (``carries_weight`` 0), only the first part.
 
     Args:
-        p: the episode's record of :data:`exo_rl.envs.kernels.CONSTANTS` (the leg's dofs,
+        p: the episode's record of :data:`exo_rl.envs.records.CONSTANTS` (the leg's dofs,
             joints and hip sites, ``carries_weight``, ``supported_weight_n``, the gait's period
             and toe-off, ``phase_share``).
         t: the wearer's gait time, s (for the phase shares).

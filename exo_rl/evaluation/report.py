@@ -22,6 +22,8 @@
     policies.<name>.aggregate   aggregate(episodes)
     reference.episodes          the healthy reference's episode_metrics (the same seeds without
     reference.aggregate         the impairment, unassisted), when the report has one
+    seed_groups.<group>         with seed groups: members, each headline's values per member
+                                (exo_rl.evaluation.seeds) and the differences with intervals
 
 The leaves of the episodes are described in :mod:`exo_rl.evaluation.metrics`' docstring, the
 aggregate's in :mod:`exo_rl.evaluation.aggregation`'s.
@@ -44,7 +46,7 @@ import json
 import math
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -73,6 +75,13 @@ from exo_rl.evaluation.document import (
 from exo_rl.evaluation.metrics import Metrics, episode_metrics
 from exo_rl.evaluation.plots import plot_gait_cycles
 from exo_rl.evaluation.record import EpisodeRecord
+from exo_rl.evaluation.seeds import (
+    SEEDS_NOTE,
+    difference_rows,
+    difference_table,
+    seed_table,
+    values_over_seeds,
+)
 from exo_rl.names import SIDES
 
 SCHEMA = "exo_rl.evaluation/1"
@@ -95,6 +104,9 @@ class ReportContext:
         config_yaml: the resolved run config of the evaluation env, YAML text.
         seeds: the evaluation seeds.
         notes: extra lines (e.g. the training time of each run).
+        groups: seed groups, display name -> the names of their members among the policies
+            (:class:`exo_rl.evaluation.runner.PolicySet`); the report then gives their means
+            over training seeds (:mod:`exo_rl.evaluation.seeds`).
     """
 
     title: str
@@ -102,6 +114,7 @@ class ReportContext:
     config_yaml: str
     seeds: tuple[int, ...]
     notes: tuple[str, ...] = ()
+    groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 # --- the document --------------------------------------------------------------------------
@@ -156,6 +169,7 @@ def _document(
         Heading("Comparison", 2),
         comparison_table(episodes_by_policy),
         Paragraph(COMPARISON_NOTE, note=True),
+        *_seed_blocks(episodes_by_policy, context),
         Heading("The wearer's effort and the exoskeleton's share", 2),
         effort_table(episodes_by_policy, reference),
         Paragraph(EFFORT_NOTE, note=True),
@@ -180,6 +194,22 @@ def _document(
     if context.notes:
         blocks += [Heading("Notes", 2), Items(context.notes)]
     return blocks
+
+
+def _seed_blocks(
+    episodes_by_policy: Mapping[str, Sequence[Metrics]], context: ReportContext
+) -> list[Block]:
+    """The results over training seeds, when the evaluation has seed groups."""
+    if not context.groups:
+        return []
+    values = values_over_seeds(episodes_by_policy, context.groups)
+    return [
+        Heading("Over training seeds", 2),
+        seed_table(values),
+        Heading("Differences over training seeds", 3),
+        difference_table(difference_rows(values, list(context.groups))),
+        Paragraph(SEEDS_NOTE, note=True),
+    ]
 
 
 # --- metrics.json and episodes.csv ---------------------------------------------------------
@@ -251,6 +281,18 @@ def _metrics_json(
     }
     if reference:
         document["reference"] = {"aggregate": aggregate(reference), "episodes": list(reference)}
+    if context.groups:
+        values = values_over_seeds(episodes_by_policy, context.groups)
+        document["seed_groups"] = {
+            group: {
+                "members": list(members),
+                "values": values[group],
+                "differences": [
+                    r for r in difference_rows(values, list(context.groups)) if r["policy"] == group
+                ],
+            }
+            for group, members in context.groups.items()
+        }
     return json.dumps(to_jsonable(document, strict=True), indent=2, allow_nan=False) + "\n"
 
 

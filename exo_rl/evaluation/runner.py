@@ -11,7 +11,7 @@ than the runs were trained on; every policy is recorded on the same seeds
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from exo_rl.config.env import EnvConfig
@@ -25,16 +25,22 @@ from exo_rl.evaluation.rollout import record_episodes
 from exo_rl.training.logs import training_summary
 from exo_rl.training.policy import load_policy
 from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
+from exo_rl.training.seed_group import is_group, members
 
 SAVED_AGENTS = ("best", "final", "latest")
 
 
 @dataclass(frozen=True)
 class PolicySet:
-    """The policies of an evaluation, by display name, and a note on each trained one."""
+    """The policies of an evaluation, by display name, and a note on each trained one.
+
+    ``groups``: each seed group's display name -> its members' policy names, by seed
+    (:mod:`exo_rl.training.seed_group`); the members are policies of their own too.
+    """
 
     policies: dict[str, Predictor]
     notes: tuple[str, ...]
+    groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 def parse_run(spec: str) -> tuple[Path, str]:
@@ -61,8 +67,30 @@ def resolve_folder(spec: str) -> tuple[Path, str]:
     return folder, which
 
 
+def expand_groups(runs: Sequence[str]) -> tuple[list[str], dict[str, list[str]]]:
+    """The ``--run`` arguments with each seed group replaced by its members.
+
+    Returns the run arguments and, per group argument, its members' arguments (by seed; a
+    ``:which`` suffix applies to every member).
+    """
+    expanded: list[str] = []
+    groups: dict[str, list[str]] = {}
+    for spec in runs:
+        folder, which = parse_run(spec)
+        if is_group(folder):
+            suffix = "" if spec == str(folder) else f":{which}"
+            groups[spec] = [f"{path}{suffix}" for _, path in members(folder)]
+            expanded += groups[spec]
+        else:
+            expanded.append(spec)
+    return expanded, groups
+
+
 def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[str]) -> PolicySet:
     """Loads the runs and builds the baselines for the evaluation env of the run config ``run``.
+
+    A run argument may be a seed group (:mod:`exo_rl.training.seed_group`): each member is
+    a policy, named "PPO <group> seed<N>", and the group is kept in ``PolicySet.groups``.
 
     Raises:
         TrainingError: a run folder that is missing, incomplete, or whose model does not fit
@@ -73,7 +101,10 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
     policies: dict[str, Predictor] = {}
     notes = []
     seen: set[tuple[Path, str]] = set()
-    for spec in runs:
+    expanded, group_specs = expand_groups(runs)
+    member_of = {m: g for g, ms in group_specs.items() for m in ms}
+    names_of_spec: dict[str, str] = {}
+    for spec in expanded:
         folder, which = resolve_folder(spec)
         if (folder.resolve(), which) in seen:
             raise TrainingError(f"{spec}: given twice (the same run and saved agent)")
@@ -84,12 +115,15 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
         if overlaps:
             raise TrainingError(f"{folder}: {overlaps[0]}; evaluate on other seeds (--seed)")
         suffix = "" if loaded.which == "best" else f" ({loaded.which})"
-        name = f"PPO {folder.name}{suffix}"
+        group = member_of.get(spec)
+        label = folder.name if group is None else f"{parse_run(group)[0].name} {folder.name}"
+        name = f"PPO {label}{suffix}"
         if name in policies:  # another folder of that name: the path tells them apart
             name = f"PPO {folder}{suffix}"
         if name in policies:
             raise TrainingError(f"{spec}: evaluates the same saved agent as another --run")
         policies[name] = loaded.policy
+        names_of_spec[spec] = name
         summary = training_summary(folder)
         trained = (
             "not finished"
@@ -105,7 +139,12 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
         policies[name] = build_baseline(name, run.env, env.layout, run.baselines)
     if not policies:
         raise ValueError("nothing to evaluate: give --run and/or baselines")
-    return PolicySet(policies, tuple(notes))
+    groups = {}
+    for spec, member_specs in group_specs.items():
+        folder, which = parse_run(spec)
+        suffix = "" if which == "best" else f" ({which})"
+        groups[f"PPO {folder.name}{suffix}"] = tuple(names_of_spec[m] for m in member_specs)
+    return PolicySet(policies, tuple(notes), groups)
 
 
 def evaluation_seeds(run: RunConfig) -> tuple[int, ...]:

@@ -31,7 +31,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 import optuna
 from optuna.trial import FrozenTrial, TrialState
-from scipy import stats
 
 from exo_rl.config.loader import dump_run_config
 from exo_rl.evaluation.document import (
@@ -46,12 +45,12 @@ from exo_rl.evaluation.document import (
     html_page,
     markdown_page,
 )
+from exo_rl.evaluation.intervals import CONFIDENCE, mean_interval
 from exo_rl.sweeps.config import Sweep
 from exo_rl.sweeps.study import trials_of
 from exo_rl.sweeps.trial import METRIC_ATTR
 
 SEED_KEY = "train.seed"
-CONFIDENCE = 0.95
 BEST_CONFIG = "best_config.yaml"
 FIGURES = "figures"
 
@@ -199,11 +198,9 @@ def _interval(values: np.ndarray) -> str:
     """'mean ± half-width (n = k)' of the 95 % interval; the mean alone below two values."""
     if values.size == 0:
         return "–"
-    mean = float(values.mean())
+    mean, half = mean_interval(values.tolist(), CONFIDENCE)
     if values.size < 2:
         return f"{mean:.4g} (n = 1)"
-    half = float(stats.t.ppf(0.5 + CONFIDENCE / 2, values.size - 1))
-    half *= float(values.std(ddof=1)) / math.sqrt(values.size)
     return f"{mean:.4g} ± {half:.2g} (n = {values.size})"
 
 

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl import names
 from exo_rl.body.impairment import ROM_STIFFNESS_NM_PER_RAD, JointImpairment
 from exo_rl.config.env import NeuralConfig
 from exo_rl.envs.observations import ObservationLayout
@@ -49,6 +50,10 @@ class RewardInputs:
         peak_torque_nm: their hardware peaks, shape (k,).
         action: normalised action of this step, shape (k,).
         previous_action: that of the previous step, shape (k,).
+        wearer_torque_nm: the wearer's servo torque at each motor's joint, shape (k,).
+        capacity_nm: what those servos can give, shape (k,).
+        harm_band_rad: the healthy leg's allowed error at each of the 4 joints, shape (4,).
+        healthy: 1.0 at the healthy leg's 4 joints, else 0.0, shape (4,).
     """
 
     q: FloatArray
@@ -60,6 +65,10 @@ class RewardInputs:
     peak_torque_nm: FloatArray
     action: FloatArray
     previous_action: FloatArray
+    wearer_torque_nm: FloatArray
+    capacity_nm: FloatArray
+    harm_band_rad: FloatArray
+    healthy: FloatArray
 
 
 def tracking_exp(x: RewardInputs) -> float:
@@ -93,12 +102,29 @@ def action_rate_l2(x: RewardInputs) -> float:
     return float(np.dot(delta, delta) / delta.size)
 
 
+def unused_capacity_l1(x: RewardInputs) -> float:
+    """Mean |τ_exo| / peak × (1 - |τ_wearer| / capacity), the last clipped at 0."""
+    unused = np.clip(1.0 - np.abs(x.wearer_torque_nm) / x.capacity_nm, 0.0, None)
+    return float(np.mean(np.abs(x.exo_torque_nm) / x.peak_torque_nm * unused))
+
+
+def healthy_harm_l2(x: RewardInputs) -> float:
+    """Mean over the healthy joints of (max(|e| - band, 0) / band)²."""
+    healthy = x.healthy > 0.0
+    if not np.any(healthy):
+        return 0.0
+    excess = np.maximum(np.abs(x.q - x.q_ref) - x.harm_band_rad, 0.0) / x.harm_band_rad
+    return float(np.mean(excess[healthy] ** 2))
+
+
 TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "tracking_exp": tracking_exp,
     "design_limit_l1": design_limit_l1,
     "design_limit_l2": design_limit_l2,
     "effort_l2": effort_l2,
     "action_rate_l2": action_rate_l2,
+    "unused_capacity_l1": unused_capacity_l1,
+    "healthy_harm_l2": healthy_harm_l2,
 }
 
 
@@ -289,3 +315,18 @@ def exo_torques(physics: Physics) -> NDArray[np.float64]:
     """
     motors = physics.index.exo_actuator
     return np.asarray(physics.data.actuator_force[motors] * physics.model.actuator_gear[motors, 0])
+
+
+def servo_torques(physics: Physics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The wearer's servo torques and their limits, N·m, each shape (2, 2) [side, (hip, knee)].
+
+    Looked up by actuator name: gear · actuator_force, and the force range's upper bound.
+    """
+    torque, limit = np.zeros((2, 2)), np.zeros((2, 2))
+    for s, side in enumerate(names.SIDES):
+        for j, joint in enumerate(names.MOTORISED_JOINTS):
+            name = names.human_actuator_name(side, joint)
+            actuator = physics.model.actuator(name)
+            torque[s, j] = physics.data.actuator(name).force[0] * actuator.gear[0]
+            limit[s, j] = actuator.forcerange[1]
+    return torque, limit

@@ -226,9 +226,17 @@ def _fitting_by_definition(env):
     )
 
 
+def _healthy(p):
+    """1.0 at the healthy leg's hip and knee, shape (4,)."""
+    healthy = np.zeros((2, 2))
+    healthy[1 - SIDES.index(p.impairment.side)] = 1.0
+    return healthy.ravel()
+
+
 def _reward_by_definition(env, motors, action, previous_action):
     """The reward and weighted terms from oracles.TERMS; ``motors`` index the actuated ones."""
     p, cfg = env.physics, env.cfg
+    servo, capacity = oracles.servo_torques(p)
     weights = np.ones((2, 2))
     weights[SIDES.index(p.impairment.side)] = cfg.reward.impaired_leg_weight
     exo = cfg.exo
@@ -246,6 +254,10 @@ def _reward_by_definition(env, motors, action, previous_action):
         peak_torque_nm=np.array([exo.hip_peak_torque_nm, exo.knee_peak_torque_nm] * 2)[motors],
         action=action,
         previous_action=previous_action,
+        wearer_torque_nm=servo.ravel()[motors],
+        capacity_nm=capacity.ravel()[motors],
+        harm_band_rad=np.tile(np.radians(cfg.reward.do_no_harm_band_deg), 2),
+        healthy=_healthy(p),
     )
     return oracles.combine(oracles.compute_terms(x), cfg.reward.weights.model_dump())
 

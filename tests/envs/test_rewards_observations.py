@@ -21,6 +21,10 @@ def _inputs(**changes):
         peak_torque_nm=np.array([80.0, 60.0, 80.0, 60.0]),
         action=np.array([0.1, 0.0, -0.2, 0.1]),
         previous_action=np.array([0.1, 0.0, -0.2, 0.1]),
+        wearer_torque_nm=np.array([30.0, 10.0, -40.0, 80.0]),
+        capacity_nm=np.array([60.0, 40.0, 120.0, 70.0]),
+        harm_band_rad=np.deg2rad([1.6, 3.6, 1.6, 3.6]),
+        healthy=np.array([0.0, 0.0, 1.0, 1.0]),
     )
     base.update(changes)
     return oracles.RewardInputs(**base)
@@ -37,6 +41,10 @@ def _terms(x):
         "design_limit_l2": rewards.design_limit_l2(torque, x.design_limit_nm),
         "effort_l2": rewards.effort_l2(torque, x.peak_torque_nm),
         "action_rate_l2": rewards.action_rate_l2(x.action, x.previous_action),
+        "unused_capacity_l1": rewards.unused_capacity_l1(
+            torque, x.peak_torque_nm, x.wearer_torque_nm, x.capacity_nm
+        ),
+        "healthy_harm_l2": rewards.healthy_harm_l2(x.q - x.q_ref, x.harm_band_rad, x.healthy),
     }
 
 
@@ -121,6 +129,9 @@ def test_the_compiled_terms_equal_the_oracles():
                 peak_torque_nm=np.array([80.0, 60.0, 80.0, 60.0][:k]),
                 action=rng.uniform(-1.0, 1.0, k),
                 previous_action=rng.uniform(-1.0, 1.0, k),
+                wearer_torque_nm=rng.uniform(-150.0, 150.0, k),
+                capacity_nm=rng.uniform(10.0, 140.0, k),
+                healthy=rng.permutation([0.0, 0.0, 1.0, 1.0]),
             )
             expected, got = oracles.compute_terms(x), _terms(x)
             for name in TERM_NAMES:
@@ -128,3 +139,53 @@ def test_the_compiled_terms_equal_the_oracles():
             weights = dict(zip(TERM_NAMES, rng.uniform(-2.0, 2.0, len(TERM_NAMES)), strict=True))
             total, weighted = _combine(got, weights)
             assert (total, weighted) == oracles.combine(got, weights)
+
+
+def test_assist_as_needed_terms_at_their_edges():
+    # a wearer at its capacity: the device's help costs nothing; an idle one: all of it
+    at_capacity = _terms(_inputs(wearer_torque_nm=np.array([60.0, -40.0, 120.0, 70.0])))
+    assert at_capacity["unused_capacity_l1"] == 0.0
+    idle = _terms(_inputs(wearer_torque_nm=np.zeros(4)))
+    assert idle["unused_capacity_l1"] == pytest.approx(
+        np.mean(np.abs([10, 5, 20, 8]) / [80, 60, 80, 60])
+    )
+    # the healthy leg within its unassisted error: no harm; beyond it, quadratic in bands
+    assert _terms(_inputs())["healthy_harm_l2"] == 0.0
+    off = np.array([0.1, 0.5, -0.1 + np.deg2rad(3.2), 0.2])  # healthy hip 2 bands off
+    assert _terms(_inputs(q=off))["healthy_harm_l2"] == pytest.approx(0.5 * 1.0**2)
+    impaired_off = np.array([0.5, 0.5, -0.1, 0.2])  # only the impaired leg off: no harm
+    assert _terms(_inputs(q=impaired_off))["healthy_harm_l2"] == 0.0
+
+
+def test_the_env_computes_the_assist_as_needed_terms_from_its_state():
+    """raw_unused_capacity_l1 and raw_healthy_harm_l2 of a step, from the simulator's state."""
+    from exo_rl.config.env import EnvConfig
+    from exo_rl.envs.exo_assist import ExoAssistEnv
+    from exo_rl.names import MOTOR_JOINT
+
+    cfg = EnvConfig(impairment={"side": "right"}, reward={"do_no_harm_band_deg": (0.5, 1.0)})
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    peaks = np.array(cfg.exo.motor_peaks_nm)
+    band = np.tile(np.deg2rad([0.5, 1.0]), 2)
+    seen_harm = 0.0
+    for _ in range(80):
+        _, _, _, _, info = env.step(rng.uniform(-0.4, 0.4, 4).astype(np.float32))
+        servo, _ = env.physics.wearer_torques()
+        joints = list(MOTOR_JOINT)
+        x = _inputs(
+            q=env.physics.joint_angles().ravel()[joints],
+            q_ref=env.wearer_controller.reference(env._t)[0].ravel()[joints],
+            exo_torque_nm=np.asarray(info["exo_torque_nm"]),
+            peak_torque_nm=peaks,
+            wearer_torque_nm=servo.ravel()[joints],
+            capacity_nm=env.physics.wearer_capacity_nm.ravel()[joints],
+            harm_band_rad=band,
+            healthy=np.array([1.0, 1.0, 0.0, 0.0]),  # the left leg is the healthy one
+        )
+        expected = oracles.compute_terms(x)
+        for name in ("unused_capacity_l1", "healthy_harm_l2"):
+            assert info[f"raw_{name}"] == pytest.approx(expected[name], rel=1e-9, abs=1e-12)
+        seen_harm = max(seen_harm, info["raw_healthy_harm_l2"])
+    assert seen_harm > 0.0  # random torques push the healthy leg beyond its band

@@ -1,0 +1,15 @@
+# Assist as needed: the generalist (base.yaml) with the two rehabilitation terms of the reward
+# switched on. The device's torque costs in proportion to the wearer's capacity it leaves
+# unused (unused_capacity_l1: help where the wearer's own servo is at its limit, not where it
+# could do the work), and the healthy leg's error beyond what it shows unassisted costs
+# (healthy_harm_l2, its band reward.do_no_harm_band_deg). README "Assist as needed" compares
+# its policy with the default's over training seeds: the exoskeleton's share of the impaired
+# leg's torque against the tracking it costs.
+extends: base.yaml
+name: assist_as_needed
+
+env:
+  reward:
+    weights:
+      unused_capacity_l1: -0.3      # per step; the tracking term gives at most 1
+      healthy_harm_l2: -0.1

@@ -1,0 +1,97 @@
+"""Seed groups end to end: train.py --seeds trains a member per seed, evaluate.py reports the
+group's mean over seeds with its interval; the intervals against hand-computed values."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import ROOT, run_script
+from scipy import stats
+
+from exo_rl.evaluation.intervals import difference_interval, mean_interval
+from exo_rl.training.run_folder import TrainingError
+from exo_rl.training.seed_group import check_seeds, is_group, member_folder, members
+
+SMOKE = ROOT / "configs" / "smoke.yaml"
+TINY = ["--set", "train.total_timesteps=512", "--set", "train.eval_every_steps=100000"]
+
+
+def test_a_mean_interval_is_students():
+    values = [1.0, 2.0, 4.0]
+    mean, half = mean_interval(values)
+    assert mean == pytest.approx(7 / 3)
+    sd = np.std(values, ddof=1)
+    assert half == pytest.approx(stats.t.ppf(0.975, 2) * sd / math.sqrt(3))
+    assert half == pytest.approx(4.303 * 1.5275 / 1.7321, rel=1e-3)  # t(0.975, 2) = 4.303
+    assert math.isnan(mean_interval([5.0])[1]) and mean_interval([5.0])[0] == 5.0
+    assert all(math.isnan(x) for x in mean_interval([]))
+    assert mean_interval([1.0, math.nan, 3.0])[0] == 2.0  # NaN left out
+
+
+def test_a_difference_interval_is_welchs_and_a_baseline_is_fixed():
+    a, b = [1.0, 2.0, 3.0], [2.0, 4.0, 6.0, 8.0]
+    diff, half = difference_interval(a, b)
+    va, vb = np.var(a, ddof=1) / 3, np.var(b, ddof=1) / 4
+    dof = (va + vb) ** 2 / (va**2 / 2 + vb**2 / 3)
+    assert diff == pytest.approx(-3.0)
+    assert half == pytest.approx(stats.t.ppf(0.975, dof) * math.sqrt(va + vb))
+    # against one fixed value, the group's own interval
+    assert difference_interval(a, [0.5]) == pytest.approx((1.5, mean_interval(a)[1]))
+
+
+def test_bad_seeds_are_refused():
+    for seeds, message in (([0, 0], "twice"), ([-1], ">= 0"), (list(range(40)), "at most")):
+        with pytest.raises(TrainingError, match=message):
+            check_seeds(seeds)
+
+
+def test_train_seeds_then_evaluate_the_group(tmp_path):
+    group = tmp_path / "smokes"
+    done = run_script(
+        "train.py", "--config", str(SMOKE), *TINY, "--seeds", "3", "5", "--out", str(group)
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert [s for s, _ in members(group)] == [3, 5] and is_group(group)
+    for seed in (3, 5):
+        config = (member_folder(group, seed) / "config.yaml").read_text()
+        assert f"seed: {seed}" in config
+    # a second call with --resume finds both members finished
+    again = run_script(
+        "train.py",
+        "--config",
+        str(SMOKE),
+        *TINY,
+        "--seeds",
+        "3",
+        "5",
+        "--out",
+        str(group),
+        "--resume",
+    )
+    assert again.returncode == 0 and again.stdout.count("nothing left to train") == 2
+    out = tmp_path / "report"
+    done = run_script(
+        "evaluate.py", "--run", f"{group}:final", "--config", str(SMOKE),
+        "--baselines", "zero", "lagrange_pd", "--episodes", "2", "--out", str(out),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    doc = json.loads((out / "metrics.json").read_text())
+    assert set(doc["policies"]) == {
+        "PPO smokes seed3 (final)",
+        "PPO smokes seed5 (final)",
+        "zero",
+        "lagrange_pd",
+    }
+    summary = doc["seed_groups"]["PPO smokes (final)"]
+    assert summary["members"] == ["PPO smokes seed3 (final)", "PPO smokes seed5 (final)"]
+    hip = summary["values"]["impaired hip RMSE (deg)"]
+    for name, value in zip(summary["members"], hip, strict=True):
+        episodes = doc["policies"][name]["episodes"]
+        own = np.mean(
+            [e["legs"][e["episode"]["impaired_side"]]["hip"]["tracking_rmse_deg"] for e in episodes]
+        )
+        assert value == pytest.approx(own)
+    report = (out / "report.md").read_text()
+    assert "## Over training seeds" in report and "(2 seeds)" in report
+    assert "| PPO smokes (final) | lagrange_pd | impaired hip RMSE (deg) |" in report
