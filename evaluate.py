@@ -33,6 +33,7 @@ from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.report import ReportContext, prepare_folder, write_report
 from exo_rl.evaluation.runner import (
     evaluation_seeds,
+    expand_groups,
     healthy_reference,
     parse_run,
     resolve_folder,
@@ -48,11 +49,15 @@ DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "base.yaml"
 
 
 def _base_config(args: argparse.Namespace) -> Path:
-    """The evaluation's base config: ``--config``, else the first run's, else base.yaml."""
+    """The evaluation's base config: ``--config``, else the first run's, else base.yaml.
+
+    The first run of a seed group is its first member.
+    """
     if args.config is not None:
         return Path(args.config)
     if args.run:
-        config = parse_run(args.run[0])[0] / CONFIG_FILE
+        expanded, _ = expand_groups(args.run[:1])
+        config = parse_run(expanded[0])[0] / CONFIG_FILE
         if not config.is_file():  # the folder itself is checked with the others below
             resolve_folder(args.run[0])
         return config

@@ -2,9 +2,10 @@
 # switched on. The device's torque costs in proportion to the wearer's capacity it leaves
 # unused (unused_capacity_l1: help where the wearer's own servo is at its limit, not where it
 # could do the work), and the healthy leg's error beyond what it shows unassisted costs
-# (healthy_harm_l2, its band reward.do_no_harm_band_deg). README "Assist as needed" compares
-# its policy with the default's over training seeds: the exoskeleton's share of the impaired
-# leg's torque against the tracking it costs.
+# (healthy_harm_l2, its band reward.do_no_harm_band_deg). The residual's base is feedforward
+# + PD at 0.3 of the tuned gains: on the tuned PD itself the device's share is the base's,
+# whatever the price (README "Assist as needed": four pilots, this one the only that handed
+# torque back to the wearer without a fall).
 extends: base.yaml
 name: assist_as_needed
 
@@ -13,3 +14,6 @@ env:
     weights:
       unused_capacity_l1: -0.3      # per step; the tracking term gives at most 1
       healthy_harm_l2: -0.1
+
+train:
+  residual_pd_scale: 0.3            # of baselines.pd's gains, in the residual's base only

@@ -180,6 +180,8 @@ train:                              # step counts are environment steps over all
   residual_authority: 1.0           # with lagrange_pd: the fraction of the full command the
                                     # residual may add to its base, 0-1 (0.5: 3 falls of 120 at
                                     # 3M steps and 6 at 6M, against 9 and 11 at 1; README)
+  residual_pd_scale: 1.0            # with lagrange_pd: the fraction of the tuned PD gains in
+                                    # the residual's base (1: the baseline itself)
   mirror: true                      # true: every episode shown as if the right leg were the
                                     # impaired one (legs swapped, phase half a cycle on; one
                                     # mapping for both sides); needs observation.fitting

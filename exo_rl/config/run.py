@@ -174,6 +174,14 @@ class TrainConfig(Section):
         description="with residual on lagrange_pd: the fraction of the motors' full command "
         "the residual may add to its base (the action is scaled by it), 0-1; 1: all of it",
     )
+    residual_pd_scale: float = Field(
+        1.0,
+        gt=0.0,
+        le=1.0,
+        description="with residual on lagrange_pd: the fraction of the tuned PD gains "
+        "(baselines.pd) in the residual's base, 0-1; 1: the baseline itself (a softer base "
+        "leaves the policy to decide where to help: assist as needed)",
+    )
     mirror: bool = Field(
         False,
         description="True: the policy sees every episode as if the right leg were the impaired "
@@ -210,6 +218,11 @@ class TrainConfig(Section):
             raise ValueError(
                 f"residual_authority {self.residual_authority} scales a residual on lagrange_pd: "
                 f"set residual_base: lagrange_pd (not {self.residual_base!r}), or leave it at 1"
+            )
+        if self.residual_pd_scale != 1.0 and self.residual_base != "lagrange_pd":
+            raise ValueError(
+                f"residual_pd_scale {self.residual_pd_scale} scales the PD of a residual on "
+                f"lagrange_pd: set residual_base: lagrange_pd (not {self.residual_base!r})"
             )
         return self
 

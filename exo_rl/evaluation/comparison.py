@@ -36,7 +36,8 @@ def _side(m: Metrics, role: LegRole) -> str:
     return impaired if role == "impaired" else next(s for s in SIDES if s != impaired)
 
 
-def _leg(m: Metrics, role: LegRole) -> Metrics:
+def leg_of(m: Metrics, role: LegRole) -> Metrics:
+    """An episode's impaired leg's metrics, or its healthy leg's."""
     leg: Metrics = m["legs"][_side(m, role)]
     return leg
 
@@ -63,20 +64,20 @@ class Column:
 
 
 def _rmse(role: LegRole, joint: str) -> Callable[[Metrics], Any]:
-    return lambda m: _leg(m, role)[joint]["tracking_rmse_deg"]
+    return lambda m: leg_of(m, role)[joint]["tracking_rmse_deg"]
 
 
 def _peak(joint: str, phase: str) -> Callable[[Metrics], Any]:
-    return lambda m: _leg(m, "impaired")[joint]["peak_torque_nm"][phase]
+    return lambda m: leg_of(m, "impaired")[joint]["peak_torque_nm"][phase]
 
 
 def _com(role: LegRole, segment: str) -> Callable[[Metrics], Any]:
-    return lambda m: _leg(m, role)["com_excursion_mm"][segment]
+    return lambda m: leg_of(m, role)["com_excursion_mm"][segment]
 
 
 def _effort(role: LegRole, *path: str) -> Callable[[Metrics], Any]:
     def value(m: Metrics) -> Any:
-        node: Any = _leg(m, role)["effort"]
+        node: Any = leg_of(m, role)["effort"]
         for key in path:
             node = node[key]
         return node
@@ -85,11 +86,11 @@ def _effort(role: LegRole, *path: str) -> Callable[[Metrics], Any]:
 
 
 def _share(joint: str) -> Callable[[Metrics], Any]:
-    return lambda m: _leg(m, "impaired")[joint]["exo_share"]["all"]
+    return lambda m: leg_of(m, "impaired")[joint]["exo_share"]["all"]
 
 
 def _clinical(role: LegRole, key: str) -> Callable[[Metrics], Any]:
-    return lambda m: _leg(m, role)["clinical"][key]
+    return lambda m: leg_of(m, role)["clinical"][key]
 
 
 COMPARISON_COLUMNS: tuple[Column, ...] = (

@@ -7,11 +7,13 @@ the muscles of :mod:`exo_rl.envs.wearer_control`) beside the exoskeleton's, over
 window of :mod:`exo_rl.evaluation.metrics`; ``<joint>`` is hip, knee or ankle::
 
     legs.<side>.effort.<joint>.rms_torque_nm       RMS of the wearer's servo torque, N·m
-    legs.<side>.effort.<joint>.positive_power_w    mean of max(τ_wearer · q̇, 0), W
+    legs.<side>.effort.<joint>.positive_work_j     Σ max(τ_wearer · q̇, 0) dt, J
+    legs.<side>.effort.<joint>.positive_power_w    that work over the window's time, W
     legs.<side>.effort.<joint>.capacity_used       RMS torque / capacity (strength × the
                                                    healthy peak: what the joint can give)
     legs.<side>.effort.<joint>.peak_capacity_used  max |τ_wearer| / capacity
     legs.<side>.effort.rms_torque_nm               the leg's: √(Σ over joints of RMS²), N·m
+    legs.<side>.effort.positive_work_j             Σ over joints, J
     legs.<side>.effort.positive_power_w            Σ over joints, W
     legs.<side>.<motor>.exo_share.<phase>          ∫|τ_exo| / ∫(|τ_exo| + |τ_wearer|) over
                                                    that phase's samples (all, stance, swing):
@@ -50,9 +52,11 @@ def _joint_effort(record: EpisodeRecord, i: int, j: int, window: BoolArray) -> d
     tau = record.wearer_torque_nm[window, i, j]
     capacity = float(record.wearer_capacity_nm[i, j])
     power = tau * record.qd[window, i, j]
+    positive = np.maximum(power, 0.0)
     return {
         "rms_torque_nm": rms(tau),
-        "positive_power_w": mean(np.maximum(power, 0.0)),
+        "positive_work_j": float(np.sum(positive)) * record.dt_s,
+        "positive_power_w": mean(positive),
         "capacity_used": ratio(rms(tau), capacity),
         "peak_capacity_used": ratio(float(np.max(np.abs(tau))), capacity) if tau.size else math.nan,
     }
@@ -67,6 +71,7 @@ def leg_effort(record: EpisodeRecord, i: int, window: BoolArray) -> dict[str, ob
     return {
         **joints,
         "rms_torque_nm": math.sqrt(sum(x * x for x in rms_values)),
+        "positive_work_j": sum(joints[joint]["positive_work_j"] for joint in JOINTS),
         "positive_power_w": sum(joints[joint]["positive_power_w"] for joint in JOINTS),
     }
 

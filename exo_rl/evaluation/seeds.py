@@ -17,7 +17,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from exo_rl.config.baselines import BASELINE_NAMES, PRIVILEGED_BASELINES
-from exo_rl.evaluation.comparison import MISSING
+from exo_rl.evaluation.comparison import MISSING, LegRole, leg_of
 from exo_rl.evaluation.document import Align, Cell, Table
 from exo_rl.evaluation.intervals import difference_interval, mean_interval
 from exo_rl.evaluation.metrics import Metrics
@@ -25,19 +25,12 @@ from exo_rl.evaluation.metrics import Metrics
 PERCENT = 100.0
 
 
-def _leg(m: Metrics, role: str) -> Metrics:
-    impaired = str(m["episode"]["impaired_side"])
-    side = impaired if role == "impaired" else ("right" if impaired == "left" else "left")
-    leg: Metrics = m["legs"][side]
-    return leg
-
-
-def _rmse(role: str, joint: str) -> Callable[[Metrics], float]:
-    return lambda m: float(_leg(m, role)[joint]["tracking_rmse_deg"])
+def _rmse(role: LegRole, joint: str) -> Callable[[Metrics], float]:
+    return lambda m: float(leg_of(m, role)[joint]["tracking_rmse_deg"])
 
 
 def _share(joint: str) -> Callable[[Metrics], float]:
-    return lambda m: PERCENT * float(_leg(m, "impaired")[joint]["exo_share"]["all"])
+    return lambda m: PERCENT * float(leg_of(m, "impaired")[joint]["exo_share"]["all"])
 
 
 # (header, value of one episode, lower is better and a baseline may be "the best")

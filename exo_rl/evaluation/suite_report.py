@@ -36,7 +36,7 @@ import numpy as np
 from exo_rl.config.baselines import PRIVILEGED_BASELINES
 from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.aggregation import to_jsonable
-from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table
+from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table, leg_of
 from exo_rl.evaluation.document import (
     Align,
     Block,
@@ -59,7 +59,7 @@ from exo_rl.evaluation.suite import (
     resolved_value,
     training_ranges,
 )
-from exo_rl.names import MOTORISED_JOINTS, SIDES
+from exo_rl.names import MOTORISED_JOINTS
 
 SCHEMA = "exo_rl.suite/1"
 FIGURE = "figures/suite_ratios.png"
@@ -90,19 +90,12 @@ class PolicyMeans:
     episodes: int
 
 
-def _leg(m: Metrics, role: str) -> Metrics:
-    impaired = str(m["episode"]["impaired_side"])
-    side = impaired if role == "impaired" else next(s for s in SIDES if s != impaired)
-    leg: Metrics = m["legs"][side]
-    return leg
-
-
 def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
     """The means of one policy's episodes of one condition (each episode's own legs)."""
     rmse: dict[tuple[str, str], float] = {}
     for role in ("impaired", "healthy"):
         for joint in MOTORISED_JOINTS:
-            x = np.array([float(_leg(m, role)[joint]["tracking_rmse_deg"]) for m in episodes])
+            x = np.array([float(leg_of(m, role)[joint]["tracking_rmse_deg"]) for m in episodes])
             x = x[np.isfinite(x)]
             rmse[role, joint] = float(np.mean(x)) if x.size else math.nan
     over = np.array([100.0 * float(m["exo"]["fraction_over_limit_any"]) for m in episodes])
@@ -352,8 +345,9 @@ def write_suite_report(
         Paragraph(
             "Each cell: the largest value over the conditions, and the condition it is in. "
             "Ratios of the mean RMSE over a condition's episodes; the best baseline is the one "
-            "with the lowest RMSE of that joint that finished every episode. Failed episodes: "
-            "ended by a fall, a joint beyond its stop or an instability.",
+            "with the lowest RMSE of that joint that finished every episode, among those a "
+            "device could run (not a privileged one). Failed episodes: ended by a fall, a "
+            "joint beyond its stop or an instability.",
             note=True,
         ),
         Figure(

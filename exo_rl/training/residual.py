@@ -74,8 +74,14 @@ def with_residual_base(run: RunConfig, venv: VecEnv) -> VecEnv:
 def _base_controller(
     run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout
 ) -> LagrangeFeedforward:
-    """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout)."""
-    base = build_baseline(run.train.residual_base, env_cfg, layout, run.baselines)
+    """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout).
+
+    Its PD gains are ``train.residual_pd_scale`` times the tuned ones (``baselines.pd``).
+    """
+    scale, pd = run.train.residual_pd_scale, run.baselines.pd
+    gains = {k: scale * v for k, v in pd.model_dump().items()}
+    baselines = run.baselines.model_copy(update={"pd": pd.model_copy(update=gains)})
+    base = build_baseline(run.train.residual_base, env_cfg, layout, baselines)
     assert isinstance(base, LagrangeFeedforward)
     return base
 

@@ -215,6 +215,30 @@ def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror, authori
     assert not np.array_equal(*walked)  # the residual reached the motors
 
 
+def test_a_softer_base_is_the_pd_at_a_fraction_of_its_gains():
+    """train.residual_pd_scale: the base (training and evaluation alike) is feedforward + PD
+    with the tuned gains scaled, the same controller as that baseline built with them."""
+    scale = 0.25
+    run = load_run_config(ROOT / "configs/base.yaml", [f"train.residual_pd_scale={scale}"])
+    env = ExoAssistEnv(run.env)
+    base = feedforward_for(run, env)
+    pd = run.baselines.pd
+    softer = pd.model_copy(update={k: scale * v for k, v in pd.model_dump().items()})
+    expected = build_baseline(
+        "lagrange_pd", run.env, env.layout, run.baselines.model_copy(update={"pd": softer})
+    )
+    full = build_baseline("lagrange_pd", run.env, env.layout, run.baselines)
+    obs, _ = env.reset(seed=3)
+    moved = False
+    for _ in range(30):
+        np.testing.assert_array_equal(base.predict(obs)[0], expected.predict(obs)[0])
+        moved |= not np.array_equal(base.predict(obs)[0], full.predict(obs)[0])
+        obs, *_ = env.step(base.predict(obs)[0])
+    assert moved
+    with pytest.raises(ValueError, match=r"residual_pd_scale 0\.5 scales the PD"):
+        RunConfig(train={"residual_base": "lagrange", "residual_pd_scale": 0.5})
+
+
 def test_an_authority_needs_the_base_it_scales():
     with pytest.raises(
         ValueError,

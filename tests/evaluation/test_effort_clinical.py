@@ -112,6 +112,8 @@ def test_the_wearer_effort_and_the_device_share():
     assert left["effort"]["knee"]["capacity_used"] == pytest.approx(0.1)  # of 100 N·m
     assert left["effort"]["knee"]["peak_capacity_used"] == pytest.approx(0.1)
     assert left["effort"]["knee"]["positive_power_w"] == pytest.approx(10.0)
+    window_s = np.count_nonzero(record.elapsed_s >= 1.0 - 1e-9) * DT
+    assert left["effort"]["knee"]["positive_work_j"] == pytest.approx(10.0 * window_s)
     assert left["effort"]["rms_torque_nm"] == pytest.approx(10.0)
     for phase in ("all", "stance", "swing"):
         assert left["knee"]["exo_share"][phase] == pytest.approx(0.75)
