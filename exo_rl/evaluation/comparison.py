@@ -26,7 +26,7 @@ MISSING = "–"  # a cell without any finite value
 PERCENT = 100.0
 PAPER_LABEL = "paper (Ning et al. 2025, loaded walking)"
 REFERENCE_LABEL = "healthy reference (no impairment, unassisted)"
-NO_ASSISTANCE = "zero"  # the baseline the healthy leg's effort is compared with
+NO_ASSISTANCE = "zero"  # the baseline the healthy leg's error and effort are compared with
 LegRole = Literal["impaired", "healthy"]
 
 

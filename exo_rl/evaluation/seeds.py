@@ -17,12 +17,10 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from exo_rl.config.baselines import BASELINE_NAMES, PRIVILEGED_BASELINES
-from exo_rl.evaluation.comparison import MISSING, LegRole, leg_of
+from exo_rl.evaluation.comparison import MISSING, PERCENT, LegRole, leg_of
 from exo_rl.evaluation.document import Align, Cell, Table
 from exo_rl.evaluation.intervals import difference_interval, mean_interval
 from exo_rl.evaluation.metrics import Metrics
-
-PERCENT = 100.0
 
 
 def _rmse(role: LegRole, joint: str) -> Callable[[Metrics], float]:

@@ -36,7 +36,12 @@ import numpy as np
 from exo_rl.config.baselines import PRIVILEGED_BASELINES
 from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.aggregation import to_jsonable
-from exo_rl.evaluation.comparison import COMPARISON_NOTE, comparison_table, leg_of
+from exo_rl.evaluation.comparison import (
+    COMPARISON_NOTE,
+    NO_ASSISTANCE,  # the baseline of the healthy leg's reference
+    comparison_table,
+    leg_of,
+)
 from exo_rl.evaluation.document import (
     Align,
     Block,
@@ -65,7 +70,6 @@ SCHEMA = "exo_rl.suite/1"
 FIGURE = "figures/suite_ratios.png"
 IMPAIRED_RATIO = 0.7  # impaired-leg RMSE at most this times the best baseline's
 HEALTHY_RATIO = 1.1  # healthy-leg RMSE at most this times no assistance's
-NO_ASSISTANCE = "zero"  # the baseline of the healthy leg's reference
 CRITERIA = (
     f"impaired hip and knee RMSE each <= {IMPAIRED_RATIO} x the best baseline's; healthy hip "
     f"and knee RMSE each <= {HEALTHY_RATIO} x no assistance's; 0.0 % of samples over the "
