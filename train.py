@@ -10,7 +10,8 @@ training). Every problem with the config, the folder or a file in it prints one 
 what is wrong and exits with status 2; a folder another session is training in is refused.
 ``--seeds`` trains the config once per seed (``train.seed``), one after the other, into
 ``--out``/seed<N> (a seed group, :mod:`exo_rl.training.seed_group`); with ``--resume`` each
-member continues from its own checkpoint or is skipped when finished.
+member continues from its own checkpoint, is skipped when finished, or starts when it has
+not yet.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.sim.checks import check_env
-from exo_rl.training.run_folder import TrainingError
+from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 from exo_rl.training.seed_group import check_seeds, member_folder
 from exo_rl.training.trainer import TrainResult, train
 
@@ -55,7 +56,9 @@ def main(argv: list[str] | None = None) -> int:
             for overrides, _ in jobs:  # every member's config checked before any trains
                 load_run_config(args.config, overrides)
         for overrides, folder in jobs:
-            _report(_train_one(args.config, overrides, folder, args.resume, command))
+            # a seed group resumes the members it has and starts the ones it has not
+            resume = args.resume and (args.seeds is None or (folder / CONFIG_FILE).is_file())
+            _report(_train_one(args.config, overrides, folder, resume, command))
     except (ConfigError, TrainingError, OSError) as error:  # OSError: a file it cannot write
         print(f"train.py: {error}", file=sys.stderr)
         return 2

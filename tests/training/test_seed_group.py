@@ -56,20 +56,19 @@ def test_train_seeds_then_evaluate_the_group(tmp_path):
     for seed in (3, 5):
         config = (member_folder(group, seed) / "config.yaml").read_text()
         assert f"seed: {seed}" in config
-    # a second call with --resume finds both members finished
+    # a second call with --resume finds both members finished and starts the new one
     again = run_script(
-        "train.py",
-        "--config",
-        str(SMOKE),
-        *TINY,
-        "--seeds",
-        "3",
-        "5",
-        "--out",
-        str(group),
-        "--resume",
+        "train.py", "--config", str(SMOKE), *TINY, "--seeds", "3", "5", "7",
+        "--out", str(group), "--resume",
+    )  # fmt: skip
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert again.stdout.count("nothing left to train") == 2
+    assert [s for s, _ in members(group)] == [3, 5, 7]
+    # without --resume an existing member is refused, with the file named
+    refused = run_script(
+        "train.py", "--config", str(SMOKE), *TINY, "--seeds", "3", "--out", str(group)
     )
-    assert again.returncode == 0 and again.stdout.count("nothing left to train") == 2
+    assert refused.returncode == 2 and "seed3" in refused.stderr
     out = tmp_path / "report"
     done = run_script(
         "evaluate.py", "--run", f"{group}:final", "--config", str(SMOKE),
@@ -77,14 +76,10 @@ def test_train_seeds_then_evaluate_the_group(tmp_path):
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
     doc = json.loads((out / "metrics.json").read_text())
-    assert set(doc["policies"]) == {
-        "PPO smokes seed3 (final)",
-        "PPO smokes seed5 (final)",
-        "zero",
-        "lagrange_pd",
-    }
+    members_named = {f"PPO smokes seed{n} (final)" for n in (3, 5, 7)}
+    assert set(doc["policies"]) == members_named | {"zero", "lagrange_pd"}
     summary = doc["seed_groups"]["PPO smokes (final)"]
-    assert summary["members"] == ["PPO smokes seed3 (final)", "PPO smokes seed5 (final)"]
+    assert summary["members"] == [f"PPO smokes seed{n} (final)" for n in (3, 5, 7)]
     hip = summary["values"]["impaired hip RMSE (deg)"]
     for name, value in zip(summary["members"], hip, strict=True):
         episodes = doc["policies"][name]["episodes"]
@@ -93,5 +88,5 @@ def test_train_seeds_then_evaluate_the_group(tmp_path):
         )
         assert value == pytest.approx(own)
     report = (out / "report.md").read_text()
-    assert "## Over training seeds" in report and "(2 seeds)" in report
+    assert "## Over training seeds" in report and "(3 seeds)" in report
     assert "| PPO smokes (final) | lagrange_pd | impaired hip RMSE (deg) |" in report
