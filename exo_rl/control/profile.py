@@ -26,6 +26,8 @@ from exo_rl.names import HALF_CYCLE, MOTORISED_JOINTS, N_MOTOR, SIDES
 
 FloatArray = NDArray[np.float64]
 PERCENT = 100.0
+if PROFILE_JOINTS != MOTORISED_JOINTS:  # the profile's columns are the motors' (hip, knee)
+    raise ImportError(f"the profile's joints {PROFILE_JOINTS} must be {MOTORISED_JOINTS}")
 
 
 def bump(phase: FloatArray, peak_percent: float, width_percent: float) -> FloatArray:
@@ -48,8 +50,6 @@ def _bump_nm_per_kg(
 
 def profile_nm_per_kg(profile: ProfileConfig, phase: FloatArray) -> FloatArray:
     """The profile's (hip, knee) torque per body mass at a leg's phase, N·m/kg, (..., 2)."""
-    if PROFILE_JOINTS != MOTORISED_JOINTS:
-        raise ValueError(f"the profile's joints {PROFILE_JOINTS} must be the motors'")
     torque = [
         _bump_nm_per_kg(profile, joint, "flexion", phase)
         - _bump_nm_per_kg(profile, joint, "extension", phase)

@@ -103,7 +103,7 @@ def difference_rows(
     out: list[dict[str, Any]] = []
     for k, group in enumerate(groups):
         for header, _, baseline_may_lead in HEADLINE:
-            pairs = [g for g in groups[k + 1 :]]
+            pairs = list(groups[k + 1 :])
             best = _best_baseline(values, header) if baseline_may_lead else None
             if best is not None:
                 pairs.append(best)

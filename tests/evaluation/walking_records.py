@@ -60,7 +60,7 @@ def make_record(
     feet = np.zeros((N, 2, 2, 2))
     for i, side in enumerate(SIDES):
         strength = 0.5 if side == impaired_side else 1.0
-        wearer[:, i, :2] = strength * 30.0 * q_ref[:, i, :2] - np.pad(tau[:, i], ((0, 0), (0, 0)))
+        wearer[:, i, :2] = strength * 30.0 * q_ref[:, i, :2] - tau[:, i]
         stance = contact[:, i] > 0
         force[:, i, 1] = np.where(stance, 400.0, 0.0)
         since = np.mod(steps - 10 - 30 * (i == 0), 60) / STANCE_STEPS  # 0-1 over stance
