@@ -18,6 +18,9 @@ window of :mod:`exo_rl.evaluation.metrics`; ``<joint>`` is hip, knee or ankle::
     legs.<side>.<motor>.exo_share.<phase>          ∫|τ_exo| / ∫(|τ_exo| + |τ_wearer|) over
                                                    that phase's samples (all, stance, swing):
                                                    0 the wearer does it all, 1 the device
+    legs.<side>.exo_share.<phase>                  the leg's: the same sums over both motorised
+                                                   joints (hip and knee), so the joint with
+                                                   the larger torques weighs more
 
 The spasticity and contracture torques (``resistance_torque_nm``) are not the wearer's effort
 (they resist it) and are left out of the share's denominator. How much the healthy leg's effort
@@ -78,13 +81,18 @@ def leg_effort(record: EpisodeRecord, i: int, window: BoolArray) -> dict[str, ob
 
 def exo_shares(
     record: EpisodeRecord, i: int, window: BoolArray, stance: BoolArray
-) -> dict[str, dict[str, float]]:
-    """``legs.<side>.<motor>.exo_share.<phase>`` of leg ``i``, by motor then phase."""
+) -> tuple[dict[str, dict[str, float]], dict[str, float]]:
+    """Leg ``i``'s shares: ``<motor>.exo_share.<phase>`` by motor, and the leg's ``exo_share``.
+
+    The leg's sums both motorised joints' torques before dividing (module docstring).
+    """
     phases = {"all": window, "stance": window & stance, "swing": window & ~stance}
-    return {
-        motor: {
-            phase: share(record.exo_torque_nm[mask, i, m], record.wearer_torque_nm[mask, i, m])
+    joints: list[int | slice] = [*range(len(MOTORISED_JOINTS)), slice(0, len(MOTORISED_JOINTS))]
+    by_phase = [
+        {
+            phase: share(record.exo_torque_nm[mask, i, j], record.wearer_torque_nm[mask, i, j])
             for phase, mask in phases.items()
         }
-        for m, motor in enumerate(MOTORISED_JOINTS)
-    }
+        for j in joints
+    ]
+    return dict(zip(MOTORISED_JOINTS, by_phase[:-1], strict=True)), by_phase[-1]

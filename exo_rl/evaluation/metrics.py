@@ -37,6 +37,7 @@ stance and swing per sample from the cleaned contact (suspended: the reference c
     legs.<side>.<joint>.positive_power_w     positive_work_j / window_s, W
     legs.<side>.<joint>.mean_abs_power_w     energy_j / window_s, W
     legs.<side>.<joint>.exo_share.<phase>    the device's share of the joint's active torque
+    legs.<side>.exo_share.<phase>            the device's share of the leg's (hip and knee)
     legs.<side>.effort.*              the wearer's own effort (:mod:`exo_rl.evaluation.effort`)
     legs.<side>.clinical.*            clinical gait measures (:mod:`exo_rl.evaluation.clinical`)
     clinical.*                        their symmetry between the legs (the same module)
@@ -291,7 +292,7 @@ def episode_metrics(record: EpisodeRecord, settle_s: float = SETTLE_S) -> Metric
             "effort": leg_effort(record, i, window),
             "clinical": leg_clinical(record, ev),
         }
-        shares = exo_shares(record, i, window, ev.stance)
+        shares, leg["exo_share"] = exo_shares(record, i, window, ev.stance)
         for j, joint in enumerate(MOTORISED_JOINTS):
             leg[joint] = _joint_metrics(record, i, j, window, ev.stance)
             leg[joint]["exo_share"] = shares[joint]

@@ -79,6 +79,7 @@ from exo_rl.evaluation.seeds import (
     SEEDS_NOTE,
     difference_rows,
     difference_table,
+    episode_values,
     seed_table,
     values_over_seeds,
 )
@@ -202,12 +203,12 @@ def _seed_blocks(
     """The results over training seeds, when the evaluation has seed groups."""
     if not context.groups:
         return []
-    values = values_over_seeds(episodes_by_policy, context.groups)
+    by_episode = episode_values(episodes_by_policy, context.groups)
     return [
         Heading("Over training seeds", 2),
-        seed_table(values),
+        seed_table(values_over_seeds(by_episode)),
         Heading("Differences over training seeds", 3),
-        difference_table(difference_rows(values, list(context.groups))),
+        difference_table(difference_rows(by_episode, list(context.groups))),
         Paragraph(SEEDS_NOTE, note=True),
     ]
 
@@ -282,14 +283,14 @@ def _metrics_json(
     if reference:
         document["reference"] = {"aggregate": aggregate(reference), "episodes": list(reference)}
     if context.groups:
-        values = values_over_seeds(episodes_by_policy, context.groups)
+        by_episode = episode_values(episodes_by_policy, context.groups)
+        values = values_over_seeds(by_episode)
+        differences = difference_rows(by_episode, list(context.groups))
         document["seed_groups"] = {
             group: {
                 "members": list(members),
                 "values": values[group],
-                "differences": [
-                    r for r in difference_rows(values, list(context.groups)) if r["policy"] == group
-                ],
+                "differences": [r for r in differences if r["policy"] == group],
             }
             for group, members in context.groups.items()
         }

@@ -118,7 +118,21 @@ def test_the_wearer_effort_and_the_device_share():
     for phase in ("all", "stance", "swing"):
         assert left["knee"]["exo_share"][phase] == pytest.approx(0.75)
     assert math.isnan(left["hip"]["exo_share"]["all"])  # no torque at all
+    assert left["exo_share"]["all"] == pytest.approx(0.75)  # the knee's: the hip has none
     right = m["legs"]["right"]["effort"]
     assert right["hip"]["rms_torque_nm"] == pytest.approx(40.0)
     assert right["hip"]["positive_power_w"] == 0.0  # the joint does not move
     assert share(np.array([1.0, -1.0]), np.array([-3.0, 3.0])) == pytest.approx(0.25)
+
+
+def test_the_legs_share_sums_both_motorised_joints_before_dividing():
+    wearer = np.zeros((N, 2, 3))
+    exo = np.zeros((N, 2, 2))
+    wearer[:, LEFT, 0], exo[:, LEFT, 0] = 30.0, -10.0  # hip: 10 / 40
+    wearer[:, LEFT, KNEE], exo[:, LEFT, KNEE] = 5.0, 15.0  # knee: 15 / 20
+    wearer[:, LEFT, 2] = 100.0  # the ankle has no motor: not in the leg's share
+    record = make_record(contact=walking_contact(), wearer_torque_nm=wearer, exo_torque_nm=exo)
+    left = episode_metrics(record)["legs"]["left"]
+    assert left["hip"]["exo_share"]["all"] == pytest.approx(0.25)
+    assert left["knee"]["exo_share"]["all"] == pytest.approx(0.75)
+    assert left["exo_share"]["all"] == pytest.approx(25.0 / 60.0)  # not the joints' mean, 0.5

@@ -10,6 +10,7 @@ from conftest import ROOT, run_script
 from scipy import stats
 
 from exo_rl.evaluation.intervals import difference_interval, mean_interval
+from exo_rl.evaluation.seeds import HEADLINE, difference_rows, paired_episodes
 from exo_rl.training.run_folder import TrainingError
 from exo_rl.training.seed_group import check_seeds, is_group, member_folder, members
 
@@ -38,6 +39,38 @@ def test_a_difference_interval_is_welchs_and_a_baseline_is_fixed():
     assert half == pytest.approx(stats.t.ppf(0.975, dof) * math.sqrt(va + vb))
     # against one fixed value, the group's own interval
     assert difference_interval(a, [0.5]) == pytest.approx((1.5, mean_interval(a)[1]))
+
+
+def test_episodes_are_paired_by_seed_across_every_member():
+    group = [[1.0, 2.0, 9.0], [0.5, math.nan, 3.0]]  # two members, three episodes
+    baseline = [[2.0, 4.0, 3.0]]
+    lower, ratio = paired_episodes(group, baseline)
+    # pairs: 1/2, 2/4, 9/3 and 0.5/2, 3/3 (the missing episode left out)
+    assert lower == pytest.approx(3 / 5)
+    assert ratio == pytest.approx(np.median([0.5, 0.5, 3.0, 0.25, 1.0]))
+    assert all(math.isnan(x) for x in paired_episodes([[math.nan]], [[1.0]]))
+    # a 0 in the other leaves the ratio out, not the comparison
+    assert paired_episodes([[1.0, 1.0]], [[0.0, 2.0]]) == (0.5, 0.5)
+
+
+def test_a_difference_row_is_relative_to_the_others_mean_and_pairs_its_episodes():
+    def rows(values: list[list[float]]) -> dict[str, list[list[float]]]:
+        return {h.header: values for h in HEADLINE}
+
+    by_episode = {
+        "PPO g": rows([[1.0, 1.0], [2.0, 0.5]]),  # run means 1.0 and 1.25
+        "lagrange_pd": rows([[2.0, 1.0]]),  # mean 1.5
+        "zero": rows([[9.0, 9.0]]),
+    }
+    out = difference_rows(by_episode, ["PPO g"])
+    assert {r["metric"] for r in out} == {"impaired hip RMSE (deg)", "impaired knee RMSE (deg)"}
+    hip = next(r for r in out if r["metric"] == "impaired hip RMSE (deg)")
+    assert hip["minus"] == "lagrange_pd"  # the lowest device baseline, not zero
+    assert hip["diff"] == pytest.approx(1.125 - 1.5)
+    assert hip["relative"] == pytest.approx((1.125 - 1.5) / 1.5)
+    # episode pairs: 1 < 2, 1 = 1, 2 = 2, 0.5 < 1
+    assert hip["episodes_lower"] == pytest.approx(0.5)
+    assert hip["median_ratio"] == pytest.approx(np.median([0.5, 1.0, 1.0, 0.5]))
 
 
 def test_bad_seeds_are_refused():
