@@ -2,7 +2,7 @@
 
 The layers, bottom up (README, Development): the MJCF names and the typed config; the gait; the
 wearer's body; the leg as a robot; the MuJoCo model; the environment; the controllers;
-training; evaluation; the sweeps; the studies. A module may import its own package and the
+training; evaluation; the export; the sweeps; the studies. A module may import its own package and the
 layers below it, never one above; command-line entry points (``__main__`` modules) sit on top
 of all.
 """
@@ -26,6 +26,7 @@ LAYERS = (
     "exo_rl.control",
     "exo_rl.training",
     "exo_rl.evaluation",
+    "exo_rl.export",
     "exo_rl.sweeps",
     "exo_rl.studies",
 )

@@ -46,6 +46,22 @@ N_FITTING = len(FITTING)
 FITTING_NAMES = tuple(name for name, _, _ in FITTING)
 # The parts an observation's history remembers of each past step (observation.history_steps).
 HISTORY_PARTS = ("joint_angle_rad", "joint_velocity_rad_s", "previous_action")
+# Units and order of each part's entries, as a device integrator needs them (an exported
+# policy's interface, :mod:`exo_rl.export`); the fitting's entries are named in FITTING.
+PART_UNITS: dict[str, str] = {
+    "joint_angle_rad": "rad, clinical signs (flexion +); left hip, knee, ankle, right hip, "
+    "knee, ankle",
+    "joint_velocity_rad_s": "rad/s, the same joints",
+    "pelvis_height_m": "m, above the floor",
+    "pelvis_velocity_m_s": "m/s; anterior, superior",
+    "gait_phase_sin_cos": "sin and cos of 2π × the right leg's gait phase",
+    "reference_angle_rad": "rad; left hip, knee, right hip, knee, now then at each look-ahead",
+    "foot_contact": "0 or 1; left, right",
+    "previous_action": "fraction of each motor's peak torque, the last command sent",
+    "fitting": "the device's settings, fixed over an episode (entries: FITTING)",
+    "history": "blocks of joint_angle_rad, joint_velocity_rad_s, previous_action, newest "
+    "first, one control step apart",
+}
 
 
 @dataclass(frozen=True)

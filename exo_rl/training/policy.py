@@ -58,14 +58,18 @@ class TrainedPolicy:
         self.agent, self.stats, self.feedforward = agent, stats, feedforward
         self.mirror, self.authority = mirror, authority
 
-    def predict(
+    def policy_action(
         self,
         observation: NDArray[Any],
         state: Any = None,
         episode_start: Any = None,
         deterministic: bool = False,
     ) -> tuple[NDArray[np.float32], Any]:
-        """The agent's action for raw (unnormalised) observations."""
+        """The agent's own action for raw observations: before a residual's base is added.
+
+        The observation seen through the mirror and normalised, the agent's action clipped to
+        [-1, 1] and its legs swapped back (what :mod:`exo_rl.export` writes to ONNX).
+        """
         obs = np.asarray(observation, dtype=np.float32)
         seen: NDArray[Any] = obs if self.mirror is None else self.mirror.observations(obs)
         if self.stats is not None and self.stats.norm_obs:
@@ -74,7 +78,19 @@ class TrainedPolicy:
         action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
         if self.mirror is not None:
             action = self.mirror.actions(action, obs)
+        return action, state
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """The action for raw (unnormalised) observations: the agent's, plus its base."""
+        action, state = self.policy_action(observation, state, episode_start, deterministic)
         if self.feedforward is not None:
+            obs = np.asarray(observation, dtype=np.float32)
             action = with_feedforward(action, self.feedforward, obs, self.authority)
         return action, state
 
