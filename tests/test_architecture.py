@@ -2,9 +2,9 @@
 
 The layers, bottom up (README, Development): the MJCF names and the typed config; the gait; the
 wearer's body; the leg as a robot; the MuJoCo model; the environment; the controllers;
-training; evaluation; the export; the sweeps; the studies. A module may import its own package and the
-layers below it, never one above; command-line entry points (``__main__`` modules) sit on top
-of all.
+training; evaluation; the export; the sweeps; the studies. A module may import its own package
+and the layers below it, never one above; command-line entry points (``__main__`` modules) sit
+on top of all.
 """
 
 from __future__ import annotations

@@ -114,6 +114,12 @@ COMPARISON_COLUMNS: tuple[Column, ...] = (
     ),
     Column("exo positive power (W)", lambda m: m["exo"]["positive_power_w"]),
     Column("phase lag (cycles)", lambda m: m["symmetry"]["phase_lag_cycles"], decimals=3),
+    Column(
+        "device phase error (% of cycle)",
+        lambda m: m["episode"]["phase_error_rms"],
+        decimals=1,
+        scale=PERCENT,
+    ),
     Column("falls", lambda m: m["episode"]["fell"], count=True),
     Column("instabilities", lambda m: m["episode"]["instability"], count=True),
     Column("return", lambda m: m["episode"]["return"], decimals=1),
@@ -195,7 +201,9 @@ COMPARISON_NOTE = (
     "Mean ± SD over episodes. Impaired / healthy: each episode's own legs. RMSE: joint angle "
     "against the reference. Over design limits: samples with any motor above its design limit. "
     "Peak torques: max |exoskeleton torque| of the impaired leg's motors in that phase. Phase "
-    "lag: how far the left hip runs behind the right (healthy gait: about 0.5). Falls, "
+    "lag: how far the left hip runs behind the right (healthy gait: about 0.5). Device phase "
+    "error: RMS of the gait phase a device estimates from the hip angles and the insoles "
+    "(exo_rl.control.phase_estimation) against the wearer's own. Falls, "
     "instabilities: episodes out of all. Bold: the lowest impaired-leg RMSE."
 )
 COM_NOTE = (

@@ -20,6 +20,9 @@ stance and swing per sample from the cleaned contact (suspended: the reference c
     episode.fell                      failure == "collapse"
     episode.instability               physics_error != ""
     episode.joint_stop                failure starts with "joint_stop"
+    episode.phase_error_rms           RMS of the device's gait-phase estimate minus the
+                                      wearer's phase (gait_time_s / period_s), wrapped to
+                                      ±0.5, fraction of a cycle
     legs.<side>.impaired              bool
     legs.<side>.n_cycles              complete gait cycles after settle_s
     legs.<side>.cycle_duration_s      mean cycle duration, s
@@ -234,7 +237,13 @@ def _symmetry(
     return out
 
 
-def _episode_section(record: EpisodeRecord, window_s: float) -> Metrics:
+def phase_error(record: EpisodeRecord) -> FloatArray:
+    """The device's phase estimate minus the wearer's gait phase per step, in (-0.5, 0.5]."""
+    truth = np.mod(record.gait_time_s / record.period_s, 1.0)
+    return 0.5 - np.mod(0.5 - (record.phase_estimate - truth), 1.0)
+
+
+def _episode_section(record: EpisodeRecord, window_s: float, window: BoolArray) -> Metrics:
     return {
         "seed": record.seed,
         "impaired_side": record.impaired_side,
@@ -248,6 +257,7 @@ def _episode_section(record: EpisodeRecord, window_s: float) -> Metrics:
         "fell": record.failure == "collapse",
         "instability": record.physics_error != "",
         "joint_stop": record.failure.startswith("joint_stop"),
+        "phase_error_rms": rms(phase_error(record)[window]),
     }
 
 
@@ -300,7 +310,7 @@ def episode_metrics(record: EpisodeRecord, settle_s: float = SETTLE_S) -> Metric
                 leg[joint]["rmse_vs_healthy_deg"] = _rmse_vs_healthy_deg(record, j, window, t_from)
         legs[side] = leg
     return {
-        "episode": _episode_section(record, window_s),
+        "episode": _episode_section(record, window_s, window),
         "legs": legs,
         "exo": _exo_section(record, window, window_s),
         "symmetry": _symmetry(cycles, record, window),

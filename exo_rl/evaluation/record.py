@@ -32,6 +32,7 @@ MOTORS_PER_SIDE = len(MOTORISED_JOINTS)  # exo_torque_nm's last axis: (hip, knee
 STEP_SHAPES: dict[str, tuple[int, ...]] = {
     "time_s": (),
     "gait_time_s": (),
+    "phase_estimate": (),
     "q": (N_SIDES, N_JOINTS),
     "qd": (N_SIDES, N_JOINTS),
     "q_ref": (N_SIDES, N_JOINTS),
@@ -63,6 +64,9 @@ class EpisodeRecord:
         gait_time_s: the wearer's gait clock then, s (``info["gait_time_s"]``): the
             reference's time as the wearer walks it (its heel strikes at multiples of
             ``period_s``); ``time_s`` itself without stride-to-stride variability, (N,).
+        phase_estimate: the right leg's gait phase as the device estimates it from the hip
+            angles and the foot contacts (:class:`exo_rl.control.phase_estimation.
+            PhasePortrait`, set to the episode's reference gait), in [0, 1), (N,).
         q: joint angles, rad, shape (N, 2, 3) [step, side, joint].
         qd: joint velocities, rad/s, shape (N, 2, 3).
         q_ref: the reference angles at time_s, rad, shape (N, 2, 3).
@@ -108,6 +112,7 @@ class EpisodeRecord:
 
     time_s: FloatArray
     gait_time_s: FloatArray
+    phase_estimate: FloatArray
     q: FloatArray
     qd: FloatArray
     q_ref: FloatArray

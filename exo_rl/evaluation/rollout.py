@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from exo_rl import names
 from exo_rl.config.env import EnvConfig, SimConfig
 from exo_rl.config.reward import TERM_NAMES
+from exo_rl.control.phase_estimation import PhasePortrait
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.physics import Physics
@@ -89,13 +90,16 @@ class _Buffers:
         )
         self._rows: dict[str, list[Any]] = {name: [] for name in STEP_SHAPES}
         self._terms: dict[str, list[float]] = {name: [] for name in TERM_NAMES}
+        self._phase = PhasePortrait(env.gait, env.dt)  # the device's, set to the episode's gait
 
     def append(self, env: ExoAssistEnv, reward: float, info: dict[str, Any]) -> None:
         t = float(info["time_s"])
         physics, rows = env.physics, self._rows
         rows["time_s"].append(t)
         rows["gait_time_s"].append(float(info["gait_time_s"]))
-        rows["q"].append(physics.joint_angles().copy())
+        q, contact = physics.joint_angles().copy(), physics.foot_contacts()
+        rows["phase_estimate"].append(self._phase.update(q[:, 0], contact))
+        rows["q"].append(q)
         rows["qd"].append(physics.joint_velocities().copy())
         rows["q_ref"].append(env.wearer_controller.reference(t)[0])
         rows["exo_torque_nm"].append(np.reshape(info["exo_torque_nm"], (N_SIDES, MOTORS_PER_SIDE)))
@@ -103,7 +107,7 @@ class _Buffers:
         rows["wearer_torque_nm"].append(servo)
         rows["support_torque_nm"].append(env.support_torque_nm())
         rows["resistance_torque_nm"].append(resistance)
-        rows["contact"].append(physics.foot_contacts())
+        rows["contact"].append(contact)
         rows["ground_force_n"].append(ground)
         rows["foot_point_m"].append(physics.foot_points())
         rows["com_height_m"].append(env.data.xipos[self._com_bodies, 2].copy())

@@ -76,6 +76,7 @@ def _synthetic_record() -> EpisodeRecord:
     return EpisodeRecord(
         time_s=t,
         gait_time_s=t,
+        phase_estimate=np.mod(t / _PERIOD_S + 0.02, 1.0),
         q=q,
         qd=np.diff(q, axis=0, prepend=q[:1]) / _DT_S,
         q_ref=q * 0.9,

@@ -33,6 +33,7 @@ def make_record(n=N, start_s=0.0, mode="treadmill", impaired_side="left", **arra
     }
     fields.update(arrays)
     fields.setdefault("gait_time_s", fields["time_s"])  # no stride variability
+    fields.setdefault("phase_estimate", np.mod(fields["gait_time_s"] / PERIOD, 1.0))  # exact
     terms = {name: np.zeros(n) for name in TERM_NAMES}
     terms[TERM_NAMES[0]] = np.asarray(fields["reward"], dtype=float)
     return EpisodeRecord(

@@ -158,3 +158,17 @@ def test_undefined_quantities_are_nan_without_warnings():
         empty = episode_metrics(make_record(n=0, mode=mode))
         assert empty["episode"]["steps"] == 0 and empty["legs"]["left"]["n_cycles"] == 0
         assert math.isnan(empty["legs"]["left"]["hip"]["tracking_rmse_deg"])
+
+
+def test_the_phase_error_is_the_estimate_against_the_wearers_clock_wrapped():
+    n = 200
+    t = DT * np.arange(1, n + 1)
+    truth = np.mod(t / PERIOD, 1.0)
+    estimate = np.mod(truth - 0.03, 1.0)  # 3 % behind, across every wrap of the phase
+    record = make_record(n, gait_time_s=t, phase_estimate=estimate)
+    assert episode_metrics(record)["episode"]["phase_error_rms"] == pytest.approx(0.03)
+    spread = np.mod(truth + np.where(np.arange(n) % 2 == 0, 0.02, -0.04), 1.0)
+    record = make_record(n, gait_time_s=t, phase_estimate=spread)
+    window = t >= 1.0 - 1e-9
+    expected = np.sqrt(np.mean(np.where(np.arange(n) % 2 == 0, 0.02, -0.04)[window] ** 2))
+    assert episode_metrics(record)["episode"]["phase_error_rms"] == pytest.approx(expected)

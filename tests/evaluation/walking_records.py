@@ -74,6 +74,7 @@ def make_record(
     return EpisodeRecord(
         time_s=t,
         gait_time_s=t,
+        phase_estimate=np.mod(t / PERIOD + 0.01, 1.0),  # 1 % of a cycle ahead
         q=q,
         qd=np.gradient(q, DT, axis=0),
         q_ref=q_ref,
