@@ -25,7 +25,8 @@ to the reference's value at a heel strike (it started from 0 at an unknown phase
 Each leg has its own loop (the impaired one's is distorted but calibrated the same way); the
 right leg's phase is the circular mean of the right leg's and the left leg's plus half a cycle.
 Until a leg has walked a stride its centres, ranges and θ_strike are the reference gait's (the
-gait the device was set to, :meth:`PhasePortrait.for_reference`). The hip angle is the thigh's
+gait the device was set to: :func:`device_estimator` builds it from the fitting a device is
+given, as the analytic baselines model the wearer). The hip angle is the thigh's
 angle here: the model's pelvis does not pitch.
 
 Pure numpy, one update per control step (:meth:`PhasePortrait.update`), state in the object.
@@ -38,8 +39,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from exo_rl.config.env import EnvConfig
+from exo_rl.control.baselines import device_env, observed_fittings
+from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import HALF_CYCLE, SIDES
+from exo_rl.sim.plan import reference_gait
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -74,13 +79,14 @@ class PhasePortrait:
         """An estimator for a wearer set to ``gait``, updated every ``dt_s`` seconds."""
         self.dt_s, self.stride_s = float(dt_s), float(gait.period_s)
         self.tau_s = LEAK_STRIDES * self.stride_s
-        n = max(round(self.stride_s / self.dt_s), 8)
+        n = 2 * max(round(self.stride_s / (2.0 * self.dt_s)), 4)  # even: a sample at 0.5
+        step = self.stride_s / n  # about dt_s
         phases = np.arange(SETTLE_CYCLES * n) / n
         q = np.stack([gait.state_at_phase(phases, side).q[:, 0] for side in SIDES], axis=1)
         mean = q[-n:].mean(axis=0)
         phi = np.zeros((q.shape[0], len(SIDES)))
         for k in range(1, q.shape[0]):
-            phi[k] = leaky_integral(phi[k - 1], q[k], mean, self.dt_s, self.tau_s)
+            phi[k] = leaky_integral(phi[k - 1], q[k], mean, step, self.tau_s)
         q, phi = q[-n:], phi[-n:]  # the last cycle, settled
         top = np.stack([q.max(axis=0), phi.max(axis=0)], axis=1)
         bottom = np.stack([q.min(axis=0), phi.min(axis=0)], axis=1)
@@ -148,10 +154,23 @@ class PhasePortrait:
         else:
             self.strike_angle[s] += STRIKE_GAIN * float(_wrap(polar - self.strike_angle[s]))
             top, bottom = self._top[s], self._bottom[s]
-            if np.all(top > bottom):  # a whole stride seen since the last strike
+            if np.all(top > bottom):  # what the leg did since its last strike (a stride)
                 self.centre[s], self.half[s] = (top + bottom) / 2.0, (top - bottom) / 2.0
                 self.mean[s] = self._sum[s] / self._count[s]
         self._top[s], self._bottom[s] = -np.inf, np.inf
         self._sum[s], self._count[s] = 0.0, 0
         self._since[s] = 0.0
         self.strikes[s] += 1
+
+
+def device_estimator(
+    env_cfg: EnvConfig, layout: ObservationLayout, first_obs: NDArray[np.floating], dt_s: float
+) -> PhasePortrait:
+    """The estimator a device set to the fitting of ``first_obs`` runs (one episode's).
+
+    Its reference gait is the device's model of the wearer
+    (:func:`exo_rl.control.baselines.device_env`: the config's centre at the fitting entered),
+    as the analytic baselines have it; without a fitting in the observation, the config's own.
+    """
+    fitting = observed_fittings(layout, np.asarray(first_obs, np.float64)[None])[0]
+    return PhasePortrait(reference_gait(device_env(env_cfg, fitting)), dt_s)

@@ -85,7 +85,7 @@ def _effort(role: LegRole, *path: str) -> Callable[[Metrics], Any]:
     return value
 
 
-def _share(joint: str | None) -> Callable[[Metrics], Any]:
+def impaired_share(joint: str | None) -> Callable[[Metrics], Any]:
     """The impaired ``joint``'s exo share over the episode; the leg's with ``None``."""
     if joint is None:
         return lambda m: leg_of(m, "impaired")["exo_share"]["all"]
@@ -141,10 +141,10 @@ EFFORT_COLUMNS: tuple[Column, ...] = (
         for joint in MOTORISED_JOINTS
     ),
     *(
-        Column(f"impaired {joint} exo share (%)", _share(joint), decimals=0, scale=PERCENT)
+        Column(f"impaired {joint} exo share (%)", impaired_share(joint), decimals=0, scale=PERCENT)
         for joint in MOTORISED_JOINTS
     ),
-    Column("impaired leg exo share (%)", _share(None), decimals=0, scale=PERCENT),
+    Column("impaired leg exo share (%)", impaired_share(None), decimals=0, scale=PERCENT),
     Column("impaired leg positive power (W)", _effort("impaired", "positive_power_w"), 1),
     Column("healthy leg effort, RMS (N·m)", _effort("healthy", "rms_torque_nm"), decimals=1),
     Column("healthy leg positive power (W)", _effort("healthy", "positive_power_w"), 1),

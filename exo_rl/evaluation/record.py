@@ -65,8 +65,8 @@ class EpisodeRecord:
             reference's time as the wearer walks it (its heel strikes at multiples of
             ``period_s``); ``time_s`` itself without stride-to-stride variability, (N,).
         phase_estimate: the right leg's gait phase as the device estimates it from the hip
-            angles and the foot contacts (:class:`exo_rl.control.phase_estimation.
-            PhasePortrait`, set to the episode's reference gait), in [0, 1), (N,).
+            angles and the foot contacts (:func:`exo_rl.control.phase_estimation.
+            device_estimator`: set to the device's model of the episode's fitting), [0, 1), (N,).
         q: joint angles, rad, shape (N, 2, 3) [step, side, joint].
         qd: joint velocities, rad/s, shape (N, 2, 3).
         q_ref: the reference angles at time_s, rad, shape (N, 2, 3).

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from exo_rl import names
 from exo_rl.config.env import EnvConfig, SimConfig
 from exo_rl.config.reward import TERM_NAMES
-from exo_rl.control.phase_estimation import PhasePortrait
+from exo_rl.control.phase_estimation import device_estimator
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.physics import Physics
@@ -83,14 +83,14 @@ class _StepMeans:
 class _Buffers:
     """Per-step values of one episode, appended after every recorded step."""
 
-    def __init__(self, env: ExoAssistEnv) -> None:
+    def __init__(self, env: ExoAssistEnv, first_obs: NDArray[np.floating[Any]]) -> None:
         self.step_means = _StepMeans(env.physics)
         self._com_bodies = np.array(
             [[env.model.body(names.body_name(s, seg)).id for seg in SEGMENTS] for s in SIDES]
         )
         self._rows: dict[str, list[Any]] = {name: [] for name in STEP_SHAPES}
         self._terms: dict[str, list[float]] = {name: [] for name in TERM_NAMES}
-        self._phase = PhasePortrait(env.gait, env.dt)  # the device's, set to the episode's gait
+        self._phase = device_estimator(env.cfg, env.layout, first_obs, env.dt)
 
     def append(self, env: ExoAssistEnv, reward: float, info: dict[str, Any]) -> None:
         t = float(info["time_s"])
@@ -171,7 +171,7 @@ def record_episode(
     if begin_episode is not None:  # a privileged controller, told the episode's wearer
         begin_episode(env)
     idle = np.zeros(tuple(env.action_space.shape or ()), np.float32)
-    buffers = _Buffers(env)
+    buffers = _Buffers(env, obs)
     failure, physics_error, terminated, truncated = "", "", False, False
     state: Any = None
     steps = 0

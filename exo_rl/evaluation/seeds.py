@@ -8,8 +8,9 @@ a policy outside every group (a baseline, a single run) is one fixed value. The 
 table gives each group against the best baseline a device could run and against every other
 group, each difference with its interval: a difference whose interval excludes 0 is one the
 seeds support. Beside it, what the means hide: every policy walks the same episode seeds, so
-each episode of each member is set against the same episode of the other (each of its members,
-for a group): the share of those pairs the group is lower in, and the median of their ratios.
+each episode of each member is set against the episode of the same seed of the other (each of
+its members, for a group): the share of those pairs the group is lower in, and the median of
+their ratios.
 A mean RMSE is ruled by a few episodes in which a controller stumbles; the median ratio is the
 typical episode.
 """
@@ -23,7 +24,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from exo_rl.config.baselines import BASELINE_NAMES, PRIVILEGED_BASELINES
-from exo_rl.evaluation.comparison import MISSING, PERCENT, LegRole, leg_of
+from exo_rl.evaluation.comparison import MISSING, PERCENT, LegRole, impaired_share, leg_of
 from exo_rl.evaluation.document import Align, Cell, Table
 from exo_rl.evaluation.intervals import difference_interval, mean_interval
 from exo_rl.evaluation.metrics import Metrics
@@ -34,9 +35,8 @@ def _rmse(role: LegRole, joint: str) -> Callable[[Metrics], float]:
 
 
 def _share(joint: str | None) -> Callable[[Metrics], float]:
-    if joint is None:  # the leg's, hip and knee together
-        return lambda m: PERCENT * float(leg_of(m, "impaired")["exo_share"]["all"])
-    return lambda m: PERCENT * float(leg_of(m, "impaired")[joint]["exo_share"]["all"])
+    share = impaired_share(joint)
+    return lambda m: PERCENT * float(share(m))
 
 
 class Headline(NamedTuple):
@@ -64,33 +64,45 @@ HEADLINE: tuple[Headline, ...] = (
     ),
 )
 
-# per row and headline: each member's value in each episode (NaN where an episode has none)
-EpisodeValues = Mapping[str, Mapping[str, Sequence[Sequence[float]]]]
+# per row and headline: each member's value in each episode, by the episode's seed (NaN where
+# an episode has none)
+EpisodeValues = Mapping[str, Mapping[str, Sequence[Mapping[Any, float]]]]
+
+
+def _episode_key(m: Metrics, position: int) -> Any:
+    """What pairs an episode with another policy's: its seed (else its position)."""
+    seed = m["episode"].get("seed")
+    return seed if seed is not None else ("position", position)
 
 
 def episode_values(
     episodes_by_policy: Mapping[str, Sequence[Metrics]], groups: Mapping[str, Sequence[str]]
-) -> dict[str, dict[str, list[list[float]]]]:
-    """Per row and headline: each member's value in each of its episodes.
+) -> dict[str, dict[str, list[dict[Any, float]]]]:
+    """Per row and headline: each member's value in each of its episodes, by episode seed.
 
-    Rows: each group, then each policy outside them; episodes in their order (the same seeds
-    for every policy).
+    Rows: each group, then each policy outside them.
     """
     grouped = {name for names in groups.values() for name in names}
     rows: dict[str, Sequence[str]] = dict(groups)
     rows |= {name: (name,) for name in episodes_by_policy if name not in grouped}
     return {
         row: {
-            h.header: [[float(h.value(m)) for m in episodes_by_policy[name]] for name in members]
+            h.header: [
+                {
+                    _episode_key(m, k): float(h.value(m))
+                    for k, m in enumerate(episodes_by_policy[name])
+                }
+                for name in members
+            ]
             for h in HEADLINE
         }
         for row, members in rows.items()
     }
 
 
-def _run_value(episodes: Sequence[float]) -> float:
+def _run_value(episodes: Mapping[Any, float]) -> float:
     """A run's value of a metric: the mean over its episodes with a finite one."""
-    values = [v for v in episodes if math.isfinite(v)]
+    values = [v for v in episodes.values() if math.isfinite(v)]
     return sum(values) / len(values) if values else math.nan
 
 
@@ -103,18 +115,20 @@ def values_over_seeds(by_episode: EpisodeValues) -> dict[str, dict[str, list[flo
 
 
 def paired_episodes(
-    a: Sequence[Sequence[float]], b: Sequence[Sequence[float]]
+    a: Sequence[Mapping[Any, float]], b: Sequence[Mapping[Any, float]]
 ) -> tuple[float, float]:
     """(share of episode pairs in which ``a`` is lower, median ratio a / b).
 
-    Over every member of ``a`` against every member of ``b`` on the same episodes; pairs with a
-    value missing (or, for the ratio, ``b`` at 0) left out. (NaN, NaN) without a pair.
+    Over every member of ``a`` against every member of ``b`` on the episodes (seeds) both
+    walked; pairs with a value missing (or, for the ratio, ``b`` at 0) left out, ties not
+    lower. (NaN, NaN) without a pair.
     """
     lower: list[bool] = []
     ratios: list[float] = []
     for run_a in a:
         for run_b in b:
-            for x, y in zip(run_a, run_b, strict=True):
+            for key in run_a.keys() & run_b.keys():
+                x, y = run_a[key], run_b[key]
                 if math.isfinite(x) and math.isfinite(y):
                     lower.append(x < y)
                     if y > 0.0:

@@ -9,12 +9,14 @@ not reproduce the policy prints one line saying what is wrong and exits 2.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, load_run_config
-from exo_rl.export.exporter import ExportError, export_run
+from exo_rl.export.exporter import export_run
+from exo_rl.export.graph import ExportError
 from exo_rl.training.run_folder import TrainingError
 
 WHICH = ("best", "final", "latest")
@@ -63,6 +65,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 2
     tables = f" and {done.tables}" if done.tables is not None else ""
+    residual = json.loads(done.interface.read_text())["residual"]
+    if residual is not None and done.tables is None:
+        print(f"note: no tables of the residual base: {residual['tables_note']}")
     print(
         f"wrote {done.onnx}, {done.interface}{tables}; ONNX Runtime against PyTorch on "
         f"{done.observations} recorded observations: max |difference| {done.max_abs_difference:.2e}"

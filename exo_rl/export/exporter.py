@@ -2,15 +2,18 @@
 
 :func:`export_run` loads the run's agent (:func:`exo_rl.training.policy.load_policy`), traces
 :class:`exo_rl.export.graph.PolicyGraph` to ONNX (the batch axis dynamic), records the
-observations of a few episodes the policy walks in its own env, and compares ONNX Runtime's
+observations of a few episodes the policy walks (in its own env, or the wearer's asked for),
+and compares ONNX Runtime's
 actions on them with :meth:`~exo_rl.training.policy.TrainedPolicy.policy_action`: the largest
 absolute difference goes into the interface (``parity``) and a file that does not match to
-:data:`TOLERANCE` is not written. Both files are written through a temporary name and a
-rename: a run killed while exporting leaves no half-written file.
+:data:`TOLERANCE` is not written. Every file is written through a temporary name; the JSON, which
+names the others with their sha256, is renamed last: a run killed while exporting leaves no
+half-written file, and a JSON names only files it was checked with.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
@@ -27,20 +30,16 @@ from exo_rl.config.draw import is_fixed
 from exo_rl.config.env import EnvConfig
 from exo_rl.control.baselines import FeedforwardPD, device_reference_velocity, observed_fittings
 from exo_rl.envs.exo_assist import ExoAssistEnv
-from exo_rl.export.graph import PolicyGraph
+from exo_rl.export.graph import ExportError, PolicyGraph
 from exo_rl.export.interface import INPUT, OUTPUT, interface
 from exo_rl.export.runtime import OnnxPolicy
-from exo_rl.names import N_MOTOR
+from exo_rl.names import MOTORISED_JOINTS, N_MOTOR
 from exo_rl.training.policy import TrainedPolicy, load_policy
-from exo_rl.training.run_folder import TRAINING_FILE, versions
+from exo_rl.training.run_folder import versions
 
 TOLERANCE = 1e-5  # the largest |ONNX - PyTorch| of an action entry that passes
 EPISODES, STEPS = 4, 150  # recorded for the parity check: 4 episodes' first 150 steps
 ONNX_OPSET = 18
-
-
-class ExportError(RuntimeError):
-    """The exported file does not reproduce the policy."""
 
 
 @dataclass(frozen=True)
@@ -66,7 +65,10 @@ class Exported:
 def record_observations(
     policy: TrainedPolicy, env: ExoAssistEnv, episodes: int = EPISODES, steps: int = STEPS
 ) -> NDArray[np.float32]:
-    """The observations of the first ``steps`` of ``episodes`` the policy walks (seeds 0, 1...)."""
+    """The observations of the first ``steps`` of ``episodes`` the policy walks in ``env``.
+
+    Seeds 0, 1, ...: the run's env, or the wearer's given to :func:`export_run`.
+    """
     out = []
     for seed in range(episodes):
         obs, _ = env.reset(seed=seed)
@@ -84,19 +86,24 @@ def _write_onnx(graph: PolicyGraph, example: torch.Tensor, path: Path) -> None:
     onnx_log = logging.getLogger("torch.onnx")
     level = onnx_log.level
     onnx_log.setLevel(logging.ERROR)  # its notes on torchvision's operators, which we lack
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the exporter's deprecation notes, not ours
-        program = torch.onnx.export(
-            graph,
-            (example,),
-            input_names=[INPUT],
-            output_names=[OUTPUT],
-            dynamic_shapes=({0: batch},),
-            opset_version=ONNX_OPSET,
-            dynamo=True,
-            verbose=False,
-        )
-    onnx_log.setLevel(level)
+    try:
+        with warnings.catch_warnings():
+            for category in (DeprecationWarning, FutureWarning):  # the exporter's own notes
+                warnings.simplefilter("ignore", category)
+            program = torch.onnx.export(
+                graph,
+                (example,),
+                input_names=[INPUT],
+                output_names=[OUTPUT],
+                dynamic_shapes=({0: batch},),
+                opset_version=ONNX_OPSET,
+                dynamo=True,
+                verbose=False,
+            )
+    except Exception as error:  # the exporter's own errors are many kinds
+        raise ExportError(f"{path}: the policy could not be traced to ONNX ({error})") from error
+    finally:
+        onnx_log.setLevel(level)
     if program is None:
         raise ExportError(f"{path}: torch.onnx.export returned no program")
     program.save(str(path))
@@ -128,6 +135,22 @@ def base_tables(policy: TrainedPolicy, env: ExoAssistEnv) -> dict[str, Any]:
     }
 
 
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _pd_gains(policy: TrainedPolicy) -> dict[str, float] | None:
+    """The residual base's PD gains as the policy runs them (None: no PD in its base)."""
+    base = policy.feedforward
+    if not isinstance(base, FeedforwardPD):
+        return None
+    gains: dict[str, float] = {}
+    for j, joint in enumerate(MOTORISED_JOINTS):  # the left leg's: both legs share them
+        gains[f"{joint}_kp_nm_per_rad"] = float(base.kp[j])
+        gains[f"{joint}_kd_nm_s_per_rad"] = float(base.kd[j])
+    return gains
+
+
 def export_run(
     run_dir: Path, out: Path, which: str = "best", wearer: EnvConfig | None = None
 ) -> Exported:
@@ -143,9 +166,13 @@ def export_run(
             check records (default: the run's own env; a run that draws its wearers has no
             tables without one).
 
+    Every file is first written to a temporary name; the JSON, which names the others and
+    their sha256, is renamed last, and any failure removes every temporary file.
+
     Raises:
         TrainingError: a folder without a run or without that agent (as load_policy).
-        ExportError: ONNX Runtime's actions differ from the policy's by more than TOLERANCE.
+        ExportError: ONNX Runtime's actions differ from the policy's by more than TOLERANCE,
+            or the policy cannot be traced.
     """
     run_dir, out = Path(run_dir), Path(out)
     loaded = load_policy(run_dir, which, wearer)
@@ -153,31 +180,29 @@ def export_run(
     env_cfg = wearer if wearer is not None else loaded.run.env
     env = ExoAssistEnv(env_cfg)
     observations = record_observations(policy, env)
-    graph = PolicyGraph.of(policy)
+    has_tables = policy.feedforward is not None and is_fixed(env_cfg)
+    tables = base_tables(policy, env) if has_tables else None
+    json_path, base_file = out.with_suffix(".json"), out.with_suffix(".base.npz")
+    temporary = {path: path.with_name(path.name + ".tmp") for path in (out, json_path, base_file)}
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp_onnx = out.with_name(out.name + ".tmp")
-    _write_onnx(graph, torch.as_tensor(observations[:1]), tmp_onnx)
-    json_path = out.with_suffix(".json")
-    steps = json.loads((run_dir / TRAINING_FILE).read_text()).get("steps")
-    source: dict[str, Any] = {
-        "run": str(run_dir),
-        "agent": loaded.which,
-        "training_steps": steps,
-        "versions": versions(),
-    }
-    tables = None
-    if policy.feedforward is not None and is_fixed(env_cfg):
-        tables = base_tables(policy, env)
-    base_file = out.with_suffix(".base.npz")
-    description = interface(
-        loaded.run, env.layout, env.action_motors, out.name, source,
-        base_file.name if tables is not None else None,
-    )  # fmt: skip
-    tmp_json = json_path.with_name(json_path.name + ".tmp")
-    description["onnx"] = tmp_onnx.name  # until both are checked and renamed
-    tmp_json.write_text(json.dumps(description, indent=2) + "\n")
     try:
-        exported = OnnxPolicy(tmp_json).action(observations)
+        _write_onnx(PolicyGraph.of(policy), torch.as_tensor(observations[:1]), temporary[out])
+        if tables is not None:
+            with temporary[base_file].open("wb") as stream:
+                np.savez(stream, **tables)
+        source: dict[str, Any] = {
+            "run": str(run_dir),
+            "agent": loaded.which,
+            "agent_steps": int(policy.agent.num_timesteps),
+            "versions": versions(),
+        }
+        description = interface(
+            loaded.run, env_cfg, env.layout, env.action_motors, source,
+            pd_gains=_pd_gains(policy), tables=base_file.name if tables is not None else None,
+        )  # fmt: skip
+        description["onnx"] = temporary[out].name  # for the check, then the final name
+        temporary[json_path].write_text(json.dumps(description, indent=2) + "\n")
+        exported = OnnxPolicy(temporary[json_path]).action(observations)
         expected, _ = policy.policy_action(observations, deterministic=True)
         difference = float(np.max(np.abs(exported - expected)))
         if not difference <= TOLERANCE:
@@ -185,25 +210,26 @@ def export_run(
                 f"{out}: ONNX Runtime's actions differ from the policy's by {difference:.2e} "
                 f"(tolerance {TOLERANCE:.0e}) on {len(observations)} recorded observations"
             )
+        description["onnx"] = out.name
+        description["onnx_sha256"] = _sha256(temporary[out])
+        if tables is not None:
+            description["residual"]["tables_sha256"] = _sha256(temporary[base_file])
+        description["parity"] = {
+            "observations": len(observations),
+            "max_abs_difference": difference,
+            "tolerance": TOLERANCE,
+        }
+        temporary[json_path].write_text(json.dumps(description, indent=2) + "\n")
+        os.replace(temporary[out], out)
+        if tables is not None:
+            os.replace(temporary[base_file], base_file)
+        os.replace(temporary[json_path], json_path)  # last: it names the files above
     except BaseException:
-        tmp_onnx.unlink(missing_ok=True)
-        tmp_json.unlink(missing_ok=True)
+        for path in temporary.values():
+            path.unlink(missing_ok=True)
         raise
-    description["onnx"] = out.name
-    description["parity"] = {
-        "observations": len(observations),
-        "max_abs_difference": difference,
-        "tolerance": TOLERANCE,
-    }
-    tmp_json.write_text(json.dumps(description, indent=2) + "\n")
-    if tables is not None:
-        tmp_base = base_file.with_name(base_file.name + ".tmp.npz")
-        np.savez(tmp_base, **tables)
-        os.replace(tmp_base, base_file)
-    else:
+    if tables is None:
         base_file.unlink(missing_ok=True)  # an earlier export's, of another policy
-    os.replace(tmp_onnx, out)
-    os.replace(tmp_json, json_path)
     return Exported(
         out, json_path, difference, len(observations), base_file if tables is not None else None
     )

@@ -4,8 +4,8 @@
 computes, in float32 tensors: the mirrored view (:class:`exo_rl.training.mirror.Mirror`'s
 gather and signs where the side flag says the left leg is impaired), the normalisation
 ``clip((x - mean) / sqrt(var + eps), -clip, clip)`` with the run's frozen statistics, the
-actor's mean action (the deterministic action of SB3's Gaussian policy), its clip to [-1, 1]
-and the legs swapped back.
+actor's mean action (the deterministic action of SB3's Gaussian policy, with or without
+gSDE), its clip to [-1, 1] and the legs swapped back.
 """
 
 from __future__ import annotations
@@ -23,8 +23,16 @@ from exo_rl.training.mirror import Mirror
 from exo_rl.training.policy import TrainedPolicy
 
 
+class ExportError(RuntimeError):
+    """A policy that cannot be exported, or an exported file that does not reproduce it."""
+
+
 class PolicyGraph(torch.nn.Module):
-    """Raw observations (batch, n) to the agent's actions (batch, k), float32."""
+    """Raw observations (batch, n) to the agent's actions (batch, k), float32.
+
+    The mirror and the normalisation run in float64, as SB3's numpy normalisation does, and
+    the normalised observation is cast to float32 for the network, as SB3 casts it.
+    """
 
     mean: torch.Tensor
     scale: torch.Tensor
@@ -33,11 +41,16 @@ class PolicyGraph(torch.nn.Module):
     swap: torch.Tensor
 
     def __init__(self, agent: PPO, stats: VecNormalize | None, mirror: Mirror | None) -> None:
-        """Takes the actor of ``agent``, the frozen ``stats`` and the ``mirror`` (or none)."""
+        """Takes the actor of ``agent``, the frozen ``stats`` and the ``mirror`` (or none).
+
+        Raises:
+            ExportError: a policy that squashes its actions (its deterministic action is not
+                the action net's mean).
+        """
         super().__init__()
         policy = agent.policy
-        if getattr(policy, "squash_output", False) or agent.use_sde:
-            raise ValueError("exporting needs a plain Gaussian policy (no gSDE, no squashing)")
+        if getattr(policy, "squash_output", False):
+            raise ExportError("exporting needs a policy whose mean action is not squashed")
         self.features = policy.features_extractor
         self.actor = policy.mlp_extractor.policy_net
         self.action_net = policy.action_net
@@ -49,14 +62,14 @@ class PolicyGraph(torch.nn.Module):
         if stats is not None and self.normalise:
             rms = cast(RunningMeanStd, stats.obs_rms)
             mean, var, eps, clip = rms.mean, rms.var, stats.epsilon, stats.clip_obs
-        self.register_buffer("mean", torch.as_tensor(np.asarray(mean, np.float32)))
-        self.register_buffer("scale", torch.as_tensor(np.sqrt(var + eps).astype(np.float32)))
+        self.register_buffer("mean", torch.as_tensor(np.asarray(mean, np.float64)))
+        self.register_buffer("scale", torch.as_tensor(np.sqrt(np.asarray(var, np.float64) + eps)))
         self.clip = float(clip)
         self.mirrored = mirror is not None
         if mirror is not None:
             self.side = int(mirror.side)
             self.register_buffer("permutation", torch.as_tensor(mirror.permutation.copy()))
-            self.register_buffer("sign", torch.as_tensor(mirror.sign.copy()))
+            self.register_buffer("sign", torch.as_tensor(mirror.sign.astype(np.float64)))
             self.register_buffer("swap", torch.as_tensor(mirror.action_permutation.copy()))
 
     @classmethod
@@ -67,13 +80,14 @@ class PolicyGraph(torch.nn.Module):
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
         """The agent's action for each raw observation of the batch."""
-        seen = observation
+        obs = observation.to(torch.float64)
+        seen = obs
         if self.mirrored:
-            left = observation[:, self.side : self.side + 1] > 0.0
-            seen = torch.where(left, observation[:, self.permutation] * self.sign, observation)
+            left = obs[:, self.side : self.side + 1] > 0.0
+            seen = torch.where(left, obs[:, self.permutation] * self.sign, obs)
         if self.normalise:
             seen = torch.clamp((seen - self.mean) / self.scale, -self.clip, self.clip)
-        action = self.action_net(self.actor(self.features(seen)))
+        action = self.action_net(self.actor(self.features(seen.to(torch.float32))))
         action = torch.clamp(action, -1.0, 1.0)
         if self.mirrored:
             action = torch.where(left, action[:, self.swap], action)

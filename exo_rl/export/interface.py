@@ -5,24 +5,26 @@
 - ``input``: the tensor's name and shape, and each part of the observation (its slice, units
   and entries, :data:`exo_rl.envs.observations.PART_UNITS`): raw values, the normalisation is
   inside the graph;
-- ``output``: the motors the action's entries drive, their peak torques and design limits
-  (the torque is the entry × the peak, clipped to ± the limit);
+- ``output``: the motors the action's entries drive, their peak torques, design limits and
+  slew-rate limit (the torque is the command × the peak; training did not clip it to the
+  design limit, which the reward keeps);
 - ``control_period_s``: the step the policy was trained at;
 - ``residual``: for a residual policy, its base (the analytic controller the action adds to,
   run on the device's side: ``clip(authority · action + base(observation), -1, 1)``) with its
   gains, and the file of its tables for one wearer (:func:`exo_rl.export.exporter.base_tables`);
   None otherwise;
-- ``source``: the run folder, the agent used, its training steps and the packages' versions.
+- ``source``: the run folder, the agent used, its training steps and the packages' versions;
+- ``onnx``, ``onnx_sha256`` (and ``residual.tables_sha256``): the files, as they were checked.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
+from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.observations import FITTING, PART_UNITS, ObservationLayout
-from exo_rl.names import MOTORISED_JOINTS, SIDES
+from exo_rl.names import MOTOR_JOINT, MOTORISED_JOINTS, SIDES
 
 SCHEMA = "exo_rl.export/1"
 INPUT = "observation"
@@ -56,61 +58,62 @@ def _parts(layout: ObservationLayout) -> list[dict[str, Any]]:
     return parts
 
 
-def _residual(run: RunConfig, tables: str | None) -> dict[str, Any] | None:
+def _residual(
+    run: RunConfig, pd_gains: dict[str, float] | None, tables: str | None
+) -> dict[str, Any] | None:
     t = run.train
     if not t.residual:
         return None
+    lag = run.baselines.lagrange
     base: dict[str, Any] = {
         "base": t.residual_base,
         "authority": t.residual_authority,
+        "command": "clip(authority * action + base_action(observation), -1, 1) per motor; "
+        "base_action = clip(clip(base torque, -design limit, +design limit) / peak, -1, 1)",
         "tables": tables,
         "tables_note": TABLES_NOTE if tables else NO_TABLES_NOTE,
-        "command": "clip(authority * action + base(observation), -1, 1) per motor, then x peak "
-        "torque, clipped to the design limit",
         "feedforward": {
-            "equations": run.baselines.lagrange.equations,
-            "share": run.baselines.lagrange.share,
-            "phases": run.baselines.lagrange.phases,
+            "equations": lag.equations,
+            "share": lag.share,
+            "phases": lag.phases,
             "what": "the Lagrange torque of the reference gait for the wearer's fitting, over "
             "the gait phase (exo_rl.control.baselines.LagrangeFeedforward)",
         },
+        "pd": None,
     }
-    if t.residual_base == "lagrange_pd":
-        pd = run.baselines.pd
-        scale = t.residual_pd_scale
+    if pd_gains is not None:
         base["pd"] = {
-            "hip_kp_nm_per_rad": scale * pd.hip_kp_nm_per_rad,
-            "knee_kp_nm_per_rad": scale * pd.knee_kp_nm_per_rad,
-            "hip_kd_nm_s_per_rad": scale * pd.hip_kd_nm_s_per_rad,
-            "knee_kd_nm_s_per_rad": scale * pd.knee_kd_nm_s_per_rad,
-            "what": "kp (q_ref - q) + kd (qd_ref - qd) on each motor's joint "
-            "(exo_rl.control.baselines.FeedforwardPD)",
+            **pd_gains,
+            "what": "kp (q_ref - q) + kd (qd_ref - qd) on each motor's joint, the same gains on "
+            "both legs (exo_rl.control.baselines.FeedforwardPD)",
         }
     return base
 
 
 def interface(
     run: RunConfig,
+    env: EnvConfig,
     layout: ObservationLayout,
     motors: tuple[int, ...],
-    onnx_file: str,
     source: dict[str, Any],
+    pd_gains: dict[str, float] | None = None,
     tables: str | None = None,
 ) -> dict[str, Any]:
     """The interface of a run's exported policy (module docstring).
 
     Args:
-        run: the run's config.
+        run: the run's config (its residual base and options).
+        env: the env the export was checked on (its exoskeleton and control period).
         layout: its observation layout.
         motors: the motor each action entry drives (positions in :data:`MOTOR_NAMES`).
-        onnx_file: the ONNX file's name, relative to the JSON's folder.
         source: the run folder, the agent used, its steps and versions.
+        pd_gains: a residual base's PD gains as the policy runs them, or None.
         tables: the file of a residual base's tables for one wearer, or None.
     """
-    exo = run.env.exo
+    exo = env.exo
     return {
         "schema": SCHEMA,
-        "onnx": Path(onnx_file).name,
+        "onnx": None,  # the exporter names the file
         "input": {
             "name": INPUT,
             "shape": ["batch", layout.size],
@@ -118,6 +121,9 @@ def interface(
             "parts": _parts(layout),
             "low": layout.low.tolist(),
             "high": layout.high.tolist(),
+            "motor_joint_index": list(MOTOR_JOINT),
+            "motor_joint_note": "each motor's joint (MOTOR_NAMES order) in joint_angle_rad and "
+            "joint_velocity_rad_s",
         },
         "output": {
             "name": OUTPUT,
@@ -128,9 +134,15 @@ def interface(
             "motor_index": list(motors),
             "peak_torque_nm": [exo.motor_peaks_nm[m] for m in motors],
             "design_limit_nm": [exo.motor_limits_nm[m] for m in motors],
-            "units": "fraction of the motor's peak torque; clinical signs (flexion +)",
+            "torque_rate_limit_nm_per_s": exo.torque_rate_limit_nm_per_s,
+            "units": "the policy's own action (a residual's, before its base is added); the "
+            "motor's command, a fraction of its peak torque, clinical signs (flexion +)",
+            "torque_note": "torque = command x peak, N·m. In training the motors applied it as "
+            "it was (the design limit is the reward's, not a clip), each command stepping "
+            "toward the new one by at most torque_rate_limit_nm_per_s x control_period_s "
+            "when that is set; clipping at the design limit on the device is a safety choice",
         },
-        "control_period_s": run.env.sim.control_dt_s,
-        "residual": _residual(run, tables),
+        "control_period_s": env.sim.control_dt_s,
+        "residual": _residual(run, pd_gains, tables),
         "source": source,
     }

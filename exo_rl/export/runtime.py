@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 from typing import Any
@@ -15,14 +16,21 @@ class OnnxPolicy:
     """``policy.onnx`` with its ``policy.json``, on ONNX Runtime's CPU provider, one thread."""
 
     def __init__(self, interface_json: Path) -> None:
-        """Loads the interface and the ONNX file it names (in the same folder)."""
+        """Loads the interface and the ONNX file it names (in the same folder).
+
+        Raises:
+            ValueError: an ONNX file whose sha256 is not the one the interface records.
+        """
         path = Path(interface_json)
         self.interface: dict[str, Any] = json.loads(path.read_text())
+        onnx = path.with_name(self.interface["onnx"])
+        model = onnx.read_bytes()
+        expected = self.interface.get("onnx_sha256")
+        if expected is not None and hashlib.sha256(model).hexdigest() != expected:
+            raise ValueError(f"{onnx}: not the file {path.name} was exported with (sha256)")
         options = ort.SessionOptions()
         options.intra_op_num_threads = options.inter_op_num_threads = 1
-        self.session = ort.InferenceSession(
-            str(path.with_name(self.interface["onnx"])), options, ["CPUExecutionProvider"]
-        )
+        self.session = ort.InferenceSession(model, options, ["CPUExecutionProvider"])
         self.input = self.interface["input"]["name"]
 
     def action(self, observation: NDArray[Any]) -> NDArray[np.float32]:

@@ -7,16 +7,17 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
+from exo_rl.config.env import SimConfig
 from exo_rl.config.loader import load_run_config
-from exo_rl.control.baselines import device_env, observed_fittings
-from exo_rl.control.phase_estimation import PhasePortrait
+from exo_rl.control.phase_estimation import PhasePortrait, device_estimator
 from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import SIDES
+from exo_rl.names import JOINTS, SIDES
 from exo_rl.sim.plan import reference_gait
 
-DT = 0.02
+DT = SimConfig().control_dt_s
+HIPS = [len(JOINTS) * s + JOINTS.index("hip") for s in range(len(SIDES))]  # in joint_angle_rad
 
 
 def _error(estimate: float, truth: float) -> float:
@@ -39,7 +40,10 @@ def test_on_the_reference_itself_the_phase_is_found_within_half_a_percent():
     for start in (0.0, 0.3, 0.77):
         errors, estimator = _ideal_walk(gait, gait, 20.0, start)
         assert np.sqrt(np.mean(errors[-500:] ** 2)) < 0.005, start
-        assert estimator.strikes.min() >= 15  # every heel strike seen, no bounce counted
+        # every heel strike seen, no bounce counted: the strikes in 20 s from this start
+        walked = start + np.arange(int(20.0 / DT)) * DT / gait.period_s
+        expected = [int(np.sum(np.diff(np.floor(walked - offset)) > 0)) for offset in (0.5, 0.0)]
+        assert estimator.strikes.tolist() == expected, start
 
 
 def test_a_wearer_faster_than_the_device_was_set_to_is_followed():
@@ -72,14 +76,13 @@ def test_in_the_env_assisted_the_estimate_follows_the_wearers_clock(config):
     layout, rms = env.layout, []
     for seed in range(3):
         obs, _ = env.reset(seed=seed)
-        fitting = observed_fittings(layout, obs[None].astype(np.float64))[0]
-        estimator = PhasePortrait(reference_gait(device_env(run.env, fitting)), DT)
+        estimator = device_estimator(run.env, layout, obs, env.dt)
         errors = []
         for step in range(400):
-            q = layout.part(obs, "joint_angle_rad")[[0, 3]]  # the hips (the thighs)
+            q = layout.part(obs, "joint_angle_rad")[HIPS]  # the thighs
             estimate = estimator.update(q, layout.part(obs, "foot_contact"))
             sin, cos = layout.part(obs, "gait_phase_sin_cos")
-            if step * DT >= 2.0:  # after a stride
+            if step * env.dt >= 2.0:  # after a stride
                 errors.append(_error(estimate, (math.atan2(sin, cos) / (2 * math.pi)) % 1.0))
             action, _ = controller.predict(obs[None])
             obs, _, terminated, _, _ = env.step(action[0])

@@ -14,6 +14,7 @@ from conftest import ROOT, run_module
 
 from exo_rl.config.loader import load_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.observations import FITTING_NAMES
 from exo_rl.export import exporter
 from exo_rl.export.exporter import ExportError, export_run, record_observations
 from exo_rl.export.runtime import OnnxPolicy
@@ -45,7 +46,8 @@ def test_the_interface_lays_out_every_entry_of_the_observation_once(shipped_expo
     assert spec["output"]["peak_torque_nm"] == [60.0, 40.0, 60.0, 40.0]
     assert spec["residual"]["base"] == "lagrange_pd" and spec["residual"]["tables"]
     assert 0.0 <= spec["parity"]["max_abs_difference"] <= 1e-5
-    assert spec["source"]["agent"] == "best" and spec["source"]["training_steps"] > 0
+    assert spec["source"]["agent"] == "best" and spec["source"]["agent_steps"] > 0
+    assert len(spec["onnx_sha256"]) == 64 and len(spec["residual"]["tables_sha256"]) == 64
     session = ort.InferenceSession(str(shipped_export), providers=["CPUExecutionProvider"])
     assert [i.name for i in session.get_inputs()] == [spec["input"]["name"]]
 
@@ -58,7 +60,8 @@ def test_onnx_runtime_matches_the_pytorch_policy_on_new_observations(shipped_exp
     observations = record_observations(policy, ExoAssistEnv(other), episodes=2, steps=100)
     left = ExoAssistEnv(wearer)
     observations = np.concatenate([observations, record_observations(policy, left, 1, 100)])
-    sides = observations[:, left.layout.slices["fitting"].start + 6]
+    side = left.layout.slices["fitting"].start + FITTING_NAMES.index("impaired_side_left")
+    sides = observations[:, side]
     assert set(np.unique(sides)) == {-1.0, 1.0}  # both sides, both branches of the graph
     onnx = OnnxPolicy(shipped_export.with_suffix(".json")).action(observations)
     torch_actions, _ = policy.policy_action(observations, deterministic=True)
@@ -115,6 +118,7 @@ def test_a_plain_policy_exports_without_a_base(tmp_path):
     done = export_run(folder, out, "final")
     spec = json.loads(done.interface.read_text())
     assert spec["residual"] is None and done.tables is None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plain", "plain.json", "plain.onnx"]
     assert done.max_abs_difference <= 1e-5 and done.observations > 0
 
 
@@ -129,14 +133,24 @@ def test_an_export_that_does_not_match_leaves_no_file(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["runs/no_such_run", "--out", "x.onnx"], "not a run folder"),
-        ([f"{SHIPPED}:worst", "--out", "x.onnx"], "must be one of"),
-        ([str(SHIPPED), "--out", "x.txt"], "ending in .onnx"),
-        ([str(SHIPPED), "--out", "x.onnx", "--set", "env.wearer.mass_kg=80"], "give --wearer"),
-        ([str(SHIPPED), "--out", "x.onnx", "--wearer", "configs/nope.yaml"], "nope.yaml"),
+        (["runs/no_such_run", "--out", "OUT.onnx"], "not a run folder"),
+        ([f"{SHIPPED}:worst", "--out", "OUT.onnx"], "must be one of"),
+        ([str(SHIPPED), "--out", "OUT.txt"], "ending in .onnx"),
+        ([str(SHIPPED), "--out", "OUT.onnx", "--set", "env.wearer.mass_kg=80"], "give --wearer"),
+        ([str(SHIPPED), "--out", "OUT.onnx", "--wearer", "configs/nope.yaml"], "nope.yaml"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, args, message):
-    done = run_module("exo_rl.export", *args)
+    done = run_module("exo_rl.export", *(a.replace("OUT", str(tmp_path / "x")) for a in args))
     assert done.returncode == 2, done.stderr[-2000:]
     assert message in done.stderr and "Traceback" not in done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_onnx_file_changed_after_its_export_is_refused(shipped_export, tmp_path):
+    for path in shipped_export.parent.iterdir():
+        (tmp_path / path.name).write_bytes(path.read_bytes())
+    onnx = tmp_path / shipped_export.name
+    onnx.write_bytes(onnx.read_bytes() + b"\0")
+    with pytest.raises(ValueError, match="sha256"):
+        OnnxPolicy(tmp_path / "policy.json")

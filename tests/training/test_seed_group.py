@@ -41,26 +41,30 @@ def test_a_difference_interval_is_welchs_and_a_baseline_is_fixed():
     assert difference_interval(a, [0.5]) == pytest.approx((1.5, mean_interval(a)[1]))
 
 
+def _by_seed(*values: float) -> dict[int, float]:
+    return {1000 + k: v for k, v in enumerate(values)}
+
+
 def test_episodes_are_paired_by_seed_across_every_member():
-    group = [[1.0, 2.0, 9.0], [0.5, math.nan, 3.0]]  # two members, three episodes
-    baseline = [[2.0, 4.0, 3.0]]
+    group = [_by_seed(1.0, 2.0, 9.0), _by_seed(0.5, math.nan, 3.0)]  # two members, 3 episodes
+    baseline = [{1002: 3.0, 1000: 2.0, 1001: 4.0, 1005: 1.0}]  # another order, a seed more
     lower, ratio = paired_episodes(group, baseline)
-    # pairs: 1/2, 2/4, 9/3 and 0.5/2, 3/3 (the missing episode left out)
+    # pairs: 1/2, 2/4, 9/3 and 0.5/2, 3/3 (the missing episode and seed 1005 left out)
     assert lower == pytest.approx(3 / 5)
     assert ratio == pytest.approx(np.median([0.5, 0.5, 3.0, 0.25, 1.0]))
-    assert all(math.isnan(x) for x in paired_episodes([[math.nan]], [[1.0]]))
+    assert all(math.isnan(x) for x in paired_episodes([_by_seed(math.nan)], [_by_seed(1.0)]))
     # a 0 in the other leaves the ratio out, not the comparison
-    assert paired_episodes([[1.0, 1.0]], [[0.0, 2.0]]) == (0.5, 0.5)
+    assert paired_episodes([_by_seed(1.0, 1.0)], [_by_seed(0.0, 2.0)]) == (0.5, 0.5)
 
 
 def test_a_difference_row_is_relative_to_the_others_mean_and_pairs_its_episodes():
-    def rows(values: list[list[float]]) -> dict[str, list[list[float]]]:
-        return {h.header: values for h in HEADLINE}
+    def rows(*runs: list[float]) -> dict[str, list[dict[int, float]]]:
+        return {h.header: [_by_seed(*run) for run in runs] for h in HEADLINE}
 
     by_episode = {
-        "PPO g": rows([[1.0, 1.0], [2.0, 0.5]]),  # run means 1.0 and 1.25
-        "lagrange_pd": rows([[2.0, 1.0]]),  # mean 1.5
-        "zero": rows([[9.0, 9.0]]),
+        "PPO g": rows([1.0, 1.0], [2.0, 0.5]),  # run means 1.0 and 1.25
+        "lagrange_pd": rows([2.0, 1.0]),  # mean 1.5
+        "zero": rows([9.0, 9.0]),
     }
     out = difference_rows(by_episode, ["PPO g"])
     assert {r["metric"] for r in out} == {"impaired hip RMSE (deg)", "impaired knee RMSE (deg)"}
