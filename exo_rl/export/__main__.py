@@ -2,8 +2,9 @@
 
 Writes the ONNX file and its interface (``policy.json`` beside it, :mod:`exo_rl.export`),
 checks ONNX Runtime's actions against the PyTorch policy on recorded observations and prints
-the largest difference. A folder without a run, a missing or damaged agent, or a file that does
-not reproduce the policy prints one line saying what is wrong and exits 2.
+the largest difference. A folder without a run, a missing or damaged agent, a bad ``--wearer``
+config, or a file that does not reproduce the policy prints what is wrong (and where) and exits
+2, writing nothing.
 """
 
 from __future__ import annotations

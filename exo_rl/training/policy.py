@@ -68,7 +68,8 @@ class TrainedPolicy:
         """The agent's own action for raw observations: before a residual's base is added.
 
         The observation seen through the mirror and normalised, the agent's action clipped to
-        [-1, 1] and its legs swapped back (what :mod:`exo_rl.export` writes to ONNX).
+        [-1, 1] and its legs swapped back (with ``deterministic=True``, what
+        :mod:`exo_rl.export` writes to ONNX).
         """
         obs = np.asarray(observation, dtype=np.float32)
         seen: NDArray[Any] = obs if self.mirror is None else self.mirror.observations(obs)
