@@ -38,6 +38,7 @@ from exo_rl.config.run import RunConfig
 from exo_rl.evaluation.aggregation import to_jsonable
 from exo_rl.evaluation.comparison import (
     COMPARISON_NOTE,
+    MISSING,
     NO_ASSISTANCE,  # the baseline of the healthy leg's reference
     comparison_table,
     leg_of,
@@ -86,12 +87,14 @@ class PolicyMeans:
         over_limit_percent: mean % of samples with a motor over its design limit.
         failures: episodes ended by a failure (fall, joint stop, instability).
         episodes: episodes.
+        phase_error_percent: mean RMS error of the device's gait-phase estimate, % of a cycle.
     """
 
     rmse_deg: dict[tuple[str, str], float]
     over_limit_percent: float
     failures: int
     episodes: int
+    phase_error_percent: float = math.nan
 
 
 def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
@@ -105,8 +108,14 @@ def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
     over = np.array([100.0 * float(m["exo"]["fraction_over_limit_any"]) for m in episodes])
     over = over[np.isfinite(over)]
     failures = sum(bool(m["episode"]["failure"] or m["episode"]["physics_error"]) for m in episodes)
+    phase = np.array([100.0 * float(m["episode"]["phase_error_rms"]) for m in episodes])
+    phase = phase[np.isfinite(phase)]
     return PolicyMeans(
-        rmse, float(np.mean(over)) if over.size else math.nan, failures, len(episodes)
+        rmse,
+        float(np.mean(over)) if over.size else math.nan,
+        failures,
+        len(episodes),
+        float(np.mean(phase)) if phase.size else math.nan,
     )
 
 
@@ -172,7 +181,19 @@ def _means_json(m: PolicyMeans) -> dict[str, Any]:
         "over_limit_percent": m.over_limit_percent,
         "failed_episodes": m.failures,
         "episodes": m.episodes,
+        "phase_error_percent": m.phase_error_percent,
     }
+
+
+def phase_table(means: Mapping[str, Mapping[str, PolicyMeans]]) -> Table:
+    """The device's phase-estimate error per condition (rows) and policy (columns), %."""
+    policies = list(dict.fromkeys(p for by_policy in means.values() for p in by_policy))
+    values = [[by[p].phase_error_percent if p in by else math.nan for p in policies]
+              for by in means.values()]  # fmt: skip
+    rows = [[c, *(f"{v:.1f}" if math.isfinite(v) else MISSING for v in vs)]
+            for c, vs in zip(means, values, strict=True)]  # fmt: skip
+    right: list[Align] = ["right"] * len(policies)
+    return Table.of(("condition", *policies), rows, ["left", *right])
 
 
 def _ratio(x: float) -> str:
@@ -361,6 +382,16 @@ def write_suite_report(
             f"best baseline's; right, the healthy leg's over no assistance's (the worse of hip "
             f"and knee). Green at or below the criteria ({IMPAIRED_RATIO}, {HEALTHY_RATIO}), "
             f"red above; an x: a failed episode in that condition.",
+        ),
+        Heading("Gait phase estimated on the device", 2),
+        phase_table(means),
+        Paragraph(
+            "RMS of the gait phase a device estimates from the hip angles and the insoles "
+            "(exo_rl.control.phase_estimation: the thigh's phase portrait) against the "
+            "wearer's own, % of a cycle, mean over the condition's episodes; under zero the "
+            "wearer walks unassisted. No policy reads it yet: their observations carry the "
+            "simulator's phase.",
+            note=True,
         ),
         Heading("Conditions and the training distribution", 2),
         Paragraph(

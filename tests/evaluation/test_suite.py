@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import run_script
 
@@ -135,6 +136,13 @@ def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_pa
         "\\[", "["
     ).replace("\\]", "]")
     assert (out / "conditions" / "short_right" / "report.md").is_file()
+    # the device's phase error, each condition's mean of its episodes' own
+    assert "## Gait phase estimated on the device" in report
+    episodes = condition("centre")["policies"]["zero"]["episodes"]
+    own = np.mean([100.0 * e["episode"]["phase_error_rms"] for e in episodes])
+    assert centre["policies"]["zero"]["phase_error_percent"] == pytest.approx(own)
+    ppo = centre["policies"]["PPO smoke (final)"]["phase_error_percent"]
+    assert f"| centre | {ppo:.1f} |" in report
     assert (out / "figures" / "suite_ratios.png").stat().st_size > 10_000
 
 
