@@ -148,3 +148,8 @@ class BaselinesConfig(Section):
     lagrange: LagrangeConfig = LagrangeConfig()
     pd: PDConfig = PDConfig()
     profile: ProfileConfig = ProfileConfig()
+    phase: Literal["simulator", "estimated"] = Field(
+        "simulator",
+        description="the gait phase and reference angles the baselines read: the simulator's "
+        "(the observation's), or estimated as a device would (exo_rl.control.estimated_phase)",
+    )

@@ -35,6 +35,7 @@ Pure numpy, one update per control step (:meth:`PhasePortrait.update`), state in
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,6 +48,7 @@ from exo_rl.names import HALF_CYCLE, SIDES
 from exo_rl.sim.plan import reference_gait
 
 FloatArray = NDArray[np.float64]
+Readings = NDArray[np.floating[Any]]  # one sensor's values per leg (left, right)
 TWO_PI = 2.0 * math.pi
 MIN_STRIDE_FRACTION = 0.6  # a heel strike sooner than this after the last is a bounce
 MIN_SWING_FRACTION = 0.2  # nor is one after the foot was off for less (a flicker at toe-off)
@@ -119,7 +121,7 @@ class PhasePortrait:
         self._off = np.zeros(len(SIDES))  # how long each foot has been off the floor, s
         self.strikes = np.zeros(len(SIDES), int)
 
-    def update(self, hip_rad: FloatArray, contact: FloatArray) -> float:
+    def update(self, hip_rad: Readings, contact: Readings) -> float:
         """The right leg's phase in [0, 1) after one control step's readings.
 
         Args:

@@ -17,6 +17,7 @@ from exo_rl.control.baselines import (
     ZeroAssist,
     motors_of,
 )
+from exo_rl.control.estimated_phase import OnEstimatedPhase
 from exo_rl.control.impedance import ImpedancePrivileged
 from exo_rl.control.predictor import Predictor
 from exo_rl.control.profile import PhaseProfile
@@ -34,9 +35,21 @@ def build_baseline(
         layout: that env's observation layout.
         baselines: the options (``RunConfig.baselines``).
 
+    With ``baselines.phase: estimated`` the baseline reads the gait phase and reference a
+    device estimates (:class:`exo_rl.control.estimated_phase.OnEstimatedPhase`).
+
     Raises:
         ValueError: an unknown name, or motors whose leg changes per episode (:func:`motors_of`).
     """
+    controller = _build(name, env_cfg, layout, baselines)
+    if baselines.phase == "estimated":
+        return OnEstimatedPhase(controller, env_cfg, layout)
+    return controller
+
+
+def _build(
+    name: str, env_cfg: EnvConfig, layout: ObservationLayout, baselines: BaselinesConfig
+) -> Predictor:
     motors = MotorMap.for_config(env_cfg, motors_of(env_cfg))
     lag, pd = baselines.lagrange, baselines.pd
     if name == "zero":

@@ -16,7 +16,8 @@ from exo_rl.config.loader import load_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.observations import FITTING_NAMES
 from exo_rl.export import exporter
-from exo_rl.export.exporter import ExportError, export_run, record_observations
+from exo_rl.export.exporter import export_run, record_observations
+from exo_rl.export.graph import ExportError
 from exo_rl.export.runtime import OnnxPolicy
 from exo_rl.training.policy import load_policy
 from exo_rl.training.trainer import train
