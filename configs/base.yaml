@@ -219,6 +219,9 @@ baselines:                          # analytic controllers (and the residual pol
     knee_extension_nm_per_kg: 1.21
     knee_extension_peak_percent: 18.6
     knee_extension_width_percent: 42.2
+  phase: simulator                  # the phase (and reference) they read: simulator (the
+                                    # observation's) | estimated (a device's, from the hip
+                                    # angles and the insoles; exo_rl/control/estimated_phase.py)
 
 evaluation:                         # after training, on held-out seeds
   episodes: 8                       # episodes per controller
