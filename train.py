@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 from exo_rl.config.loader import ConfigError, load_run_config
+from exo_rl.config.run import RunConfig
 from exo_rl.sim.checks import check_env
 from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 from exo_rl.training.seed_group import check_seeds, member_folder
@@ -49,16 +50,19 @@ def main(argv: list[str] | None = None) -> int:
         check_env(run.env, args.config)
         out = Path(args.out) if args.out else Path("runs") / run.name
         if args.seeds is None:
-            jobs = [(list(args.set), out)]
+            jobs = [(run, out)]
         else:
             check_seeds(args.seeds)
-            jobs = [([*args.set, f"train.seed={s}"], member_folder(out, s)) for s in args.seeds]
-            for overrides, _ in jobs:  # every member's config checked before any trains
-                load_run_config(args.config, overrides)
-        for overrides, folder in jobs:
+            # every member's config resolved before any trains: the group trains what was
+            # checked, whatever happens to the files (or the code) while it runs
+            jobs = [
+                (load_run_config(args.config, [*args.set, f"train.seed={seed}"]), folder)
+                for seed, folder in ((s, member_folder(out, s)) for s in args.seeds)
+            ]
+        for member, folder in jobs:
             # a seed group resumes the members it has and starts the ones it has not
             resume = args.resume and (args.seeds is None or (folder / CONFIG_FILE).is_file())
-            _report(_train_one(args.config, overrides, folder, resume, command))
+            _report(_train_one(member, folder, resume, command))
     except (ConfigError, TrainingError, OSError) as error:  # OSError: a file it cannot write
         print(f"train.py: {error}", file=sys.stderr)
         return 2
@@ -66,10 +70,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _train_one(
-    config: str, overrides: list[str], out: Path, resume: bool, command: list[str]
+    run: RunConfig, out: Path, resume: bool, command: list[str]
 ) -> tuple[TrainResult, float]:
     """Trains one run folder; returns its result and the session's wall time, min."""
-    run = load_run_config(config, overrides)
     start = time.perf_counter()
     result = train(run, out, resume=resume, argv=command)
     return result, (time.perf_counter() - start) / 60.0

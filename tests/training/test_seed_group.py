@@ -1,8 +1,10 @@
 """Seed groups end to end: train.py --seeds trains a member per seed, evaluate.py reports the
 group's mean over seeds with its interval; the intervals against hand-computed values."""
 
+import importlib.util
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -127,3 +129,25 @@ def test_train_seeds_then_evaluate_the_group(tmp_path):
     report = (out / "report.md").read_text()
     assert "## Over training seeds" in report and "(3 seeds)" in report
     assert "| PPO smokes (final) | lagrange_pd | impaired hip RMSE (deg) |" in report
+
+
+def test_a_group_trains_the_configs_checked_at_its_start(tmp_path, monkeypatch):
+    """A config file edited (or broken) while the first member trains does not reach the next."""
+    spec = importlib.util.spec_from_file_location("train_script", ROOT / "train.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    config = tmp_path / "smoke.yaml"
+    config.write_text(f"extends: {SMOKE}\n")
+    trained = []
+
+    def fake_train(run, out, resume=False, argv=None):
+        trained.append(run.train.seed)
+        config.write_text("extends: no_such_file.yaml\n")  # broken under the group's feet
+        return SimpleNamespace(
+            session_steps=1, steps=1, run_dir=out, final_model=out, best_model=None
+        )
+
+    monkeypatch.setattr(script, "train", fake_train)
+    out = str(tmp_path / "group")
+    status = script.main(["--config", str(config), "--seeds", "3", "5", "--out", out])
+    assert status == 0 and trained == [3, 5]
