@@ -22,13 +22,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.control.baselines import device_env, observed_fittings
 from exo_rl.control.phase_estimation import PhasePortrait, device_estimator
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.observations import ObservationLayout
-from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, SIDES
-from exo_rl.sim.plan import reference_gait
 
 _HIPS = [len(JOINTS) * s + JOINTS.index("hip") for s in range(len(SIDES))]
 
@@ -41,7 +38,6 @@ class OnEstimatedPhase:
         self.controller, self.env_cfg, self.layout = controller, env_cfg, layout
         self.lookahead_s = (0.0, *env_cfg.observation.lookahead_s)
         self._estimator: PhasePortrait | None = None
-        self._gait: GaitReference | None = None
 
     def begin_episode(self, env: Any) -> None:
         """Passes a privileged controller's episode on (the estimator restarts on its own)."""
@@ -55,17 +51,15 @@ class OnEstimatedPhase:
         if start or self._estimator is None:
             dt = self.env_cfg.sim.control_dt_s
             self._estimator = device_estimator(self.env_cfg, self.layout, obs, dt)
-            fitting = observed_fittings(self.layout, obs[None].astype(np.float64))[0]
-            self._gait = reference_gait(device_env(self.env_cfg, fitting))
-        assert self._gait is not None
+        gait = self._estimator.gait  # the device's model of the wearer
         hips = self.layout.part(obs, "joint_angle_rad")[_HIPS]
         phase = self._estimator.update(hips, self.layout.part(obs, "foot_contact"))
         obs[self.layout.slices["gait_phase_sin_cos"]] = (
             math.sin(2.0 * math.pi * phase),
             math.cos(2.0 * math.pi * phase),
         )
-        at = phase + np.asarray(self.lookahead_s) / self._gait.period_s
-        reference = [self._gait.state_at_phase(at, side).q for side in SIDES]  # (times, 2) each
+        at = phase + np.asarray(self.lookahead_s) / gait.period_s
+        reference = [gait.state_at_phase(at, side).q for side in SIDES]  # (times, 2) each
         rows = np.concatenate(reference, axis=1)  # per time: left hip, knee, right hip, knee
         obs[self.layout.slices["reference_angle_rad"]] = rows.ravel()
         return obs

@@ -79,6 +79,7 @@ class PhasePortrait:
 
     def __init__(self, gait: GaitReference, dt_s: float) -> None:
         """An estimator for a wearer set to ``gait``, updated every ``dt_s`` seconds."""
+        self.gait = gait  # the reference the device was set to
         self.dt_s, self.stride_s = float(dt_s), float(gait.period_s)
         self.tau_s = LEAK_STRIDES * self.stride_s
         n = 2 * max(round(self.stride_s / (2.0 * self.dt_s)), 4)  # even: a sample at 0.5

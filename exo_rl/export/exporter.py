@@ -30,6 +30,7 @@ from exo_rl.config.draw import is_fixed
 from exo_rl.config.env import EnvConfig
 from exo_rl.control.baselines import FeedforwardPD, device_reference_velocity, observed_fittings
 from exo_rl.envs.exo_assist import ExoAssistEnv
+from exo_rl.envs.observations import ObservationLayout
 from exo_rl.export.graph import ExportError, PolicyGraph
 from exo_rl.export.interface import INPUT, OUTPUT, interface
 from exo_rl.export.runtime import OnnxPolicy
@@ -109,20 +110,22 @@ def _write_onnx(graph: PolicyGraph, example: torch.Tensor, path: Path) -> None:
     program.save(str(path))
 
 
-def base_tables(policy: TrainedPolicy, env: ExoAssistEnv) -> dict[str, Any]:
-    """A residual policy's base for the wearer of ``env``, as tables a device interpolates.
+def base_tables(
+    policy: TrainedPolicy, layout: ObservationLayout, obs: NDArray[np.float32]
+) -> dict[str, Any]:
+    """A residual policy's base for the wearer of ``obs``, as tables a device interpolates.
 
     What :class:`~exo_rl.control.baselines.LagrangeFeedforward` (and its PD) computes for the
-    fitting that wearer's observation shows: ``phase`` (n,) from 0 to 1, ``feedforward_nm``
-    (n, 2: hip, knee of the right leg at its phase; the left leg reads it at phase - 0.5),
-    ``reference_velocity_rad_s`` (n, 4: motor order, at the right leg's phase), ``kp`` and
-    ``kd`` per motor (0 for the feedforward alone), ``fitting`` (stature m, mass kg, stride s).
+    fitting the observation ``obs`` (of ``layout``) shows: ``phase`` (n,) from 0 to 1,
+    ``feedforward_nm`` (n, 2: hip, knee of the right leg at its phase; the left leg reads it
+    at phase - 0.5), ``reference_velocity_rad_s`` (n, 4: motor order, at the right leg's
+    phase), ``kp`` and ``kd`` per motor (0 for the feedforward alone), ``fitting`` (stature
+    m, mass kg, stride s).
     """
     base = policy.feedforward
     if base is None:
         raise ValueError("the policy has no residual base")
-    obs, _ = env.reset(seed=0)
-    fitting = observed_fittings(env.layout, obs[None].astype(np.float64))[0]
+    fitting = observed_fittings(layout, obs[None].astype(np.float64))[0]
     table = base.table_for(fitting)
     kp, kd = (base.kp, base.kd) if isinstance(base, FeedforwardPD) else (np.zeros(N_MOTOR),) * 2
     return {
@@ -181,7 +184,7 @@ def export_run(
     env = ExoAssistEnv(env_cfg)
     observations = record_observations(policy, env)
     has_tables = policy.feedforward is not None and is_fixed(env_cfg)
-    tables = base_tables(policy, env) if has_tables else None
+    tables = base_tables(policy, env.layout, observations[0]) if has_tables else None
     json_path, base_file = out.with_suffix(".json"), out.with_suffix(".base.npz")
     temporary = {path: path.with_name(path.name + ".tmp") for path in (out, json_path, base_file)}
     out.parent.mkdir(parents=True, exist_ok=True)
