@@ -37,6 +37,11 @@ env:
     hip_design_limit_nm: 60.0       # hip torque the device is sized for (penalised above), N·m
     knee_design_limit_nm: 40.0      # knee design limit, N·m
     torque_rate_limit_nm_per_s: null  # motor slew-rate limit, N·m/s; null: none
+    latency_s: 0.0                  # sensor-to-torque latency, s (whole physics steps; the
+                                    # actuator's keys may be ranges, drawn per episode)
+    motor_time_constant_s: 0.0      # first-order lag of the torque behind its command, s
+                                    # (bandwidth 1 / (2π × this)); 0: none
+    joint_friction_nm: 0.0          # Coulomb friction of each motorised joint's drive, N·m
     thigh_link_kg: 1.5              # thigh link with cuff and straps, kg
     shank_link_kg: 1.5              # shank link with cuff and adjuster, kg
     foot_kg: 0.5                    # foot plate and ankle strut, kg
@@ -137,6 +142,19 @@ env:
                                     # impaired side, harness, stride time; never the impairment)
     history_steps: 0                # past policy steps also shown (joint angles, velocities,
                                     # actions), newest first; 0: none
+    mode: privileged                # privileged: the simulator's state, clock and the wearer's
+                                    # reference | sensors: the device's encoders, thigh IMUs,
+                                    # insoles, the phase it estimates and its reference there
+                                    # (needs baselines.phase: estimated; configs/sensors.yaml)
+    sensors:                        # with mode sensors (exo_rl/config/sensors.py: sources)
+      encoder_counts_per_rev: 16384 # joint encoder resolution (14 bit)
+      velocity_cutoff_hz: 20.0      # low-pass of the encoders' backward difference, Hz
+      gyro_noise_deg_s: 0.5         # thigh gyroscope noise, rms per sample, deg/s
+      gyro_bias_deg_s: 3.0          # its bias, drawn per episode in ± this, deg/s
+      accel_noise_m_s2: 0.2         # thigh accelerometer noise, rms per sample, m/s²
+      accel_bias_m_s2: 0.4          # its bias per axis, drawn per episode in ± this, m/s²
+      insole_noise_fraction: 0.03   # insole force noise, rms, fraction of body weight
+      insole_threshold_fraction: 0.05  # contact above this fraction of body weight
   termination:
     joint_stop_tolerance_deg: 10.0  # this far beyond a mechanical stop ends the episode, deg
     collapse_height_fraction: 0.6   # pelvis below this fraction of standing hip height: collapse

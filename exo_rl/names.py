@@ -142,6 +142,27 @@ def foot_floor_sensor_name(side: Side) -> str:
     return f"{body_name(side, 'foot')}_floor_contact"
 
 
+def thigh_imu_site_name(side: Side) -> str:
+    """The IMU on a thigh cuff (observation.mode sensors), e.g. ``right_thigh_imu``."""
+    return f"{body_name(side, 'thigh')}_imu"
+
+
+def thigh_gyro_sensor_name(side: Side) -> str:
+    """Its gyroscope, e.g. ``right_thigh_gyro``."""
+    return f"{body_name(side, 'thigh')}_gyro"
+
+
+def thigh_accelerometer_sensor_name(side: Side) -> str:
+    """Its accelerometer, e.g. ``right_thigh_accelerometer``."""
+    return f"{body_name(side, 'thigh')}_accelerometer"
+
+
+def insole_sensor_name(side: Side) -> str:
+    """The net contact force of a foot on the floor (its insole), e.g. ``right_insole``."""
+    _check_side(side)
+    return f"{side}_insole"
+
+
 def segment_geom_name(side: Side, segment: Segment) -> str:
     """Visual geom of the wearer's segment, e.g. ``right_thigh_visual``."""
     return f"{body_name(side, segment)}_visual"

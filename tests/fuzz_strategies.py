@@ -44,6 +44,10 @@ _DRAWN_BOUNDS = {
     "bmi_kg_m2": (12.0, 60.0),
     "body_weight_support": (0.0, 1.0),
     "stride_time_s": (0.5, 3.0),
+    "latency_s": (0.0, 0.1),
+    "motor_time_constant_s": (0.0, 0.1),
+    "joint_friction_nm": (0.0, 20.0),
+    "torque_rate_limit_nm_per_s": (1.0, 1e6),
 }
 
 

@@ -1,7 +1,8 @@
 """The package's shape: layers that import one way, no cycles, small modules, one import path.
 
 The layers, bottom up (README, Development): the MJCF names and the typed config; the gait; the
-wearer's body; the leg as a robot; the MuJoCo model; the environment; the controllers;
+wearer's body; the leg as a robot; the MuJoCo model; the device (its model of the wearer, its
+sensors, its phase estimator); the environment; the controllers;
 training; evaluation; the export; the sweeps; the studies. A module may import its own package
 and the layers below it, never one above; command-line entry points (``__main__`` modules) sit
 on top of all.
@@ -22,6 +23,7 @@ LAYERS = (
     "exo_rl.body",
     "exo_rl.robot",
     "exo_rl.sim",
+    "exo_rl.device",
     "exo_rl.envs",
     "exo_rl.control",
     "exo_rl.training",

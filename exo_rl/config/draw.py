@@ -1,13 +1,15 @@
-"""Conditions drawn per episode: the wearer, the support and the stride of one episode.
+"""Conditions drawn per episode: the wearer, the support, the stride and the actuator.
 
 A config's wearer (stature, mass or body-mass index, sex, anthropometric table), its support
-(mode, body-weight support) and its stride time each hold a fixed value or what an episode
-draws from: a range [lo, hi] (uniform) or a list of choices (equally likely). The impairment
-has its own draw (:func:`exo_rl.body.impairment.sample_impairment`). :func:`draw_env` turns a
-config into the fixed config of one episode, which is what the model, the reference gait and
-the analytic baselines are built from; a config that draws nothing is returned as it is, and
-draws nothing from the generator, so a fixed config's episodes are what they were before
-draws existed.
+(mode, body-weight support), its stride time and its actuator (latency, motor lag, drive
+friction, slew-rate limit: domain randomisation of the device) each hold a fixed value or
+what an episode draws from: a range [lo, hi] (uniform) or a list of choices (equally
+likely). The impairment has its own draw (:func:`exo_rl.body.impairment.sample_impairment`).
+:func:`draw_env` turns a config into the fixed config of one episode, which is what the
+model, the reference gait and the analytic baselines are built from; a config that draws
+nothing is returned as it is, and draws nothing from the generator, so a fixed config's
+episodes are what they were before draws existed (the actuator's keys come last: a config
+that does not draw them draws everything else as before).
 
 Pure config and numpy: no model is built here.
 """
@@ -29,6 +31,10 @@ DRAWN_NUMBERS = (
     ("wearer", "bmi_kg_m2"),
     ("support", "body_weight_support"),
     ("gait", "stride_time_s"),
+    ("exo", "latency_s"),
+    ("exo", "motor_time_constant_s"),
+    ("exo", "joint_friction_nm"),
+    ("exo", "torque_rate_limit_nm_per_s"),
 )
 DRAWN_CHOICES = (("wearer", "sex"), ("wearer", "table"), ("support", "mode"))
 # What a drawn number is rounded to: the resolution a clinic enters and sets it with (a
@@ -40,6 +46,10 @@ RESOLUTION = {
     "bmi_kg_m2": 0.1,
     "body_weight_support": 0.01,
     "stride_time_s": 1e-3,
+    "latency_s": 1e-4,  # the actuator's: finer than a physics step, which the env rounds to
+    "motor_time_constant_s": 1e-4,
+    "joint_friction_nm": 1e-3,
+    "torque_rate_limit_nm_per_s": 1.0,
 }
 
 
@@ -122,7 +132,7 @@ def _drawn_choice(value: Any, rng: np.random.Generator | None) -> Any:
 def _fixed(cfg: EnvConfig, rng: np.random.Generator | None) -> EnvConfig:
     if is_fixed(cfg):
         return cfg
-    updates: dict[str, dict[str, Any]] = {"wearer": {}, "support": {}, "gait": {}}
+    updates: dict[str, dict[str, Any]] = {"wearer": {}, "support": {}, "gait": {}, "exo": {}}
     for section, key in DRAWN_NUMBERS:
         updates[section][key] = _drawn_number(_value(cfg, section, key), rng, RESOLUTION[key])
     for section, key in DRAWN_CHOICES:

@@ -29,6 +29,7 @@ from exo_rl.config.section import (
     whole_multiple,
     within,
 )
+from exo_rl.config.sensors import SensorConfig
 from exo_rl.config.versions import LATEST_VERSION, VERSION_DEFAULTS, VERSION_FIXED, EnvVersion
 
 # Plausible adult statures and body masses (the wearer models scale to these; WearerBody checks).
@@ -288,7 +289,15 @@ class SimConfig(Section):
 
 
 class ObservationConfig(Section):
-    """What the policy sees besides the current state (layout: :mod:`exo_rl.envs.observations`)."""
+    """What the policy sees (layouts: :mod:`exo_rl.envs.observations`)."""
+
+    mode: Literal["privileged", "sensors"] = Field(
+        "privileged",
+        description="privileged: the simulator's state, clock and the wearer's reference; "
+        "sensors: what the device measures (encoders, thigh IMUs, insoles), the phase it "
+        "estimates and its reference at that phase (exo_rl.device)",
+    )
+    sensors: SensorConfig = SensorConfig()
 
     lookahead_s: tuple[float, ...] = Field(
         (0.05, 0.1, 0.2),

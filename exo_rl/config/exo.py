@@ -6,17 +6,22 @@ Part of the env's config (:class:`exo_rl.config.env.EnvConfig`: ``env.exo``, ``e
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
-from exo_rl.config.section import Range, Section, check_range
+from exo_rl.config.section import Drawn, Range, Section, check_range, within
 
 # Bounds of the exoskeleton's numbers: motors of rehabilitation exoskeletons give tens of N·m
 # (the paper sizes 60 / 40 N·m); 500 N·m is beyond any wearable joint. Parts weigh kilograms.
 _MAX_TORQUE_NM = 500.0
 _MIN_LINK_KG = 0.05
 _MAX_PART_KG = 50.0
+# The actuator and the loop as a device has them, each drawn per episode (a value or a range):
+# a latency or a motor lag beyond 0.1 s, a drive friction beyond 20 N·m, is no assist device.
+LatencyS = Annotated[Drawn, AfterValidator(within(0.0, 0.1))]
+FrictionNm = Annotated[Drawn, AfterValidator(within(0.0, 20.0))]
+RateLimit = Annotated[Drawn, AfterValidator(within(1.0, 1e6))]
 
 
 class ExoConfig(Section):
@@ -44,8 +49,21 @@ class ExoConfig(Section):
     knee_design_limit_nm: float = Field(
         40.0, ge=1.0, le=_MAX_TORQUE_NM, description="paper's knee sizing, N·m"
     )
-    torque_rate_limit_nm_per_s: float | None = Field(
-        None, ge=1.0, le=1e6, description="optional slew-rate limit of each motor, N·m/s"
+    torque_rate_limit_nm_per_s: RateLimit | None = Field(
+        None, description="optional slew-rate limit of each motor's command, N·m/s"
+    )
+    latency_s: LatencyS = Field(
+        0.0,
+        description="sensor-to-torque latency: the command computed from an observation "
+        "reaches the motors this long after it was sensed, s (rounded to physics steps)",
+    )
+    motor_time_constant_s: LatencyS = Field(
+        0.0,
+        description="first-order lag of each motor's torque behind its command (the torque "
+        "loop's bandwidth is 1 / (2π × this)), s; 0: none",
+    )
+    joint_friction_nm: FrictionNm = Field(
+        0.0, description="Coulomb friction of each motorised joint's drive, N·m"
     )
     # A link is a body of its own: it needs a mass (MuJoCo cannot move a massless body).
     thigh_link_kg: float = Field(

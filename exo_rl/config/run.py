@@ -374,6 +374,11 @@ class RunConfig(Section):
 
     def _evaluation_problems(self) -> list[str]:
         problems = []
+        if self.env.observation.mode == "sensors" and self.baselines.phase != "estimated":
+            problems.append(
+                "env.observation.mode 'sensors' shows the device's estimated phase only: set "
+                f"baselines.phase: estimated (not {self.baselines.phase!r})"
+            )
         duration = self.evaluation.episode_duration_s
         control_dt = self.env.sim.control_dt_s
         if duration is not None and not whole_multiple(duration, control_dt):

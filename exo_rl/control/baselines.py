@@ -29,9 +29,8 @@ from numpy.typing import NDArray
 
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import exo_links
-from exo_rl.config.draw import centre_env, require_fixed
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.section import fixed_number
+from exo_rl.device.fitting import FITTING_DECIMALS, Fitting, device_env, episode_fitting
 from exo_rl.envs.feedforward import (
     PhaseTorque,
     observed_phases,
@@ -39,7 +38,7 @@ from exo_rl.envs.feedforward import (
     torque_actions,
 )
 from exo_rl.envs.observations import FITTING_NAMES, ObservationLayout
-from exo_rl.names import MOTOR_JOINT, N_MOTOR, SIDES, actuated_motors
+from exo_rl.names import N_MOTOR, SIDES, actuated_motors
 from exo_rl.robot.dynamics import Equations, gait_torques
 from exo_rl.robot.legs import combined_leg
 from exo_rl.sim.plan import reference_gait
@@ -183,37 +182,11 @@ class ZeroAssist(Controller):
         return np.zeros((obs.shape[0], len(self.motors.motors)), np.float32)
 
 
-# A fitting's values as a cache key: stature, mass and stride time, rounded far below any
-# difference a device could enter (the observation is float32).
-Fitting = tuple[float, float, float]
-_FITTING_DECIMALS = 4
-
-
-def device_env(env_cfg: EnvConfig, fitting: Fitting | None) -> EnvConfig:
-    """The wearer as the device models it: ``env_cfg``'s centre at the entered fitting.
-
-    The device knows what the clinician enters (stature, mass, the stride time set), not the
-    body's segment table: its model is the config's centre (its first table and sex,
-    :func:`exo_rl.config.draw.centre_env`) at that stature, mass and stride time. Without a
-    fitting (an observation without one), ``env_cfg`` itself, which must then be fixed.
-    """
-    centre = centre_env(env_cfg)
-    if fitting is None:
-        require_fixed(env_cfg, "a Lagrange controller whose observation has no fitting")
-        return centre
-    if fitting == episode_fitting(centre):  # the centre's own wearer, exactly
-        return centre
-    height, mass, stride = fitting
-    wearer = centre.wearer.model_copy(update={"height_m": height, "mass_kg": mass})
-    gait = centre.gait.model_copy(update={"stride_time_s": stride})
-    return centre.model_copy(update={"wearer": wearer, "gait": gait})
-
-
 def observed_fittings(layout: ObservationLayout, obs: FloatArray) -> list[Fitting | None]:
     """The fitting (stature, mass, stride time) each observation of a batch shows, or None."""
     if "fitting" not in layout.slices:
         return [None] * obs.shape[0]
-    part = np.round(layout.part(obs, "fitting").astype(np.float64), _FITTING_DECIMALS)
+    part = np.round(layout.part(obs, "fitting").astype(np.float64), FITTING_DECIMALS)
     columns = [FITTING_NAMES.index(name) for name in ("stature_m", "mass_kg", "stride_time_s")]
     return [(float(r[columns[0]]), float(r[columns[1]]), float(r[columns[2]])) for r in part]
 
@@ -244,16 +217,6 @@ def device_reference_velocity(env_cfg: EnvConfig, fitting: Fitting | None) -> Fl
     gait = reference_gait(device_env(env_cfg, fitting))
     qd = np.concatenate([gait.cycle_state(TABLE_SAMPLES, side).qd for side in SIDES], axis=1)
     return np.vstack([qd, qd[:1]])  # periodic: phase 1 is phase 0
-
-
-def episode_fitting(episode: EnvConfig) -> Fitting:
-    """The fitting one episode's config shows (as its observation rounds it)."""
-    w = episode.wearer
-    return (
-        round(fixed_number(w.height_m, "wearer.height_m"), _FITTING_DECIMALS),
-        round(fixed_number(w.mass_kg, "wearer.mass_kg"), _FITTING_DECIMALS),
-        round(reference_gait(episode).period_s, _FITTING_DECIMALS),
-    )
 
 
 def episode_base_torque(
@@ -383,8 +346,7 @@ def tracking_errors(
     qd_table = device_reference_velocity(env_cfg, fitting)
     phase = phase_of(layout, obs)
     table_phase = device_feedforward(env_cfg, fitting).phase  # the velocity's phases
-    q = layout.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
-    qd = layout.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
+    q, qd = layout.motor_angles(obs), layout.motor_velocities(obs)
     q_ref = layout.part(obs, "reference_angle_rad")[..., :N_MOTOR]
     qd_ref = np.stack(
         [np.interp(phase, table_phase, qd_table[:, m]) for m in range(N_MOTOR)], axis=-1

@@ -4,8 +4,8 @@ The analytic controllers read two things off the observation that a device does 
 the gait phase (``gait_phase_sin_cos``) and the reference angles the wearer aims at
 (``reference_angle_rad``, now and at each look-ahead). :class:`OnEstimatedPhase` gives its
 controller an observation with both replaced by what a device has: the phase of
-:func:`exo_rl.control.phase_estimation.device_estimator` (the hip angles and the insoles) and
-the reference of the device's model of the wearer (:func:`exo_rl.control.baselines.device_env`)
+:func:`device_estimator` (the hip angles and the insoles) and
+the reference of the device's model of the wearer (:func:`exo_rl.device.fitting.device_env`)
 at that phase and at each look-ahead after it. Everything else passes as it is (the joint
 velocities are still exact: the sensor mode of the observation is another piece).
 
@@ -22,12 +22,28 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.control.phase_estimation import PhasePortrait, device_estimator
+from exo_rl.control.baselines import observed_fittings
 from exo_rl.control.predictor import Predictor
+from exo_rl.device.fitting import device_env
+from exo_rl.device.phase_estimation import PhasePortrait
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.names import JOINTS, SIDES
+from exo_rl.sim.plan import reference_gait
 
 _HIPS = [len(JOINTS) * s + JOINTS.index("hip") for s in range(len(SIDES))]
+
+
+def device_estimator(
+    env_cfg: EnvConfig, layout: ObservationLayout, first_obs: NDArray[np.floating], dt_s: float
+) -> PhasePortrait:
+    """The estimator a device set to the fitting of ``first_obs`` runs (one episode's).
+
+    Its reference gait is the device's model of the wearer
+    (:func:`exo_rl.device.fitting.device_env`: the config's centre at the fitting entered),
+    as the analytic baselines have it; without a fitting in the observation, the config's own.
+    """
+    fitting = observed_fittings(layout, np.asarray(first_obs, np.float64)[None])[0]
+    return PhasePortrait(reference_gait(device_env(env_cfg, fitting)), dt_s)
 
 
 class OnEstimatedPhase:
@@ -36,7 +52,6 @@ class OnEstimatedPhase:
     def __init__(self, controller: Predictor, env_cfg: EnvConfig, layout: ObservationLayout):
         """Wraps ``controller``, acting in envs of ``env_cfg`` (observations of ``layout``)."""
         self.controller, self.env_cfg, self.layout = controller, env_cfg, layout
-        self.lookahead_s = (0.0, *env_cfg.observation.lookahead_s)
         self._estimator: PhasePortrait | None = None
 
     def begin_episode(self, env: Any) -> None:
@@ -51,17 +66,16 @@ class OnEstimatedPhase:
         if start or self._estimator is None:
             dt = self.env_cfg.sim.control_dt_s
             self._estimator = device_estimator(self.env_cfg, self.layout, obs, dt)
-        gait = self._estimator.gait  # the device's model of the wearer
         hips = self.layout.part(obs, "joint_angle_rad")[_HIPS]
         phase = self._estimator.update(hips, self.layout.part(obs, "foot_contact"))
         obs[self.layout.slices["gait_phase_sin_cos"]] = (
             math.sin(2.0 * math.pi * phase),
             math.cos(2.0 * math.pi * phase),
         )
-        at = phase + np.asarray(self.lookahead_s) / gait.period_s
-        reference = [gait.state_at_phase(at, side).q for side in SIDES]  # (times, 2) each
-        rows = np.concatenate(reference, axis=1)  # per time: left hip, knee, right hip, knee
-        obs[self.layout.slices["reference_angle_rad"]] = rows.ravel()
+        lookahead = self.env_cfg.observation.lookahead_s
+        obs[self.layout.slices["reference_angle_rad"]] = self._estimator.reference.at(
+            phase, lookahead
+        )
         return obs
 
     def predict(

@@ -36,13 +36,14 @@ def build_baseline(
         baselines: the options (``RunConfig.baselines``).
 
     With ``baselines.phase: estimated`` the baseline reads the gait phase and reference a
-    device estimates (:class:`exo_rl.control.estimated_phase.OnEstimatedPhase`).
+    device estimates (:class:`exo_rl.control.estimated_phase.OnEstimatedPhase`); the sensor
+    observation (``observation.mode: sensors``) holds them already.
 
     Raises:
         ValueError: an unknown name, or motors whose leg changes per episode (:func:`motors_of`).
     """
     controller = _build(name, env_cfg, layout, baselines)
-    if baselines.phase == "estimated":
+    if baselines.phase == "estimated" and not layout.sensors:
         return OnEstimatedPhase(controller, env_cfg, layout)
     return controller
 

@@ -95,6 +95,8 @@ def fill_constants(
     tol = cfg.termination.joint_stop_tolerance_rad
     lo, hi = p.joint_range
     rate_limit = exo.torque_rate_limit_nm_per_s
+    if rate_limit is not None:
+        rate_limit = fixed_number(rate_limit, "exo.torque_rate_limit_nm_per_s")
     reflex_lo, reflex_hi = model.actuator_ctrlrange[index.reflex_actuator.ravel()].T
     c["qpos"], c["dof"], c["joint"] = index.qpos.ravel(), index.dof.ravel(), p.leg_joints
     c["sole_site"], c["hip_site"] = p.sole_sites, p.hip_sites

@@ -80,7 +80,6 @@ from typing import Any
 import gymnasium as gym
 import mujoco
 import numpy as np
-from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 from pydantic import ValidationError
@@ -89,16 +88,17 @@ from exo_rl.body.impairment import ImpairmentSample, sample_impairment
 from exo_rl.config.draw import centre_env, draw_env
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
+from exo_rl.config.section import fixed_number
 from exo_rl.envs import kernels, records
+from exo_rl.envs.actuation import CommandLatency, advance
 from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
-from exo_rl.envs.observations import layout_for
-from exo_rl.envs.rendering import backend_help
+from exo_rl.envs.observations import layout_for, simulator_layout
+from exo_rl.envs.rendering import SideRenderer
+from exo_rl.envs.sensor_observation import SensorObservation
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.envs.wearers import BaseTorque, WearerModels
-from exo_rl.names import JOINTS, N_MOTOR, SIDE_CAMERA, SIDES
-from exo_rl.sim.builder import INSTABILITY_WARNINGS
+from exo_rl.names import N_MOTOR
 
-RENDER_WIDTH, RENDER_HEIGHT = 640, 480  # pixels of rendered frames
 FloatArray = NDArray[np.float64]
 RENDER_FPS = 30  # frames per second of "human" rendering and videos
 ACTION_BOUND = 1.0  # actions are normalised to [-1, 1]
@@ -172,6 +172,11 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         centre = centre_env(self.cfg)
         self._use(centre, sample_impairment(self.cfg.impairment, np.random.default_rng(0)))
         self.layout = layout_for(self.cfg)
+        # what the compiled step writes: the observation, or (sensor mode) the simulator's
+        sensors = self.cfg.observation.mode == "sensors"
+        self._written = simulator_layout(self.cfg) if sensors else self.layout
+        # the device's view (observation.mode sensors: its sensors and phase), else None
+        self.device = SensorObservation(self.cfg, self.layout, self._written) if sensors else None
         n_act = self.layout.size_of("previous_action")
         self.action_space = gym.spaces.Box(-ACTION_BOUND, ACTION_BOUND, (n_act,), np.float32)
         self._action_shape = (n_act,)
@@ -184,14 +189,19 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._constants = records.new_constants()
         self._state = records.new_state()
         self._terms = np.zeros(kernels.TERMS_SIZE)
-        self._obs_size = self.layout.size
-        self._obs_low, self._obs_high = self.layout.low, self.layout.high
+        self._obs_size = self._written.size
+        self._obs_low, self._obs_high = self._written.low, self._written.high
         self._last_obs = np.zeros(self._obs_size, np.float32)  # reset() writes the first one
+        self._seen = np.zeros(self.layout.size, np.float32)  # the last observation returned
         self._start_episode()
         if not self.physics.stability.stable:
             gym.logger.warn(
                 f"every episode will end at its first step: {self.physics.stability.message}"
             )
+
+    @property
+    def _detail(self) -> int:
+        return int(self._state[0]["detail"])
 
     def support_torque_nm(self) -> NDArray[np.float64]:
         """This step's support feedforward in the servos, N·m, (2, 3) (``delivered_support``)."""
@@ -279,13 +289,16 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             p,
             self.gait,
             self.wearer_controller,
-            self.layout,
+            self._written,
             has_base=self._base_torque is not None,
         )
         self._state[0] = np.zeros((), records.STATE)
         n_delay = max(int(self._constants[0]["delay_steps"]), 1)
         self._delay_line = np.zeros((n_delay, records.DELAY_WIDTH))
         self._side = p.impairment.side
+        latency = round(fixed_number(cfg.exo.latency_s, "exo.latency_s") / cfg.sim.timestep_s)
+        self._latency = CommandLatency(latency, self._frame_skip, N_MOTOR) if latency else None
+        self._motors = p.index.exo_actuator.ravel()
         self._unstable = not p.stability.stable
         self._bind_data()
         self._t = 0.0
@@ -319,8 +332,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             *self._reset_data,
             obs,
         )
-        self._last_obs = obs.copy()  # the env's own: the next step's base reads it
-        return obs, self._info_at_reset()
+        return self._observed(obs, first=True), self._info_at_reset()
 
     def step(
         self, action: NDArray[np.float32]
@@ -350,12 +362,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self._delay_line,
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
-        if self.physics_step_hook is None:
-            mujoco.mj_step(*self._model_and_data, nstep=self._frame_skip)
-        else:  # the same physics, one step at a time (mj_step's nstep loops the same way)
-            for _ in range(self._frame_skip):
-                mujoco.mj_step(*self._model_and_data)
-                self.physics_step_hook()
+        model, data = self._model_and_data
+        advance(model, data, self._frame_skip, self._latency, self._motors, self.physics_step_hook)
         self._t += self._dt
         self._steps += 1
         obs = np.empty(self._obs_size, np.float32)
@@ -369,10 +377,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             terms,
         )
         if status != kernels.OK and status in _PHYSICS_ERRORS:
-            return self._failed_step(self._physics_error(status))
-        self._last_obs = obs.copy()  # the env's own: the next step's base reads it
+            return self._failed_step(kernels.physics_error(status, self._detail))
+        obs = self._observed(obs, first=False)
         values = terms.tolist()
-        failure = "" if status == kernels.OK else self._failure(status)
+        failure = kernels.failure(status, self._detail)
         info_values: list[Any] = values[kernels.WEIGHTED : kernels.TORQUE]
         torque, tau = terms[kernels.TORQUE : kernels.GAIT_TIME].copy(), values[kernels.GAIT_TIME]
         info_values += (torque, "", failure, self._t, tau, self._side)
@@ -381,19 +389,6 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             self.render()
         truncated = not failure and self._steps >= self._max_steps
         return obs, values[kernels.TOTAL], bool(failure), truncated, info
-
-    def _physics_error(self, status: int) -> str:
-        """The name of the instability behind a failed step's status."""
-        if status == kernels.NON_FINITE:
-            return "non-finite state"
-        return str(INSTABILITY_WARNINGS[int(self._state[0]["detail"])].name)
-
-    def _failure(self, status: int) -> str:
-        """What failed (a joint beyond its stop, a collapse), or an empty string."""
-        if status == kernels.JOINT_STOP:
-            side, joint = divmod(int(self._state[0]["detail"]), len(JOINTS))
-            return f"joint_stop: {SIDES[side]} {JOINTS[joint]}"
-        return "collapse" if status == kernels.COLLAPSE else ""
 
     def _failed_step(
         self, error: str
@@ -408,7 +403,24 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             gait_time_s=self.wearer_controller.gait_time(self._t),
             impaired_side=self.physics.impairment.side,
         )
-        return self._last_obs.copy(), 0.0, True, False, info
+        return self._seen.copy(), 0.0, True, False, info
+
+    def _observed(self, written: NDArray[np.float32], first: bool) -> NDArray[np.float32]:
+        """What a step returns of what the compiled step wrote (sensor mode: the device's)."""
+        self._last_obs = written.copy()  # the env's own: the next step's base reads it
+        if self.device is None:
+            self._seen = written.copy()
+            return written
+        if first:
+            obs = self.device.start(
+                self._episode_cfg, self.model, self.data, written, self.np_random
+            )
+        else:
+            obs = self.device.next(self.data, written, self.np_random)
+        phase = self._written.slices["gait_phase_sin_cos"]
+        self._last_obs[phase] = obs[self.layout.slices["gait_phase_sin_cos"]]
+        self._seen = obs.copy()
+        return obs
 
     def _info_at_reset(self) -> dict[str, Any]:
         return {
@@ -423,21 +435,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
             return None
         if self._renderer is None:
-            renderer = MujocoRenderer(
-                self.model,
-                self.data,
-                camera_name=SIDE_CAMERA,
-                width=RENDER_WIDTH,
-                height=RENDER_HEIGHT,
-            )
-            try:  # the first frame starts the OpenGL backend
-                frame = renderer.render(self.render_mode)
-            except Exception as exc:  # MuJoCo's FatalError, ImportError, OpenGL's errors, ...
-                raise RuntimeError(backend_help(exc)) from exc
-            self._renderer = renderer
-        else:
-            frame = self._renderer.render(self.render_mode)
-        return None if frame is None else np.asarray(frame)
+            self._renderer = SideRenderer(self.model, self.data, self.render_mode)
+            frame = self._renderer.first
+            return None if frame is None else np.asarray(frame)
+        return self._renderer.frame()
 
     def _close_renderer(self) -> None:
         if self._renderer is not None:

@@ -63,7 +63,8 @@ from exo_rl.envs.rewards import (
 )
 from exo_rl.envs.support import centre_of_pressure, support_torques
 from exo_rl.envs.wearer_control import resistance_torque, servo_target
-from exo_rl.names import MOTOR_JOINT, N_LEG, N_MOTOR
+from exo_rl.names import JOINTS, MOTOR_JOINT, N_LEG, N_MOTOR, SIDES
+from exo_rl.sim.builder import INSTABILITY_WARNINGS
 
 # The terms observe() computes (the functions of rewards.TERMS), in the order _reward
 # writes them, checked against the config's TERM_NAMES.
@@ -86,6 +87,22 @@ GAIT_TIME = TORQUE + N_MOTOR
 TERMS_SIZE = GAIT_TIME + 1
 # Status of a step (observe's return value; the detail is in STATE's "detail").
 OK, WARNING, NON_FINITE, JOINT_STOP, COLLAPSE = 0, 1, 2, 3, 4
+
+
+def physics_error(status: int, detail: int) -> str:
+    """The name of the instability behind a failed step's status (``detail``: STATE's)."""
+    if status == NON_FINITE:
+        return "non-finite state"
+    return str(INSTABILITY_WARNINGS[detail].name)
+
+
+def failure(status: int, detail: int) -> str:
+    """What failed (a joint beyond its stop, a collapse), or an empty string."""
+    if status == JOINT_STOP:
+        side, joint = divmod(detail, len(JOINTS))
+        return f"joint_stop: {SIDES[side]} {JOINTS[joint]}"
+    return "collapse" if status == COLLAPSE else ""
+
 
 IntArray = NDArray[np.integer[Any]]
 FloatArray = NDArray[np.float64]

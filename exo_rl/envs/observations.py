@@ -28,6 +28,7 @@ Float32Array = NDArray[np.float32]
 ANGLE_BOUND_RAD = math.pi
 PELVIS_HEIGHT_BOUNDS_M = (-1.0, 3.0)
 PELVIS_SPEED_BOUND_M_S = 10.0
+ACCEL_BOUND_M_S2 = 16.0 * 9.80665  # an IMU's accelerometer range, ± 16 g
 # The device's fitting settings (observation.fitting), in the order of the ``fitting`` part,
 # with their bounds: what a clinician enters and the exoskeleton is adjusted to, never the
 # impairment's strengths, spasticity or range, which the policy must infer from the leg's
@@ -44,8 +45,10 @@ FITTING = (
 )
 N_FITTING = len(FITTING)
 FITTING_NAMES = tuple(name for name, _, _ in FITTING)
-# The parts an observation's history remembers of each past step (observation.history_steps).
+# The parts an observation's history remembers of each past step (observation.history_steps),
+# in the privileged observation and in the sensor observation.
 HISTORY_PARTS = ("joint_angle_rad", "joint_velocity_rad_s", "previous_action")
+SENSOR_HISTORY_PARTS = ("encoder_angle_rad", "encoder_velocity_rad_s", "previous_action")
 # Units and order of each part's entries, as a device integrator needs them (an exported
 # policy's interface, :mod:`exo_rl.export`); the fitting's entries are named in FITTING.
 PART_UNITS: dict[str, str] = {
@@ -59,8 +62,17 @@ PART_UNITS: dict[str, str] = {
     "foot_contact": "0 or 1; left, right",
     "previous_action": "fraction of each motor's peak torque, the last command sent",
     "fitting": "the device's settings, fixed over an episode (entries: FITTING)",
-    "history": "blocks of joint_angle_rad, joint_velocity_rad_s, previous_action, newest "
-    "first, one control step apart",
+    "history": "blocks of the remembered parts (joint angles, velocities, previous_action), "
+    "newest first, one control step apart",
+    "encoder_angle_rad": "rad, clinical signs; left hip, knee, right hip, knee, quantised by "
+    "the joint encoders",
+    "encoder_velocity_rad_s": "rad/s, the same joints: the encoders' backward difference, "
+    "low-pass filtered",
+    "thigh_gyro_rad_s": "rad/s, each thigh IMU's sagittal angular velocity (flexion +); left, "
+    "right; with noise and bias",
+    "thigh_accel_m_s2": "m/s², each thigh IMU's specific force in the thigh's frame (anterior, "
+    "along the thigh toward the hip); left, then right; with noise and bias",
+    "insole_contact": "0 or 1: each insole's force above its threshold; left, right",
 }
 
 
@@ -77,6 +89,12 @@ class ObservationLayout:
     slices: dict[str, slice]
     low: Float32Array
     high: Float32Array
+    history_parts: tuple[str, ...] = HISTORY_PARTS
+
+    @property
+    def sensors(self) -> bool:
+        """Whether this is the sensor observation (``observation.mode: sensors``)."""
+        return "encoder_angle_rad" in self.slices
 
     @property
     def size(self) -> int:
@@ -92,16 +110,43 @@ class ObservationLayout:
         part = self.slices[name]
         return int(part.stop - part.start)
 
+    def motor_angles(self, obs: NDArray[np.floating]) -> NDArray[np.floating]:
+        """The motorised joints' angles (left hip, knee, right hip, knee), rad, as observed."""
+        if self.sensors:
+            return self.part(obs, "encoder_angle_rad")
+        return self.part(obs, "joint_angle_rad")[..., list(MOTOR_JOINT)]
+
+    def motor_velocities(self, obs: NDArray[np.floating]) -> NDArray[np.floating]:
+        """Their velocities, rad/s, as observed (the sensor mode's: filtered encoders)."""
+        if self.sensors:
+            return self.part(obs, "encoder_velocity_rad_s")
+        return self.part(obs, "joint_velocity_rad_s")[..., list(MOTOR_JOINT)]
+
 
 def layout_for(cfg: EnvConfig) -> ObservationLayout:
-    """The layout of the observation of an env of ``cfg`` (its actions: the motors driven)."""
+    """The layout of the observation of an env of ``cfg`` (its actions: the motors driven).
+
+    ``observation.mode: sensors`` gives :func:`make_sensor_layout`'s, else :func:`make_layout`'s.
+    """
+    obs = cfg.observation
+    make = make_sensor_layout if obs.mode == "sensors" else make_layout
+    return make(
+        len(obs.lookahead_s),
+        len(actuated_motors(cfg.exo.actuated, "left")),
+        math.radians(obs.velocity_clip_deg_s),
+        fitting=obs.fitting,
+        history=obs.history_steps,
+    )
+
+
+def simulator_layout(cfg: EnvConfig) -> ObservationLayout:
+    """The privileged layout without history: what the compiled step writes in either mode."""
     obs = cfg.observation
     return make_layout(
         len(obs.lookahead_s),
         len(actuated_motors(cfg.exo.actuated, "left")),
         math.radians(obs.velocity_clip_deg_s),
         fitting=obs.fitting,
-        history=obs.history_steps,
     )
 
 
@@ -135,6 +180,46 @@ def make_layout(
         ("foot_contact", 2, 0.0, 1.0),
         ("previous_action", n_actions, -1.0, 1.0),
     ]
+    return _assemble(parts, fitting, history, HISTORY_PARTS)
+
+
+def make_sensor_layout(
+    n_lookahead: int,
+    n_actions: int,
+    velocity_clip_rad_s: float,
+    fitting: bool = False,
+    history: int = 0,
+) -> ObservationLayout:
+    """The layout of the sensor observation: what the device measures, estimates and is set to.
+
+    Parts, in order: ``encoder_angle_rad`` (4: left hip, knee, right hip, knee),
+    ``encoder_velocity_rad_s`` (4), ``thigh_gyro_rad_s`` (2: left, right),
+    ``thigh_accel_m_s2`` (4: left anterior, along the thigh, then right's), ``insole_contact``
+    (2), ``gait_phase_sin_cos`` (2: the phase the device estimates), ``reference_angle_rad``
+    (4 per time: the device's reference at that phase, now and at each look-ahead),
+    ``previous_action``, then ``fitting`` and ``history`` as in :func:`make_layout` (its blocks
+    remember :data:`SENSOR_HISTORY_PARTS`). No simulator clock, wearer's reference or pelvis.
+    """
+    parts: list[tuple[str, int, float, float]] = [
+        ("encoder_angle_rad", N_MOTOR, -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
+        ("encoder_velocity_rad_s", N_MOTOR, -velocity_clip_rad_s, velocity_clip_rad_s),
+        ("thigh_gyro_rad_s", 2, -velocity_clip_rad_s, velocity_clip_rad_s),
+        ("thigh_accel_m_s2", 4, -ACCEL_BOUND_M_S2, ACCEL_BOUND_M_S2),
+        ("insole_contact", 2, 0.0, 1.0),
+        ("gait_phase_sin_cos", 2, -1.0, 1.0),
+        ("reference_angle_rad", N_MOTOR * (1 + n_lookahead), -ANGLE_BOUND_RAD, ANGLE_BOUND_RAD),
+        ("previous_action", n_actions, -1.0, 1.0),
+    ]
+    return _assemble(parts, fitting, history, SENSOR_HISTORY_PARTS)
+
+
+def _assemble(
+    parts: list[tuple[str, int, float, float]],
+    fitting: bool,
+    history: int,
+    remembers: tuple[str, ...],
+) -> ObservationLayout:
+    """The layout of ``parts`` (name, size, low, high), then the fitting and the history."""
     slices: dict[str, slice] = {}
     low: list[float] = []
     high: list[float] = []
@@ -147,7 +232,7 @@ def make_layout(
         low += [lo for _, lo, _ in FITTING]
         high += [hi for _, _, hi in FITTING]
     if history:
-        remembered = [slices[name] for name in HISTORY_PARTS]
+        remembered = [slices[name] for name in remembers]
         slices["history"] = slice(
             len(low), len(low) + history * sum(s.stop - s.start for s in remembered)
         )
@@ -156,7 +241,10 @@ def make_layout(
                 low += low[part]
                 high += high[part]
     return ObservationLayout(
-        slices=slices, low=np.asarray(low, np.float32), high=np.asarray(high, np.float32)
+        slices=slices,
+        low=np.asarray(low, np.float32),
+        high=np.asarray(high, np.float32),
+        history_parts=remembers,
     )
 
 

@@ -203,7 +203,7 @@ COMPARISON_NOTE = (
     "Peak torques: max |exoskeleton torque| of the impaired leg's motors in that phase. Phase "
     "lag: how far the left hip runs behind the right (healthy gait: about 0.5). Device phase "
     "error: RMS of the gait phase a device estimates from the hip angles and the insoles "
-    "(exo_rl.control.phase_estimation) against the wearer's own. Falls, "
+    "(exo_rl.device.phase_estimation) against the wearer's own. Falls, "
     "instabilities: episodes out of all. Bold: the lowest impaired-leg RMSE."
 )
 COM_NOTE = (

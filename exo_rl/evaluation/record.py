@@ -65,7 +65,7 @@ class EpisodeRecord:
             reference's time as the wearer walks it (its heel strikes at multiples of
             ``period_s``); ``time_s`` itself without stride-to-stride variability, (N,).
         phase_estimate: the right leg's gait phase as the device estimates it from the hip
-            angles and the foot contacts (:func:`exo_rl.control.phase_estimation.
+            angles and the foot contacts (:func:`exo_rl.control.estimated_phase.
             device_estimator`: set to the device's model of the episode's fitting), [0, 1), (N,).
         q: joint angles, rad, shape (N, 2, 3) [step, side, joint].
         qd: joint velocities, rad/s, shape (N, 2, 3).

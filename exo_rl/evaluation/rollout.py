@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from exo_rl import names
 from exo_rl.config.env import EnvConfig, SimConfig
 from exo_rl.config.reward import TERM_NAMES
-from exo_rl.control.phase_estimation import device_estimator
+from exo_rl.control.estimated_phase import device_estimator
 from exo_rl.control.predictor import Predictor
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.physics import Physics
@@ -90,7 +90,11 @@ class _Buffers:
         )
         self._rows: dict[str, list[Any]] = {name: [] for name in STEP_SHAPES}
         self._terms: dict[str, list[float]] = {name: [] for name in TERM_NAMES}
-        self._phase = device_estimator(env.cfg, env.layout, first_obs, env.dt)
+        # the device's estimate: the sensor observation's own, else one run on the true angles
+        # and contacts (an ideal device's sensors)
+        self._phase = (
+            None if env.device else device_estimator(env.cfg, env.layout, first_obs, env.dt)
+        )
 
     def append(self, env: ExoAssistEnv, reward: float, info: dict[str, Any]) -> None:
         t = float(info["time_s"])
@@ -98,7 +102,11 @@ class _Buffers:
         rows["time_s"].append(t)
         rows["gait_time_s"].append(float(info["gait_time_s"]))
         q, contact = physics.joint_angles().copy(), physics.foot_contacts()
-        rows["phase_estimate"].append(self._phase.update(q[:, 0], contact))
+        if self._phase is None:
+            assert env.device is not None
+            rows["phase_estimate"].append(env.device.phase)
+        else:
+            rows["phase_estimate"].append(self._phase.update(q[:, 0], contact))
         rows["q"].append(q)
         rows["qd"].append(physics.joint_velocities().copy())
         rows["q_ref"].append(env.wearer_controller.reference(t)[0])

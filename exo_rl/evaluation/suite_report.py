@@ -387,7 +387,7 @@ def write_suite_report(
         phase_table(means),
         Paragraph(
             "RMS of the gait phase a device estimates from the hip angles and the insoles "
-            "(exo_rl.control.phase_estimation: the thigh's phase portrait) against the "
+            "(exo_rl.device.phase_estimation: the thigh's phase portrait) against the "
             "wearer's own, % of a cycle, mean over the condition's episodes; under zero the "
             "wearer walks unassisted. No policy reads it yet: their observations carry the "
             "simulator's phase.",

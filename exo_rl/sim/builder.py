@@ -22,6 +22,7 @@ from exo_rl import names
 from exo_rl.body.impairment import ImpairmentSample
 from exo_rl.body.planar import PlanarBody
 from exo_rl.config.env import EnvConfig
+from exo_rl.config.section import fixed_number
 from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, FootPoint, JointName, Side
 from exo_rl.robot.dynamics import STANDARD_GRAVITY
 from exo_rl.sim.plan import (
@@ -32,6 +33,10 @@ from exo_rl.sim.plan import (
 )
 
 SCENE_FILE = "scene.xml"  # in exo_rl/assets/, includes exo_leg.xml
+IMU_THIGH_FRACTION = 0.5  # where a thigh's IMU sits, fraction of the thigh from the hip
+# A contact sensor's (data, reduce, num): the force only (bit 1), summed over the contacts
+# (netforce, 3) as one value, in the world frame (MuJoCo's contact sensor, intprm).
+_NET_FORCE = (2, 3, 1)
 
 INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -240,6 +245,50 @@ def _write_actuators(spec: mujoco.MjSpec, cfg: EnvConfig, plan: ModelPlan) -> No
             motor.ctrlrange = (-1.0, 1.0)
 
 
+def _write_drives(spec: mujoco.MjSpec, cfg: EnvConfig) -> None:
+    """The motors' torque lag (a first-order filter on the command) and the drives' friction.
+
+    ``exo.motor_time_constant_s`` > 0 makes each exo motor's force follow its command through
+    MuJoCo's exact first-order filter (``filterexact``: the activation is the lagged command);
+    ``exo.joint_friction_nm`` is the motorised joints' Coulomb friction (``frictionloss``).
+    """
+    tau = fixed_number(cfg.exo.motor_time_constant_s, "exo.motor_time_constant_s")
+    friction = fixed_number(cfg.exo.joint_friction_nm, "exo.joint_friction_nm")
+    for side in SIDES:
+        for joint in MOTORISED_JOINTS:
+            spec.joint(names.joint_name(side, joint)).frictionloss = friction
+            if tau > 0.0:
+                motor = spec.actuator(names.exo_actuator_name(side, joint))
+                motor.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+                motor.dynprm = (tau, *([0.0] * (len(motor.dynprm) - 1)))
+
+
+def _write_device_sensors(spec: mujoco.MjSpec, plan: ModelPlan) -> None:
+    """The device's IMUs (mid-thigh, on the cuff) and insoles (each foot's net floor force)."""
+    obj, sensor = mujoco.mjtObj, mujoco.mjtSensor
+    cuff = spec.geom(names.exo_link_geom_name(SIDES[0], "thigh"))
+    for side in SIDES:
+        thigh = spec.body(names.body_name(side, "thigh"))
+        lateral = _SIDE_SIGN[side] * abs(cuff.fromto[1])
+        pos = (0.0, lateral, -IMU_THIGH_FRACTION * plan.segments.thigh.length_m)
+        site = names.thigh_imu_site_name(side)
+        thigh.add_site(name=site, pos=pos, group=4)
+        for name, kind in (
+            (names.thigh_gyro_sensor_name(side), sensor.mjSENS_GYRO),
+            (names.thigh_accelerometer_sensor_name(side), sensor.mjSENS_ACCELEROMETER),
+        ):
+            spec.add_sensor(name=name, type=kind, objtype=obj.mjOBJ_SITE, objname=site)
+        spec.add_sensor(
+            name=names.insole_sensor_name(side),
+            type=sensor.mjSENS_CONTACT,
+            objtype=obj.mjOBJ_BODY,
+            objname=names.body_name(side, "foot"),
+            reftype=obj.mjOBJ_GEOM,
+            refname=names.FLOOR,
+            intprm=_NET_FORCE,
+        )
+
+
 def _write_human(spec: mujoco.MjSpec, side: Side, joint: JointName, plan: ModelPlan) -> None:
     servo = plan.servos[side, joint]
     human = spec.actuator(names.human_actuator_name(side, joint))
@@ -282,6 +331,9 @@ def build_spec(
         _write_thigh_and_shank(spec, side, plan)
         _write_foot(spec, side, plan, cfg)
     _write_actuators(spec, cfg, plan)
+    _write_drives(spec, cfg)
+    if cfg.observation.mode == "sensors":
+        _write_device_sensors(spec, plan)
     _write_floor(spec, cfg, plan)
     return spec
 

@@ -4,7 +4,8 @@ The model's legs are mirror images in the sagittal plane, walking the same refer
 cycle apart, so an episode with the left leg impaired is, leg for leg, one with the right leg
 impaired half a cycle later. With ``train.mirror`` the policy sees a left-impaired episode that
 way: its observation's legs swapped (angles, velocities, reference angles at every look-ahead,
-foot contacts, actions, every history block), its gait phase moved by half a cycle (the phase
+foot contacts, actions, every history block; in the sensor observation the encoders, the
+thigh IMUs and the insoles), its gait phase moved by half a cycle (the phase
 observed is the right leg's) and its side flag set to the right; its action's legs are swapped
 back before they reach the motors (and before a residual's feedforward, computed from the
 env's own observation, is added). Right-impaired episodes pass unchanged. One mapping then
@@ -28,13 +29,22 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.envs.observations import FITTING_NAMES, HISTORY_PARTS, ObservationLayout, layout_for
+from exo_rl.envs.observations import FITTING_NAMES, ObservationLayout, layout_for
 from exo_rl.names import MOTORISED_JOINTS, N_MOTOR
 
 IntArray = NDArray[np.intp]
 Float32Array = NDArray[np.float32]
 # Parts whose entries are the left leg's, then the right leg's, in equal halves (per block).
-_LEG_HALVES = ("joint_angle_rad", "joint_velocity_rad_s", "foot_contact")
+_LEG_HALVES = (
+    "joint_angle_rad",
+    "joint_velocity_rad_s",
+    "foot_contact",
+    "encoder_angle_rad",
+    "encoder_velocity_rad_s",
+    "thigh_gyro_rad_s",
+    "thigh_accel_m_s2",
+    "insole_contact",
+)
 
 
 def _swap_halves(index: IntArray, start: int, size: int) -> None:
@@ -78,7 +88,10 @@ class Mirror:
         if n_actions not in (N_MOTOR, len(MOTORISED_JOINTS)):
             raise ValueError(f"actions must drive {N_MOTOR} or 2 motors, got {n_actions}")
         # The parts whose halves are the two legs (one leg's actions are the impaired leg's).
-        per_leg = {*_LEG_HALVES, *(("previous_action",) if n_actions == N_MOTOR else ())}
+        per_leg = {
+            *(name for name in _LEG_HALVES if name in layout.slices),
+            *(("previous_action",) if n_actions == N_MOTOR else ()),
+        }
         index = np.arange(layout.size)
         sign = np.ones(layout.size, np.float32)
         for name in per_leg:
@@ -90,10 +103,10 @@ class Mirror:
         sign[layout.slices["gait_phase_sin_cos"]] = -1.0
         if "history" in layout.slices:
             history = layout.slices["history"]
-            block = sum(layout.size_of(name) for name in HISTORY_PARTS)
+            block = sum(layout.size_of(name) for name in layout.history_parts)
             for start in range(history.start, history.stop, block):
                 offset = start
-                for name in HISTORY_PARTS:
+                for name in layout.history_parts:
                     if name in per_leg:
                         _swap_halves(index, offset, layout.size_of(name))
                     offset += layout.size_of(name)

@@ -77,12 +77,14 @@ def _base_controller(
     """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout).
 
     Its PD gains are ``train.residual_pd_scale`` times the tuned ones (``baselines.pd``);
-    it reads the observation's phase (``baselines.phase`` is for the comparison).
+    it reads the observation's phase (``baselines.phase`` is for the comparison; the sensor
+    observation's is the device's estimate).
     """
     scale, pd = run.train.residual_pd_scale, run.baselines.pd
     gains = {k: scale * v for k, v in pd.model_dump().items()}
     # the base reads the env's own observation, whatever phase the baselines are compared on
-    update = {"pd": pd.model_copy(update=gains), "phase": "simulator"}
+    phase = "estimated" if layout.sensors else "simulator"
+    update = {"pd": pd.model_copy(update=gains), "phase": phase}
     baselines = run.baselines.model_copy(update=update)
     base = build_baseline(run.train.residual_base, env_cfg, layout, baselines)
     assert isinstance(base, LagrangeFeedforward)

@@ -140,7 +140,7 @@ env = gym.make("exo_rl/ExoAssist-v3", config=EnvConfig(support={"mode": "suspend
 env.reset(seed=0)
 for _ in range(3):
     assert env.step(np.zeros(4, np.float32))[4]["physics_error"] == ""
-viewer = env.unwrapped._renderer._get_viewer("human")
+viewer = env.unwrapped._renderer.backend._get_viewer("human")
 glfw.make_context_current(viewer.window)
 width, height = glfw.get_framebuffer_size(viewer.window)
 # Mesa keeps the last frame in the back buffer after the swap (Xvfb's front buffer reads 0).

@@ -25,9 +25,10 @@ to the reference's value at a heel strike (it started from 0 at an unknown phase
 Each leg has its own loop (the impaired one's is distorted but calibrated the same way); the
 right leg's phase is the circular mean of the right leg's and the left leg's plus half a cycle.
 Until a leg has walked a stride its centres, ranges and θ_strike are the reference gait's (the
-gait the device was set to: :func:`device_estimator` builds it from the fitting a device is
-given, as the analytic baselines model the wearer). The hip angle is the thigh's
-angle here: the model's pelvis does not pitch.
+gait the device was set to: the reference of its model of the wearer,
+:func:`exo_rl.device.fitting.device_env`, as the analytic baselines have it). The hip angle
+is the thigh's angle here: the model's pelvis does not pitch.
+:class:`DeviceReference` gives the reference a device shows at the phase it estimates.
 
 Pure numpy, one update per control step (:meth:`PhasePortrait.update`), state in the object.
 """
@@ -40,12 +41,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.config.env import EnvConfig
-from exo_rl.control.baselines import device_env, observed_fittings
-from exo_rl.envs.observations import ObservationLayout
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import HALF_CYCLE, SIDES
-from exo_rl.sim.plan import reference_gait
 
 FloatArray = NDArray[np.float64]
 Readings = NDArray[np.floating[Any]]  # one sensor's values per leg (left, right)
@@ -55,6 +52,7 @@ MIN_SWING_FRACTION = 0.2  # nor is one after the foot was off for less (a flicke
 STRIKE_GAIN = 0.5  # how far each heel strike moves θ_strike toward its polar angle
 LEAK_STRIDES = 0.25  # the integral's leak, in strides (longer: slower to settle)
 SETTLE_CYCLES = 6  # reference cycles run through the filter before its loop is read
+REFERENCE_SAMPLES = 2000  # phases of the device's reference table per cycle
 
 
 def _wrap(angle: FloatArray | float) -> FloatArray:
@@ -80,6 +78,7 @@ class PhasePortrait:
     def __init__(self, gait: GaitReference, dt_s: float) -> None:
         """An estimator for a wearer set to ``gait``, updated every ``dt_s`` seconds."""
         self.gait = gait  # the reference the device was set to
+        self.reference = DeviceReference(gait)  # and what it shows at a phase
         self.dt_s, self.stride_s = float(dt_s), float(gait.period_s)
         self.tau_s = LEAK_STRIDES * self.stride_s
         n = 2 * max(round(self.stride_s / (2.0 * self.dt_s)), 4)  # even: a sample at 0.5
@@ -166,14 +165,26 @@ class PhasePortrait:
         self.strikes[s] += 1
 
 
-def device_estimator(
-    env_cfg: EnvConfig, layout: ObservationLayout, first_obs: NDArray[np.floating], dt_s: float
-) -> PhasePortrait:
-    """The estimator a device set to the fitting of ``first_obs`` runs (one episode's).
+class DeviceReference:
+    """The reference a device shows at an estimated phase, from a table of its gait.
 
-    Its reference gait is the device's model of the wearer
-    (:func:`exo_rl.control.baselines.device_env`: the config's centre at the fitting entered),
-    as the analytic baselines have it; without a fitting in the observation, the config's own.
+    ``gait``'s angles of the motors' joints (left hip, knee, right hip, knee) over the right
+    leg's cycle at :data:`REFERENCE_SAMPLES` phases, interpolated linearly (the error is below
+    1e-5 rad; evaluating the gait's series each step would cost 0.4 ms).
     """
-    fitting = observed_fittings(layout, np.asarray(first_obs, np.float64)[None])[0]
-    return PhasePortrait(reference_gait(device_env(env_cfg, fitting)), dt_s)
+
+    def __init__(self, gait: GaitReference) -> None:
+        """The table of ``gait`` (the device's model of the wearer's)."""
+        self.period_s = float(gait.period_s)
+        phase = np.arange(REFERENCE_SAMPLES + 1) / REFERENCE_SAMPLES
+        self._phase = phase
+        self._q = np.concatenate([gait.state_at_phase(phase, side).q for side in SIDES], axis=1)
+
+    def at(self, phase: float, lookahead_s: tuple[float, ...]) -> FloatArray:
+        """The angles at the right leg's ``phase``, then at each look-ahead time after it, rad.
+
+        Flat (4 × (1 + len(lookahead_s)),): the layout of ``reference_angle_rad``.
+        """
+        at = (phase + np.asarray((0.0, *lookahead_s)) / self.period_s) % 1.0
+        rows = [np.interp(at, self._phase, self._q[:, m]) for m in range(self._q.shape[1])]
+        return np.stack(rows, axis=1).ravel()
