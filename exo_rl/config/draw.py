@@ -31,6 +31,11 @@ DRAWN_NUMBERS = (
     ("wearer", "bmi_kg_m2"),
     ("support", "body_weight_support"),
     ("gait", "stride_time_s"),
+)
+# The actuator's drawn keys: drawn last in an episode (:func:`draw_actuator`), after its
+# impairment, phase and strides, so that a config that draws them walks the same episodes as
+# one that does not (the device differs, not the wearer).
+ACTUATOR_NUMBERS = (
     ("exo", "latency_s"),
     ("exo", "motor_time_constant_s"),
     ("exo", "joint_friction_nm"),
@@ -68,7 +73,7 @@ def drawn_keys(cfg: EnvConfig) -> tuple[str, ...]:
     """The dotted keys (``wearer.height_m``, ...) that vary per episode, impairment included."""
     keys = [
         f"{section}.{key}"
-        for section, key in (*DRAWN_NUMBERS, *DRAWN_CHOICES)
+        for section, key in (*DRAWN_NUMBERS, *DRAWN_CHOICES, *ACTUATOR_NUMBERS)
         if _draws(_value(cfg, section, key))
     ]
     imp = cfg.impairment
@@ -88,7 +93,7 @@ def _unfixed(cfg: EnvConfig) -> list[str]:
     """The keys that hold a range or choices, and a mass given by body-mass index."""
     keys = [
         f"{s}.{k}"
-        for s, k in (*DRAWN_NUMBERS, *DRAWN_CHOICES)
+        for s, k in (*DRAWN_NUMBERS, *DRAWN_CHOICES, *ACTUATOR_NUMBERS)
         if isinstance(_value(cfg, s, k), tuple)
     ]
     return keys + (["wearer.bmi_kg_m2"] if cfg.wearer.bmi_kg_m2 is not None and not keys else [])
@@ -129,10 +134,14 @@ def _drawn_choice(value: Any, rng: np.random.Generator | None) -> Any:
     return value[0] if rng is None or len(value) == 1 else value[int(rng.integers(len(value)))]
 
 
-def _fixed(cfg: EnvConfig, rng: np.random.Generator | None) -> EnvConfig:
-    if is_fixed(cfg):
+def _fixed_body(cfg: EnvConfig, rng: np.random.Generator | None) -> EnvConfig:
+    """``cfg`` with its wearer, support and stride drawn (the actuator's keys as they are)."""
+    keys = (*DRAWN_NUMBERS, *DRAWN_CHOICES)
+    if not any(isinstance(_value(cfg, s, k), tuple) for s, k in keys) and (
+        cfg.wearer.bmi_kg_m2 is None
+    ):
         return cfg
-    updates: dict[str, dict[str, Any]] = {"wearer": {}, "support": {}, "gait": {}, "exo": {}}
+    updates: dict[str, dict[str, Any]] = {"wearer": {}, "support": {}, "gait": {}}
     for section, key in DRAWN_NUMBERS:
         updates[section][key] = _drawn_number(_value(cfg, section, key), rng, RESOLUTION[key])
     for section, key in DRAWN_CHOICES:
@@ -147,16 +156,36 @@ def _fixed(cfg: EnvConfig, rng: np.random.Generator | None) -> EnvConfig:
     return cfg.model_copy(update=sections)
 
 
-def draw_env(cfg: EnvConfig, rng: np.random.Generator) -> EnvConfig:
+def _fixed_actuator(cfg: EnvConfig, rng: np.random.Generator | None) -> EnvConfig:
+    """``cfg`` with its actuator's keys drawn."""
+    if not any(isinstance(_value(cfg, s, k), tuple) for s, k in ACTUATOR_NUMBERS):
+        return cfg
+    values = {
+        key: _drawn_number(_value(cfg, section, key), rng, RESOLUTION[key])
+        for section, key in ACTUATOR_NUMBERS
+    }
+    return cfg.model_copy(update={"exo": cfg.exo.model_copy(update=values)})
+
+
+def draw_env(cfg: EnvConfig, rng: np.random.Generator, actuator: bool = True) -> EnvConfig:
     """One episode's config: each range drawn uniformly, each list of choices uniformly.
 
     A drawn number is rounded to its :data:`RESOLUTION` (and kept inside its range).
     The numbers are drawn in the order of :data:`DRAWN_NUMBERS`, then the choices in that of
     :data:`DRAWN_CHOICES`; a fixed key draws nothing. A body-mass index becomes the mass it
     gives at the drawn stature (``bmi_kg_m2`` is then None). The impairment keeps its ranges
-    (drawn by :func:`exo_rl.body.impairment.sample_impairment`).
+    (drawn by :func:`exo_rl.body.impairment.sample_impairment`). The actuator's keys
+    (:data:`ACTUATOR_NUMBERS`) come last, unless ``actuator`` is False: then they stay as
+    they are, for :func:`draw_actuator` to draw after the episode's other draws (the env's
+    order).
     """
-    return _fixed(cfg, rng)
+    body = _fixed_body(cfg, rng)
+    return _fixed_actuator(body, rng) if actuator else body
+
+
+def draw_actuator(cfg: EnvConfig, rng: np.random.Generator) -> EnvConfig:
+    """``cfg`` with the actuator's ranges drawn (latency, lag, friction, slew-rate limit)."""
+    return _fixed_actuator(cfg, rng)
 
 
 def centre_env(cfg: EnvConfig) -> EnvConfig:
@@ -165,7 +194,7 @@ def centre_env(cfg: EnvConfig) -> EnvConfig:
     What a single model stands for where one is needed before any episode (the spaces, the
     checks of a nominal wearer).
     """
-    return _fixed(cfg, None)
+    return _fixed_actuator(_fixed_body(cfg, None), None)
 
 
 def drawn_range(cfg: EnvConfig, dotted: str) -> tuple[Any, ...]:

@@ -11,11 +11,17 @@ numbers: :class:`exo_rl.config.sensors.SensorConfig`):
   down each thigh, :func:`exo_rl.sim.builder.build_spec`): the sagittal angular velocity
   (flexion positive: the gyro's reading along the hip's axis) and the specific force in the
   thigh's frame (anterior, along the thigh toward the hip), each with white noise per sample
-  and a bias drawn once per episode (a turn-on offset).
+  and a bias drawn once per episode (a turn-on offset). The accelerometer is MuJoCo's, from
+  the forward pass's acceleration: under the implicit integrators the servos' damping acts
+  implicitly and the realised acceleration differs from it (about a quarter, RMS, on a
+  walking thigh; the explicit integrator's agrees, ``tests/device/test_sensors.py``).
 - **Insoles**: each foot's net normal force on the floor (a MuJoCo contact sensor summing its
   contacts) as a fraction of body weight, with noise, read as contact above a threshold.
 
-The noise comes from the generator passed in (the env's, so an episode is reproducible).
+MuJoCo computes its sensors in a step's forward pass, before it integrates: the IMUs' and
+insoles' readings after a control step are of the state one physics step (2 ms) before its
+end, a sample's age on a device; the encoders read the joints at the end. The noise comes from
+the generator passed in (the env's, so an episode is reproducible).
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ from numpy.typing import NDArray
 
 from exo_rl import names
 from exo_rl.config.sensors import SensorConfig
-from exo_rl.names import MOTORISED_JOINTS, SIDES
+from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName, Side
 from exo_rl.robot.dynamics import STANDARD_GRAVITY
 
 FloatArray = NDArray[np.float64]
@@ -92,10 +98,11 @@ class SensorAddresses:
                 raise KeyError(f"the model has no sensor {name!r}: build it with sensors")
             return int(model.sensor_adr[i])
 
-        def joint(side: str, name: str) -> int:
-            return int(
-                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, names.joint_name(side, name))
-            )  # type: ignore[arg-type]
+        def joint(side: Side, name: JointName) -> int:
+            found = mujoco.mj_name2id(
+                model, mujoco.mjtObj.mjOBJ_JOINT, names.joint_name(side, name)
+            )
+            return int(found)
 
         joints = [joint(side, j) for side in SIDES for j in MOTORISED_JOINTS]
         hips = [joint(side, "hip") for side in SIDES]

@@ -17,13 +17,13 @@ Action Space:
     and the reward's action rate see.
 
 Observation Space:
-    ``Box(low, high, float32)``; the layout is :attr:`ExoAssistEnv.observation_structure`
-    (named slices, see :func:`exo_rl.envs.observations.make_layout`).
+    ``Box(low, high, float32)``, laid out in :attr:`ExoAssistEnv.observation_structure`: the
+    simulator's state, clock and the wearer's reference (:func:`~exo_rl.envs.observations.
+    make_layout`), or with ``observation.mode: sensors`` the device's (:mod:`.sensor_observation`).
 
 Rewards:
-    Σ weight · term over :mod:`exo_rl.envs.rewards` (tracking_exp, design_limit_l1, design_limit_l2,
-    effort_l2, action_rate_l2); ``info["reward_<term>"]`` are the weighted terms (they add up to the
-    reward exactly) and ``info["raw_<term>"]`` the raw ones.
+    Σ weight · term over :data:`exo_rl.envs.rewards.TERMS`; ``info["reward_<term>"]`` are the
+    weighted terms (they add up to the reward exactly), ``info["raw_<term>"]`` the raw ones.
 
 Info:
     Every step returns a new ``info`` dict, its arrays new too (the observation as well), so a
@@ -32,12 +32,12 @@ Info:
 Starting State:
     The episode's wearer, support and stride time drawn from the config's ranges and choices
     (:func:`exo_rl.config.draw.draw_env`; :attr:`ExoAssistEnv.episode_config` is the result),
-    then its impairment; both legs at the reference at a gait phase drawn uniformly from the
-    env's generator (``options={"phase": x}`` fixes it, x in [0, 1)), the pelvis at the height
-    that puts the lower foot on the floor, and the wearer's strides (``gait.stride_time_cv``,
-    ``amplitude_cv``; the first stride nominal). A new wearer gets its own compiled model,
-    kept for its next episodes (:class:`exo_rl.envs.wearers.WearerModels`), so that a
-    wearer drawn again costs no build.
+    then its impairment, a gait phase (uniform; ``options={"phase": x}``, x in [0, 1), fixes
+    it), the wearer's strides (``gait.stride_time_cv``, ``amplitude_cv``; the first one
+    nominal) and last its actuator (:func:`exo_rl.config.draw.draw_actuator`). Both legs start
+    at the reference, the pelvis at the height that puts the lower foot on the floor. A new
+    wearer gets its own compiled model, kept for its next episodes
+    (:class:`exo_rl.envs.wearers.WearerModels`).
 
 Episode End:
     Terminated on physical failure only: an instability of the simulation (no NaN reaches the
@@ -63,13 +63,11 @@ Rendering:
 Arguments:
     ``config``: :class:`exo_rl.config.env.EnvConfig`; ``render_mode``: None, "human" or
     "rgb_array"; ``base_torque``: None, the :class:`~exo_rl.envs.feedforward.PhaseTorque`
-    the action adds to (a residual policy's base, e.g. the Lagrange feedforward of
-    :func:`exo_rl.control.baselines.lagrange_torque`), or a function of the episode's
-    config giving it (a base that depends on the drawn wearer).
+    the action adds to (a residual's base), or a function of the episode's config giving it.
 
 Version History:
-    v1: the overground wearer (issue 13; :data:`exo_rl.config.versions.VERSION_DEFAULTS`
-    lists the keys). v0: first version.
+    v3: the design limits as full command; v2: the belt at the single-support speed; v1: the
+    overground wearer (:data:`exo_rl.config.versions.VERSION_DEFAULTS`); v0: the first.
 """
 
 from __future__ import annotations
@@ -85,7 +83,7 @@ from numpy.typing import NDArray
 from pydantic import ValidationError
 
 from exo_rl.body.impairment import ImpairmentSample, sample_impairment
-from exo_rl.config.draw import centre_env, draw_env
+from exo_rl.config.draw import centre_env, draw_actuator, draw_env
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.config.section import fixed_number
@@ -162,7 +160,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self.cfg = config
         self.render_mode = render_mode
         self._clock = np.zeros((0, 3))  # the wearer's strides; reset() draws an episode's
-        self._renderer: Any = None
+        self._renderer: SideRenderer | None = None
         # called after every physics step of step() when set (the rollouts' means over a step)
         self.physics_step_hook: Callable[[], None] | None = None
         self._base_torque = base_torque
@@ -309,16 +307,18 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Draws the episode's impairment and starting phase; puts the wearer on the reference."""
         super().reset(seed=seed)
-        episode = draw_env(self.cfg, self.np_random)
-        self._use(episode, sample_impairment(self.cfg.impairment, self.np_random))
+        rng = self.np_random
+        episode = draw_env(self.cfg, rng, actuator=False)  # the actuator's draws come last
+        impairment = sample_impairment(self.cfg.impairment, rng)
         phase = (options or {}).get("phase")
-        phase = float(self.np_random.uniform()) if phase is None else float(phase)
+        phase = float(rng.uniform()) if phase is None else float(phase)
         if not 0.0 <= phase < 1.0:
             raise ValueError(f"options['phase'] must lie in [0, 1), got {phase}")
-        start = phase * self.gait.period_s
-        self._clock = episode_clock(self._episode_cfg, self.gait.period_s, start, self.np_random)
+        period = self.wearers.gait(episode)[0].period_s
+        self._clock = episode_clock(episode, period, phase * period, rng)
+        self._use(draw_actuator(episode, rng), impairment)
         self._start_episode()
-        self._t = start
+        self._t = phase * period
         self.physics.reset(self._t)
         obs = np.empty(self._obs_size, np.float32)
         kernels.first_observation(
@@ -436,8 +436,8 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             return None
         if self._renderer is None:
             self._renderer = SideRenderer(self.model, self.data, self.render_mode)
-            frame = self._renderer.first
-            return None if frame is None else np.asarray(frame)
+            first = self._renderer.first
+            return None if first is None else np.asarray(first)
         return self._renderer.frame()
 
     def _close_renderer(self) -> None:

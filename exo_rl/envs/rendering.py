@@ -45,7 +45,7 @@ class SideRenderer:
 
     def close(self) -> None:
         """Releases the backend."""
-        self._renderer.close()
+        self._renderer.close()  # type: ignore[no-untyped-call]
 
 
 def backend_help(exc: Exception) -> str:

@@ -87,7 +87,7 @@ class SensorObservation:
         assert estimator is not None
         self.phase = estimator.update(readings.angle_rad[_HIPS], readings.contact)
         values = np.zeros(layout.size)
-        parts = {
+        parts: dict[str, object] = {
             "encoder_angle_rad": readings.angle_rad,
             "encoder_velocity_rad_s": readings.velocity_rad_s,
             "thigh_gyro_rad_s": readings.gyro_rad_s,
@@ -105,7 +105,7 @@ class SensorObservation:
         if "fitting" in layout.slices:
             parts["fitting"] = self.simulator.part(simulated, "fitting")
         for name, value in parts.items():
-            values[layout.slices[name]] = value
+            values[layout.slices[name]] = np.asarray(value, dtype=np.float64)
         if "history" in layout.slices:
             self._remember(values, first)
         obs = np.clip(values, layout.low, layout.high).astype(np.float32)

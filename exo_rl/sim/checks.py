@@ -20,7 +20,7 @@ import itertools
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import ExoskeletonFitError, check_fits_exoskeleton, fitting_height_range
 from exo_rl.body.impairment import healthy
-from exo_rl.config.draw import drawn_range
+from exo_rl.config.draw import centre_env, drawn_range
 from exo_rl.config.env import EnvConfig, WearerConfig
 from exo_rl.config.loader import ConfigError
 from exo_rl.sim.builder import ModelBuildError, build_model
@@ -78,8 +78,10 @@ def corner_envs(env: EnvConfig) -> list[EnvConfig]:
     """One episode's config at each corner of ``env``'s draws.
 
     Each end of the stature, mass, body-weight-support and stride-time ranges, with each
-    table, sex and support mode ``env`` can draw (a fixed key gives one value).
+    table, sex and support mode ``env`` can draw (a fixed key gives one value); the
+    actuator's draws at their centres (they do not change the servos' stiffness).
     """
+    exo = centre_env(env).exo
     numbers = [
         sorted(set(drawn_range(env, key)), key=lambda v: -1.0 if v is None else v)
         for key in (
@@ -95,7 +97,8 @@ def corner_envs(env: EnvConfig) -> list[EnvConfig]:
         wearer = WearerConfig(height_m=height, mass_kg=mass, sex=sex, table=table)
         support = env.support.model_copy(update={"mode": mode, "body_weight_support": bws})
         gait = env.gait.model_copy(update={"stride_time_s": stride})
-        out.append(env.model_copy(update={"wearer": wearer, "support": support, "gait": gait}))
+        update = {"wearer": wearer, "support": support, "gait": gait, "exo": exo}
+        out.append(env.model_copy(update=update))
     return out
 
 

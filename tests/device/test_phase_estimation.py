@@ -10,8 +10,8 @@ from conftest import ROOT
 from exo_rl.config.env import SimConfig
 from exo_rl.config.loader import load_run_config
 from exo_rl.control.estimated_phase import device_estimator
-from exo_rl.device.phase_estimation import PhasePortrait
 from exo_rl.control.registry import build_baseline
+from exo_rl.device.phase_estimation import PhasePortrait
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import JOINTS, SIDES

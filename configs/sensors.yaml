@@ -1,0 +1,29 @@
+# The device's view: the generalist (base.yaml) observing only what a hip-knee exoskeleton
+# measures, its actuator as it is. The observation is the joint encoders (14 bit, velocity by
+# a filtered difference), the thigh IMUs (noise, a bias drawn per episode), the insoles
+# (noisy, thresholded), the gait phase the device estimates from them and its reference gait
+# at that phase, its last command and its fitting; no simulator clock, no wearer's reference,
+# no pelvis (exo_rl/envs/sensor_observation.py). Each episode draws its actuator: latency,
+# the torque loop's lag, the drives' friction and the slew-rate limit. The design limits are
+# base.yaml's. The baselines read the estimated phase too, their gains tuned on this file
+# (configs/sweeps/baselines_sensors.yaml, profile_sensors.yaml).
+extends: base.yaml
+name: sensors
+
+env:
+  exo:
+    # Assumed ranges of an embedded assist device (not measured on one): sensing, computing
+    # and the bus to the drives take 5-25 ms; a torque loop of 10-30 Hz bandwidth is a lag
+    # of 5-16 ms; a back-driven gear train's friction up to 1 N·m; the command's slew limited
+    # to 2,000-4,000 N·m/s (the full 60 N·m in 15-30 ms).
+    latency_s: [0.005, 0.025]
+    motor_time_constant_s: [0.005, 0.016]
+    joint_friction_nm: [0.0, 1.0]
+    torque_rate_limit_nm_per_s: [2000.0, 4000.0]
+  observation:
+    mode: sensors
+    history_steps: 2                # the last two steps' encoders and commands (the latency
+                                    # and lag make the state a function of the past commands)
+
+baselines:
+  phase: estimated                  # the only phase the sensor observation has
