@@ -3,9 +3,9 @@
 # unused (unused_capacity_l1: help where the wearer's own servo is at its limit, not where it
 # could do the work), and the healthy leg's error beyond what it shows unassisted costs
 # (healthy_harm_l2, its band reward.do_no_harm_band_deg). The residual's base is feedforward
-# + PD at 0.3 of the tuned gains: on the tuned PD itself the device's share is the base's,
-# whatever the price (README "Assist as needed": four pilots, this one the only that handed
-# torque back to the wearer without a fall).
+# + PD at half the tuned gains: on the tuned PD itself the device's share is the base's,
+# whatever the price, and at 0.3 of them the policy gave back torque but tracked 1.5 x worse
+# than the default over three seeds (README "Assist as needed": the pilots and both bases).
 extends: base.yaml
 name: assist_as_needed
 
@@ -16,4 +16,4 @@ env:
       healthy_harm_l2: -0.1
 
 train:
-  residual_pd_scale: 0.3            # of baselines.pd's gains, in the residual's base only
+  residual_pd_scale: 0.5            # of baselines.pd's gains, in the residual's base only
