@@ -27,3 +27,12 @@ env:
 
 baselines:
   phase: estimated                  # the only phase the sensor observation has
+  pd:                               # tuned on this file (configs/sweeps/baselines_sensors.yaml,
+                                    # 200 trials, 2026-12-24): far softer at the hip than on
+                                    # the simulator's clock (2,888 / 1,495 N·m/rad), whose
+                                    # stiffness turns a phase error into torque that moves
+                                    # the thigh the estimator reads
+    hip_kp_nm_per_rad: 93.0
+    knee_kp_nm_per_rad: 725.0
+    hip_kd_nm_s_per_rad: 0.305
+    knee_kd_nm_s_per_rad: 51.1

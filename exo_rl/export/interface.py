@@ -24,7 +24,7 @@ from typing import Any
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.envs.observations import FITTING, PART_UNITS, ObservationLayout
-from exo_rl.names import MOTOR_JOINT, MOTORISED_JOINTS, SIDES
+from exo_rl.names import MOTOR_JOINT, MOTORISED_JOINTS, N_MOTOR, SIDES
 
 SCHEMA = "exo_rl.export/1"
 INPUT = "observation"
@@ -90,6 +90,30 @@ def _residual(
     return base
 
 
+def _motor_parts(layout: ObservationLayout) -> dict[str, Any]:
+    """Where the motors' joint angles and velocities are (their part, the entries in it)."""
+    if layout.sensors:
+        index, angles, velocities = (
+            list(range(N_MOTOR)),
+            "encoder_angle_rad",
+            "encoder_velocity_rad_s",
+        )
+        note = (
+            "the sensor observation: the device computes it (exo_rl.envs.sensor_observation: "
+            "encoders, the velocity filter, the thigh IMUs, the insoles, the phase estimator "
+            "of exo_rl.device.phase_estimation and its reference table)"
+        )
+    else:
+        index, angles, velocities = list(MOTOR_JOINT), "joint_angle_rad", "joint_velocity_rad_s"
+        note = "the simulator's state, clock and the wearer's reference (privileged)"
+    return {
+        "observation_mode": "sensors" if layout.sensors else "privileged",
+        "observation_note": note,
+        "motor_angles": {"part": angles, "index": index},
+        "motor_velocities": {"part": velocities, "index": index},
+    }
+
+
 def interface(
     run: RunConfig,
     env: EnvConfig,
@@ -121,9 +145,7 @@ def interface(
             "parts": _parts(layout),
             "low": layout.low.tolist(),
             "high": layout.high.tolist(),
-            "motor_joint_index": list(MOTOR_JOINT),
-            "motor_joint_note": "each motor's joint (MOTOR_NAMES order) in joint_angle_rad and "
-            "joint_velocity_rad_s",
+            **_motor_parts(layout),
         },
         "output": {
             "name": OUTPUT,
@@ -135,6 +157,10 @@ def interface(
             "peak_torque_nm": [exo.motor_peaks_nm[m] for m in motors],
             "design_limit_nm": [exo.motor_limits_nm[m] for m in motors],
             "torque_rate_limit_nm_per_s": exo.torque_rate_limit_nm_per_s,
+            "actuator_trained_on": {  # a value, or the range drawn per episode in training
+                key: getattr(exo, key)
+                for key in ("latency_s", "motor_time_constant_s", "joint_friction_nm")
+            },
             "units": "the policy's own action (a residual's, before its base is added); the "
             "motor's command, a fraction of its peak torque, clinical signs (flexion +)",
             "torque_note": "torque = command x peak, N·m. In training the motors applied it as "
