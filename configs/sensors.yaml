@@ -36,3 +36,17 @@ baselines:
     knee_kp_nm_per_rad: 725.0
     hip_kd_nm_s_per_rad: 0.305
     knee_kd_nm_s_per_rad: 51.1
+  profile:                          # tuned on this file (configs/sweeps/profile_sensors.yaml,
+                                    # 200 trials, 2026-12-24)
+    hip_flexion_nm_per_kg: 1.30
+    hip_flexion_peak_percent: 60.9
+    hip_flexion_width_percent: 36.7
+    hip_extension_nm_per_kg: 0.260
+    hip_extension_peak_percent: 55.2
+    hip_extension_width_percent: 12.4
+    knee_flexion_nm_per_kg: 0.0033
+    knee_flexion_peak_percent: 17.0
+    knee_flexion_width_percent: 28.1
+    knee_extension_nm_per_kg: 0.334
+    knee_extension_peak_percent: 17.9
+    knee_extension_width_percent: 55.8

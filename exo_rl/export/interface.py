@@ -158,7 +158,7 @@ def interface(
             "design_limit_nm": [exo.motor_limits_nm[m] for m in motors],
             "torque_rate_limit_nm_per_s": exo.torque_rate_limit_nm_per_s,
             "actuator_trained_on": {  # a value, or the range drawn per episode in training
-                key: getattr(exo, key)
+                key: getattr(run.env.exo, key)
                 for key in ("latency_s", "motor_time_constant_s", "joint_friction_nm")
             },
             "units": "the policy's own action (a residual's, before its base is added); the "

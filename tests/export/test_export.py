@@ -78,17 +78,21 @@ def _readme_loop() -> str:
     return match.group(1)
 
 
-def test_the_readmes_device_loop_walks_the_wearer_with_the_policys_commands(shipped_export):
+def _loop_command(folder):
     code = _readme_loop()
     assert not re.search(r"^\s*(import|from)\s+(exo_rl|torch|stable_baselines3)", code, re.M)
     namespace: dict = {}
     cwd = os.getcwd()
-    os.chdir(shipped_export.parent)
+    os.chdir(folder)
     try:
         exec(compile(code, "README.md device loop", "exec"), namespace)
     finally:
         os.chdir(cwd)
-    command = namespace["command"]
+    return namespace["command"]
+
+
+def test_the_readmes_device_loop_walks_the_wearer_with_the_policys_commands(shipped_export):
+    command = _loop_command(shipped_export.parent)
     wearer = load_run_config(CENTRE).env
     policy = load_policy(SHIPPED, "best", wearer).policy
     env = ExoAssistEnv(wearer)
@@ -100,6 +104,36 @@ def test_the_readmes_device_loop_walks_the_wearer_with_the_policys_commands(ship
         worst = max(worst, float(np.max(np.abs(ours - theirs))))
         obs, _, terminated, _, info = env.step(ours.astype(np.float32))
         assert not terminated, info
+    assert worst <= 1e-5
+
+
+def test_a_sensor_policy_exports_and_the_readmes_loop_runs_it_on_the_sensor_observation(tmp_path):
+    """A residual sensor-mode policy (configs/sensors.yaml, a few steps) on one wearer."""
+    sensors = ROOT / "configs" / "sensors.yaml"
+    smoke = ["train.total_timesteps=512", "train.eval_every_steps=100000", "train.n_envs=2"]
+    smoke += ["ppo.n_steps=256", "ppo.batch_size=128", "train.progress_bar=false"]
+    folder = train(load_run_config(sensors, smoke), tmp_path / "run", argv=["test"]).run_dir
+    one = ["env.observation.mode=sensors", "env.observation.history_steps=2"]
+    one += ["baselines.phase=estimated"]
+    wearer = load_run_config(CENTRE, one).env
+    done = export_run(folder, tmp_path / "out" / "policy.onnx", "final", wearer)
+    spec = json.loads(done.interface.read_text())
+    assert spec["input"]["observation_mode"] == "sensors"
+    assert spec["input"]["motor_angles"] == {"part": "encoder_angle_rad", "index": [0, 1, 2, 3]}
+    assert spec["output"]["actuator_trained_on"]["latency_s"] == [0.005, 0.025]
+    assert done.max_abs_difference <= 1e-5 and done.tables is not None
+    command = _loop_command(done.interface.parent)
+    policy = load_policy(folder, "final", wearer).policy
+    env = ExoAssistEnv(wearer)
+    obs, _ = env.reset(seed=3)
+    worst = 0.0
+    for _ in range(100):
+        ours = command(obs)
+        theirs, _ = policy.predict(obs, deterministic=True)
+        worst = max(worst, float(np.max(np.abs(ours - theirs))))
+        obs, _, terminated, _, _ = env.step(ours.astype(np.float32))
+        if terminated:
+            break
     assert worst <= 1e-5
 
 
