@@ -20,6 +20,11 @@ env:
     motor_time_constant_s: [0.005, 0.016]
     joint_friction_nm: [0.0, 1.0]
     torque_rate_limit_nm_per_s: [2000.0, 4000.0]
+  reward:
+    tracking_sigma_deg: 3.0         # the tuned PD on the device's view leaves 2.6 / 4.5 deg,
+                                    # where σ = 1 deg gives the tracking term no slope
+                                    # (exp(-(3/1)²) ≈ 1e-4): the first run at σ = 1 stayed
+                                    # at a return of 30-50 for 3.2M steps (README)
   observation:
     mode: sensors
     history_steps: 2                # the last two steps' encoders and commands (the latency
