@@ -42,16 +42,18 @@ baselines:
     hip_kd_nm_s_per_rad: 0.305
     knee_kd_nm_s_per_rad: 51.1
   profile:                          # tuned on this file (configs/sweeps/profile_sensors.yaml,
-                                    # 200 trials, 2026-12-24)
-    hip_flexion_nm_per_kg: 1.30
-    hip_flexion_peak_percent: 60.9
-    hip_flexion_width_percent: 36.7
-    hip_extension_nm_per_kg: 0.260
-    hip_extension_peak_percent: 55.2
-    hip_extension_width_percent: 12.4
-    knee_flexion_nm_per_kg: 0.0033
-    knee_flexion_peak_percent: 17.0
-    knee_flexion_width_percent: 28.1
-    knee_extension_nm_per_kg: 0.334
-    knee_extension_peak_percent: 17.9
-    knee_extension_width_percent: 55.8
+                                    # 200 trials, 2026-12-24; its best trial's values: rounded
+                                    # to three figures they give 1.53 + 4.76 deg on the
+                                    # validation episodes against 1.41 + 4.63)
+    hip_flexion_nm_per_kg: 1.2976648506547896
+    hip_flexion_peak_percent: 60.8917725303212
+    hip_flexion_width_percent: 36.69755983735619
+    hip_extension_nm_per_kg: 0.2600627701726577
+    hip_extension_peak_percent: 55.15564110527052
+    hip_extension_width_percent: 12.383224765897
+    knee_flexion_nm_per_kg: 0.003320410652044005
+    knee_flexion_peak_percent: 17.00178204838145
+    knee_flexion_width_percent: 28.10140668492432
+    knee_extension_nm_per_kg: 0.3344837981538884
+    knee_extension_peak_percent: 17.90193525532523
+    knee_extension_width_percent: 55.81909391132619
