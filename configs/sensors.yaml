@@ -30,6 +30,12 @@ env:
     history_steps: 2                # the last two steps' encoders and commands (the latency
                                     # and lag make the state a function of the past commands)
 
+train:
+  residual_base: phase_profile      # the policy corrects the best baseline on the device's
+                                    # view (as the default corrects the best on the
+                                    # simulator's): on the tuned PD it reached 9.6 / 18.2 deg
+                                    # at 2.6M steps against the profile's 3.05 / 7.18 (README)
+
 baselines:
   phase: estimated                  # the only phase the sensor observation has
   pd:                               # tuned on this file (configs/sweeps/baselines_sensors.yaml,

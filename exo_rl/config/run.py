@@ -161,11 +161,12 @@ class TrainConfig(Section):
         description="True: the policy's action adds to an analytic baseline (residual_base); "
         "False: the policy gives the whole exoskeleton torque",
     )
-    residual_base: Literal["lagrange", "lagrange_pd"] = Field(
+    residual_base: Literal["lagrange", "lagrange_pd", "phase_profile"] = Field(
         "lagrange_pd",
         description="with residual: the baseline the action adds to: lagrange (the "
         "feedforward of baselines.lagrange) | lagrange_pd (that feedforward plus the PD "
-        "feedback of baselines.pd: the tuned baseline, which the policy corrects)",
+        "feedback of baselines.pd: the tuned baseline, which the policy corrects) | "
+        "phase_profile (baselines.profile: the best baseline on the device's view)",
     )
     residual_authority: float = Field(
         1.0,

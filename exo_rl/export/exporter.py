@@ -28,7 +28,13 @@ from numpy.typing import NDArray
 
 from exo_rl.config.draw import is_fixed
 from exo_rl.config.env import EnvConfig
-from exo_rl.control.baselines import FeedforwardPD, device_reference_velocity, observed_fittings
+from exo_rl.control.baselines import (
+    FeedforwardPD,
+    LagrangeFeedforward,
+    device_reference_velocity,
+    observed_fittings,
+)
+from exo_rl.control.profile import PhaseProfile
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.observations import ObservationLayout
 from exo_rl.export.graph import ExportError, PolicyGraph
@@ -41,6 +47,9 @@ from exo_rl.training.run_folder import versions
 TOLERANCE = 1e-5  # the largest |ONNX - PyTorch| of an action entry that passes
 EPISODES, STEPS = 4, 150  # recorded for the parity check: 4 episodes' first 150 steps
 ONNX_OPSET = 18
+# Phases of a profile base's table: its bumps are narrow (a tenth of a cycle), and linear
+# interpolation between 20,000 samples stays within a few 1e-6 of the command.
+PROFILE_TABLE_SAMPLES = 20_000
 
 
 @dataclass(frozen=True)
@@ -115,23 +124,38 @@ def base_tables(
 ) -> dict[str, Any]:
     """A residual policy's base for the wearer of ``obs``, as tables a device interpolates.
 
-    What :class:`~exo_rl.control.baselines.LagrangeFeedforward` (and its PD) computes for the
-    fitting the observation ``obs`` (of ``layout``) shows: ``phase`` (n,) from 0 to 1,
-    ``feedforward_nm`` (n, 2: hip, knee of the right leg at its phase; the left leg reads it
-    at phase - 0.5), ``reference_velocity_rad_s`` (n, 4: motor order, at the right leg's
-    phase), ``kp`` and ``kd`` per motor (0 for the feedforward alone), ``fitting`` (stature
-    m, mass kg, stride s).
+    What :class:`~exo_rl.control.baselines.LagrangeFeedforward` (and its PD) or
+    :class:`~exo_rl.control.profile.PhaseProfile` computes for the fitting the observation
+    ``obs`` (of ``layout``) shows: ``phase`` (n,) from 0 to 1, ``feedforward_nm`` (n, 4: each
+    motor's torque at the right leg's phase; the profile's on the impaired leg only),
+    ``reference_velocity_rad_s`` (n, 4, the same), ``kp`` and ``kd`` per motor (0 without a
+    PD: the feedforward alone, the profile), ``fitting`` (stature m, mass kg, stride s).
     """
     base = policy.feedforward
     if base is None:
         raise ValueError("the policy has no residual base")
     fitting = observed_fittings(layout, obs[None].astype(np.float64))[0]
-    table = base.table_for(fitting)
-    kp, kd = (base.kp, base.kd) if isinstance(base, FeedforwardPD) else (np.zeros(N_MOTOR),) * 2
+    zeros = np.zeros(N_MOTOR)
+    if isinstance(base, PhaseProfile):  # its own definition, on the observation at each phase
+        phase = np.linspace(0.0, 1.0, PROFILE_TABLE_SAMPLES + 1)
+        at = np.repeat(obs[None].astype(np.float64), phase.size, axis=0)
+        at[:, layout.slices["gait_phase_sin_cos"]] = np.stack(
+            [np.sin(2.0 * np.pi * phase), np.cos(2.0 * np.pi * phase)], axis=1
+        )
+        feedforward, velocity = base.commanded_torque_nm(at), np.zeros((phase.size, N_MOTOR))
+        kp, kd = zeros, zeros
+    else:
+        assert isinstance(base, LagrangeFeedforward)
+        table = base.table_for(fitting)
+        phase, leg = table.phase, table.torque_nm  # the leg's joints at its own phase
+        left = np.stack([np.interp((phase - 0.5) % 1.0, phase, leg[:, j]) for j in (0, 1)], 1)
+        feedforward = np.concatenate([left, leg], axis=1)
+        velocity = device_reference_velocity(base.env_cfg, fitting)
+        kp, kd = (base.kp, base.kd) if isinstance(base, FeedforwardPD) else (zeros, zeros)
     return {
-        "phase": table.phase,
-        "feedforward_nm": table.torque_nm,
-        "reference_velocity_rad_s": device_reference_velocity(base.env_cfg, fitting),
+        "phase": phase,
+        "feedforward_nm": feedforward,
+        "reference_velocity_rad_s": velocity,
         "kp_nm_per_rad": kp,
         "kd_nm_s_per_rad": kd,
         "fitting": np.asarray(fitting if fitting is not None else (np.nan,) * 3),

@@ -31,9 +31,9 @@ INPUT = "observation"
 OUTPUT = "action"
 MOTOR_NAMES = tuple(f"{side} {joint}" for side in SIDES for joint in MOTORISED_JOINTS)
 TABLES_NOTE = (
-    "numpy .npz, for the wearer of the fitting it holds: phase (n,), feedforward_nm (n, 2: hip, "
-    "knee of the right leg at its phase; the left leg at phase - 0.5), "
-    "reference_velocity_rad_s (n, 4), kp_nm_per_rad and kd_nm_s_per_rad (4,), fitting "
+    "numpy .npz, for the wearer of the fitting it holds: phase (n,), feedforward_nm (n, 4: "
+    "each motor's torque at the right leg's phase), reference_velocity_rad_s (n, 4, the "
+    "same), kp_nm_per_rad and kd_nm_s_per_rad (4,; 0 without a PD), fitting "
     "(stature m, mass kg, stride s); linear interpolation over the phase "
     "atan2(sin, cos) / 2 pi mod 1 of the observation's gait_phase_sin_cos"
 )

@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
-from exo_rl.control.baselines import LagrangeFeedforward
+from exo_rl.control.baselines import Controller
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.mirror import Mirror
 from exo_rl.training.residual import feedforward_for, with_feedforward
@@ -41,7 +41,7 @@ class TrainedPolicy:
         self,
         agent: PPO,
         stats: VecNormalize | None,
-        feedforward: LagrangeFeedforward | None,
+        feedforward: Controller | None,
         mirror: Mirror | None = None,
         authority: float = 1.0,
     ) -> None:

@@ -7,7 +7,9 @@ With ``train.residual`` the agent learns a correction to the baseline named by
   the training envs the env's compiled step adds it (:func:`base_torque_for` is the env's
   ``base_torque``);
 - ``lagrange_pd``: that feedforward plus the PD feedback of ``run.baselines.pd``, a function of
-  the observation, added by :class:`ResidualVecEnv` around the training envs.
+  the observation, added by :class:`ResidualVecEnv` around the training envs;
+- ``phase_profile``: the assistance profile of ``run.baselines.profile`` over the gait phase
+  the observation shows (on the sensor observation, the device's estimate), added the same way.
 
 In evaluation :class:`exo_rl.training.policy.TrainedPolicy` adds either with
 :func:`with_feedforward`, the baseline's own ``predict`` (the one the evaluation reports as the
@@ -26,10 +28,12 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import RunConfig
 from exo_rl.control.baselines import (
+    Controller,
     LagrangeFeedforward,
     device_feedforward,
     episode_base_torque,
 )
+from exo_rl.control.profile import PhaseProfile
 from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.feedforward import residual_actions
@@ -54,7 +58,7 @@ def base_torque_for(run: RunConfig) -> BaseTorque | None:
     return device_feedforward(run.env, None, *options)
 
 
-def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
+def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> Controller:
     """The residual's base (``run.train.residual_base``) for ``env`` (its own config)."""
     return _base_controller(run, env.cfg, env.layout)
 
@@ -62,18 +66,16 @@ def feedforward_for(run: RunConfig, env: ExoAssistEnv) -> LagrangeFeedforward:
 def with_residual_base(run: RunConfig, venv: VecEnv) -> VecEnv:
     """``venv`` (envs of ``run.env``) inside its residual base, if that base reads observations.
 
-    ``lagrange_pd``: in :class:`ResidualVecEnv`; no residual, or the feedforward (which the
-    envs' own step adds): ``venv`` itself.
+    ``lagrange_pd``, ``phase_profile``: in :class:`ResidualVecEnv`; no residual, or the
+    feedforward (which the envs' own step adds): ``venv`` itself.
     """
-    if not run.train.residual or run.train.residual_base != "lagrange_pd":
+    if not run.train.residual or run.train.residual_base == "lagrange":
         return venv
     base = _base_controller(run, run.env, layout_for(run.env))
     return ResidualVecEnv(venv, base, run.train.residual_authority)
 
 
-def _base_controller(
-    run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout
-) -> LagrangeFeedforward:
+def _base_controller(run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout) -> Controller:
     """The baseline ``run.train.residual_base`` for envs of ``env_cfg`` (their layout).
 
     Its PD gains are ``train.residual_pd_scale`` times the tuned ones (``baselines.pd``);
@@ -87,7 +89,7 @@ def _base_controller(
     update = {"pd": pd.model_copy(update=gains), "phase": phase}
     baselines = run.baselines.model_copy(update=update)
     base = build_baseline(run.train.residual_base, env_cfg, layout, baselines)
-    assert isinstance(base, LagrangeFeedforward)
+    assert isinstance(base, LagrangeFeedforward | PhaseProfile)
     return base
 
 
@@ -95,13 +97,13 @@ class ResidualVecEnv(VecEnvWrapper):
     """Envs whose actions are residuals on a base controller computed from the observation.
 
     For a base the env's compiled step cannot add (``residual_base: lagrange_pd``, whose PD
-    reads the joint angles and velocities): the action sent to the envs is
+    reads the joint angles and velocities; ``phase_profile``): the action sent to the envs is
     :func:`with_feedforward` of the policy's action at each env's last (raw) observation, as
     :class:`exo_rl.training.policy.TrainedPolicy` does in evaluation. It sits inside the
     mirror and the normalisation, next to the envs.
     """
 
-    def __init__(self, venv: VecEnv, base: LagrangeFeedforward, authority: float = 1.0) -> None:
+    def __init__(self, venv: VecEnv, base: Controller, authority: float = 1.0) -> None:
         super().__init__(venv)
         self.base, self.authority = base, authority
         self._obs: NDArray[Any] | None = None
@@ -127,7 +129,7 @@ class ResidualVecEnv(VecEnvWrapper):
 
 def with_feedforward(
     action: Any,
-    feedforward: LagrangeFeedforward,
+    feedforward: Controller,
     observation: NDArray[Any],
     authority: float = 1.0,
 ) -> NDArray[np.float32]:

@@ -164,9 +164,18 @@ def test_the_training_envs_have_a_base_with_a_residual_only(residual):
     assert (base_torque_for(run) is not None) == residual
 
 
-@pytest.mark.parametrize(("mirror", "authority"), [(False, 1.0), (True, 1.0), (True, 0.5)])
-def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror, authority):
-    """``residual_base: lagrange_pd``: the training envs apply the residual plus the baseline.
+@pytest.mark.parametrize(
+    ("mirror", "authority", "base", "config"),
+    [
+        (False, 1.0, "lagrange_pd", "base.yaml"),
+        (True, 1.0, "lagrange_pd", "base.yaml"),
+        (True, 0.5, "lagrange_pd", "base.yaml"),
+        (True, 1.0, "phase_profile", "sensors.yaml"),  # the device's view, its best baseline
+    ],
+)
+def test_a_residual_on_a_baseline_adds_to_that_baseline(mirror, authority, base, config):
+    """``residual_base: lagrange_pd`` (or ``phase_profile``): the envs apply the residual plus
+    the baseline.
 
     A zero residual walks exactly as the ``lagrange_pd`` baseline of the evaluation (its own
     ``predict``, at each step's raw observation); a non-zero one as that baseline's action plus
@@ -174,18 +183,14 @@ def test_a_residual_on_feedforward_plus_pd_adds_to_that_baseline(mirror, authori
     clipped, in training and in evaluation alike. The envs' compiled step has no base of its
     own then.
     """
-    run = load_run_config(
-        ROOT / "configs/base.yaml",
-        [
-            "train.residual_base=lagrange_pd",
-            "train.vec_env=dummy",
-            f"train.mirror={str(mirror).lower()}",
-            f"train.residual_authority={authority}",
-        ],
-    )
+    overrides = [f"train.residual_base={base}", "train.vec_env=dummy"]
+    overrides += [f"train.mirror={str(mirror).lower()}"]
+    if authority != 1.0:
+        overrides += [f"train.residual_authority={authority}"]
+    run = load_run_config(ROOT / "configs" / config, overrides)
     assert base_torque_for(run) is None
     plain = ExoAssistEnv(run.env)
-    baseline = build_baseline("lagrange_pd", run.env, plain.layout, run.baselines)
+    baseline = build_baseline(base, run.env, plain.layout, run.baselines)
     walked = []
 
     class Fixed:
