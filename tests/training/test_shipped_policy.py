@@ -1,4 +1,4 @@
-"""The shipped generalist (policies/generalist) reproduces the figures of its suite report."""
+"""The shipped policies (policies/generalist, policies/sensors) reproduce their suite reports."""
 
 from __future__ import annotations
 
@@ -11,26 +11,33 @@ import yaml
 from conftest import run_script
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = ROOT / "policies" / "generalist"
 HELDOUT = ROOT / "configs" / "eval" / "heldout.yaml"
+SHIPPED = [
+    ("generalist", "centre"),
+    ("generalist", "overground"),
+    ("sensors", "centre_right"),  # the device's view: its own config's sensors and actuator
+    ("sensors", "overground"),
+]
 
 
-@pytest.mark.skipif(not (SHIPPED / "heldout" / "metrics.json").is_file(), reason="not shipped")
-@pytest.mark.parametrize("condition", ["centre", "overground"])
-def test_the_shipped_policy_reproduces_its_report(condition, tmp_path):
+@pytest.mark.parametrize(("policy", "condition"), SHIPPED)
+def test_the_shipped_policy_reproduces_its_report(policy, condition, tmp_path):
+    shipped_dir = ROOT / "policies" / policy
+    if not (shipped_dir / "heldout" / "metrics.json").is_file():
+        pytest.skip(f"{shipped_dir} has no suite report")
     suite = yaml.safe_load(HELDOUT.read_text())
     suite["conditions"] = {condition: suite["conditions"][condition]}
     path = tmp_path / "one.yaml"
     path.write_text(yaml.safe_dump(suite))
     out = tmp_path / "report"
     done = run_script(
-        "evaluate.py", "--run", str(SHIPPED), "--suite", str(path), "--no-baselines",
+        "evaluate.py", "--run", str(shipped_dir), "--suite", str(path), "--no-baselines",
         "--out", str(out),
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    shipped = json.loads((SHIPPED / "heldout" / "metrics.json").read_text())
+    shipped = json.loads((shipped_dir / "heldout" / "metrics.json").read_text())
     again = json.loads((out / "metrics.json").read_text())
-    name = "PPO generalist"
+    name = f"PPO {policy}"
     want = shipped["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
     got = again["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
     for role in ("impaired", "healthy"):
