@@ -156,6 +156,9 @@ def _in_range_value(name: str, field: Any) -> st.SearchStrategy[Any]:
     elif name in _RANGE_BOUNDS:
         low, high = _RANGE_BOUNDS[name]
         strategy = st.lists(st.floats(low, high), min_size=2, max_size=2).map(sorted)
+    elif name == "do_no_harm_band_deg":  # (hip, knee), each in (0, 90] deg: not a range
+        joint = st.floats(0.0, 90.0, exclude_min=True)
+        strategy = st.tuples(joint, joint)
     elif name == "lookahead_s":
         strategy = st.lists(st.floats(0.0, 2.0, exclude_min=True), max_size=4)
     else:

@@ -5,15 +5,24 @@ exception, finite observations and rewards, and every early end named."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
-from fuzz_strategies import FUZZ, SUITE, as_yaml_mapping, in_range_env
+from fuzz_strategies import (
+    FUZZ,
+    SUITE,
+    _in_range_value,
+    as_yaml_mapping,
+    in_range_env,
+    leaf_paths,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.sim.checks import check_env
@@ -84,3 +93,13 @@ def test_what_the_checks_accept_the_env_holds(tmp_path, overrides, actions, seed
 )
 def test_what_the_checks_accept_the_env_holds_deep(tmp_path, overrides, actions, seed):
     _walk(tmp_path, overrides, actions, seed)
+
+
+def test_every_env_key_has_a_strategy_within_its_bounds():
+    """The fuzzing above draws a few keys per example: a key with no strategy would fail
+    only when drawn (``do_no_harm_band_deg`` did, one run in many)."""
+    for path in leaf_paths(EnvConfig):
+        model: Any = EnvConfig
+        for key in path[:-1]:
+            model = model.model_fields[key].annotation
+        _in_range_value(path[-1], model.model_fields[path[-1]])  # raises for a missing one
