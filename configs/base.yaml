@@ -195,6 +195,7 @@ train:                              # step counts are environment steps over all
   residual_base: lagrange_pd        # that baseline: lagrange_pd (the feedforward plus the tuned
                                     # PD of baselines.pd; the policy corrects the best baseline)
                                     # | lagrange (the feedforward alone; v0, v1)
+                                    # | phase_profile (baselines.profile; configs/sensors.yaml)
   residual_authority: 1.0           # with lagrange_pd: the fraction of the full command the
                                     # residual may add to its base, 0-1 (0.5: 3 falls of 120 at
                                     # 3M steps and 6 at 6M, against 9 and 11 at 1; README)

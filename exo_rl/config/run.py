@@ -172,8 +172,9 @@ class TrainConfig(Section):
         1.0,
         gt=0.0,
         le=1.0,
-        description="with residual on lagrange_pd: the fraction of the motors' full command "
-        "the residual may add to its base (the action is scaled by it), 0-1; 1: all of it",
+        description="with residual on lagrange_pd or phase_profile: the fraction of the "
+        "motors' full command the residual may add to its base (the action is scaled by it), "
+        "0-1; 1: all of it",
     )
     residual_pd_scale: float = Field(
         1.0,
@@ -215,10 +216,11 @@ class TrainConfig(Section):
 
     @model_validator(mode="after")
     def _authority_with_its_base(self) -> TrainConfig:
-        if self.residual_authority != 1.0 and self.residual_base != "lagrange_pd":
+        if self.residual_authority != 1.0 and self.residual_base == "lagrange":
             raise ValueError(
-                f"residual_authority {self.residual_authority} scales a residual on lagrange_pd: "
-                f"set residual_base: lagrange_pd (not {self.residual_base!r}), or leave it at 1"
+                f"residual_authority {self.residual_authority} scales a residual on lagrange_pd "
+                "or phase_profile (added around the envs): set residual_base: lagrange_pd or "
+                "phase_profile (not 'lagrange', which the envs' step adds), or leave it at 1"
             )
         if self.residual_pd_scale != 1.0 and self.residual_base != "lagrange_pd":
             raise ValueError(

@@ -7,7 +7,7 @@ optimiser, normalisation statistics, step count) and runs the remaining steps on
 learning-rate schedule. The observation and reward normalisation statistics (``VecNormalize``)
 are saved with every agent and restored on load (:func:`exo_rl.training.policy.load_policy`).
 With ``train.residual`` the policy's action adds to an analytic baseline
-(``train.residual_base``: feedforward + PD, or the feedforward;
+(``train.residual_base``: feedforward + PD, the feedforward, or the phase profile;
 :mod:`exo_rl.training.residual`), in training and in evaluation alike.
 """
 

@@ -247,9 +247,10 @@ def test_a_softer_base_is_the_pd_at_a_fraction_of_its_gains():
 def test_an_authority_needs_the_base_it_scales():
     with pytest.raises(
         ValueError,
-        match=r"residual_authority 0\.5 scales a residual on lagrange_pd: set residual_base",
+        match=r"residual_authority 0\.5 scales a residual on lagrange_pd or phase_profile",
     ):
         RunConfig(train={"residual_base": "lagrange", "residual_authority": 0.5})
+    assert RunConfig(train={"residual_base": "phase_profile", "residual_authority": 0.5})
 
 
 @pytest.mark.parametrize(
