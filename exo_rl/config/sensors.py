@@ -6,8 +6,8 @@ common parts, each with its source: a 14-bit absolute magnetic encoder at each m
 (e.g. AMS AS5047P/AS5048A, 16384 counts per turn); a 6-axis MEMS IMU on each thigh cuff (Bosch
 BMI160 datasheet: gyroscope noise density 0.007 °/s/√Hz, about 0.1 °/s rms over 200 Hz, and
 zero-rate offset ± 3 °/s; accelerometer noise density 180 µg/√Hz, 1.8 mg ≈ 0.02 m/s² rms over
-100 Hz, and zero-g offset ± 40 mg ≈ 0.4 m/s²), the noise here raised for the cuff's strap and soft tissue;
-force-sensing insoles read as contact against a threshold of body weight.
+100 Hz, and zero-g offset ± 40 mg ≈ 0.4 m/s²), the noise here raised for the cuff's strap and
+soft tissue; force-sensing insoles read as contact against a threshold of body weight.
 """
 
 from __future__ import annotations
