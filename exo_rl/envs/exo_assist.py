@@ -409,7 +409,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """What a step returns of what the compiled step wrote (sensor mode: the device's)."""
         self._last_obs = written.copy()  # the env's own: the next step's base reads it
         if self.device is None:
-            self._seen = written.copy()
+            self._seen = self._last_obs  # replaced each step, never written into
             return written
         if first:
             obs = self.device.start(

@@ -128,26 +128,20 @@ def layout_for(cfg: EnvConfig) -> ObservationLayout:
 
     ``observation.mode: sensors`` gives :func:`make_sensor_layout`'s, else :func:`make_layout`'s.
     """
-    obs = cfg.observation
-    make = make_sensor_layout if obs.mode == "sensors" else make_layout
-    return make(
-        len(obs.lookahead_s),
-        len(actuated_motors(cfg.exo.actuated, "left")),
-        math.radians(obs.velocity_clip_deg_s),
-        fitting=obs.fitting,
-        history=obs.history_steps,
-    )
+    make = make_sensor_layout if cfg.observation.mode == "sensors" else make_layout
+    return make(*_layout_sizes(cfg), cfg.observation.fitting, cfg.observation.history_steps)
 
 
 def simulator_layout(cfg: EnvConfig) -> ObservationLayout:
     """The privileged layout without history: what the compiled step writes in either mode."""
+    return make_layout(*_layout_sizes(cfg), cfg.observation.fitting)
+
+
+def _layout_sizes(cfg: EnvConfig) -> tuple[int, int, float]:
+    """The look-ahead count, the action count and the velocity clip (rad/s) of ``cfg``."""
     obs = cfg.observation
-    return make_layout(
-        len(obs.lookahead_s),
-        len(actuated_motors(cfg.exo.actuated, "left")),
-        math.radians(obs.velocity_clip_deg_s),
-        fitting=obs.fitting,
-    )
+    n_actions = len(actuated_motors(cfg.exo.actuated, "left"))
+    return len(obs.lookahead_s), n_actions, math.radians(obs.velocity_clip_deg_s)
 
 
 def make_layout(
