@@ -15,11 +15,12 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BeforeValidator, Field, model_validator
+from pydantic import Field, model_validator
 
 from exo_rl.config.baselines import BASELINE_NAMES, BaselineName, BaselinesConfig
+from exo_rl.config.distill import DistillConfig
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.section import Section, whole_multiple
+from exo_rl.config.section import Count, Section, whole_multiple
 
 # Largest seed numpy accepts (np.random.seed takes 32-bit unsigned integers).
 _MAX_SEED = 2**32 - 1
@@ -44,30 +45,6 @@ _MAX_WIDTH = 4096
 _MAX_LAYERS = 16
 _MAX_PROCESSES = 64  # subproc envs: each a Python process with MuJoCo and the compiled step
 _MAX_THREADS = 64  # threads envs: more threads than cores only add switching
-
-
-def _whole_number(value: object) -> object:
-    """Reads numeric strings for integer fields: PyYAML reads ``1e6`` as the string "1e6".
-
-    Integral values become ints; anything else is passed on unchanged so that pydantic reports
-    it (a fraction as "got a number with a fractional part", text as "unable to parse").
-    """
-    if not isinstance(value, str):
-        return value
-    text = value.strip()
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        number = float(text)
-    except ValueError:
-        return value
-    return int(number) if number.is_integer() else number
-
-
-Count = Annotated[int, BeforeValidator(_whole_number)]
-"""An integer field that also accepts integral floats and numeric strings (``1e6``, "2048")."""
 
 
 class PPOConfig(Section):
@@ -336,10 +313,15 @@ class RunConfig(Section):
     baselines: BaselinesConfig = BaselinesConfig()
     evaluation: EvaluationConfig = EvaluationConfig()
     sizing: SizingConfig = SizingConfig()
+    distill: DistillConfig = DistillConfig()
 
     @model_validator(mode="after")
     def _consistent(self) -> RunConfig:
-        problems = [*self._rollout_problems(), *self._evaluation_problems()]
+        problems = [
+            *self._rollout_problems(),
+            *self._distill_problems(),
+            *self._evaluation_problems(),
+        ]
         if problems:
             # One line per rule broken; the loader reports each line as its own problem.
             raise ValueError("\n".join(problems))
@@ -372,6 +354,22 @@ class RunConfig(Section):
             return [
                 f"ppo.batch_size ({batch}) must divide ppo.n_steps * train.n_envs "
                 f"({n_steps} * {n_envs} = {rollout}) so that every minibatch is full"
+            ]
+        return []
+
+    def _distill_problems(self) -> list[str]:
+        if self.distill.teacher is None:
+            return []
+        if self.env.observation.mode != "sensors":
+            return [
+                "distill.teacher teaches a student on the device's view: set "
+                f"env.observation.mode: sensors (not {self.env.observation.mode!r})"
+            ]
+        if self.train.residual and self.train.residual_base == "lagrange":
+            return [
+                "distill.teacher labels the student's whole command, its residual taken about a "
+                "base added around the envs: set train.residual_base: lagrange_pd or "
+                "phase_profile (not 'lagrange', which the envs' step adds)"
             ]
         return []
 

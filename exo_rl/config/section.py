@@ -10,8 +10,33 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, BeforeValidator, ConfigDict
+
+
+def _whole_number(value: object) -> object:
+    """Reads numeric strings for integer fields: PyYAML reads ``1e6`` as the string "1e6".
+
+    Integral values become ints; anything else is passed on unchanged so that pydantic reports
+    it (a fraction as "got a number with a fractional part", text as "unable to parse").
+    """
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        number = float(text)
+    except ValueError:
+        return value
+    return int(number) if number.is_integer() else number
+
+
+Count = Annotated[int, BeforeValidator(_whole_number)]
+"""An integer field that also accepts integral floats and numeric strings (``1e6``, "2048")."""
 
 Range = tuple[float, float]
 # A quantity drawn per episode: a fixed value, or a range [lo, hi] sampled uniformly

@@ -46,6 +46,9 @@ class SensorObservation:
         self._estimators: OrderedDict[Fitting, PhasePortrait] = OrderedDict()
         self.estimator: PhasePortrait | None = None
         self.phase = 0.0  # the right leg's estimated phase, [0, 1)
+        # the simulator's (privileged) observation of this step, as the compiled step wrote
+        # it: the view a privileged teacher takes of the student's state (distillation)
+        self.simulator_view = np.zeros(simulator.size, np.float32)
         self._previous = np.zeros(layout.size, np.float32)
 
     def start(
@@ -85,6 +88,7 @@ class SensorObservation:
     def _write(self, readings: Readings, simulated: Float32Array, first: bool) -> Float32Array:
         layout, estimator = self.layout, self.estimator
         assert estimator is not None
+        self.simulator_view = simulated  # a new array every step, never written into
         self.phase = estimator.update(readings.angle_rad[_HIPS], readings.contact)
         values = np.zeros(layout.size)
         parts: dict[str, object] = {

@@ -69,10 +69,18 @@ def with_residual_base(run: RunConfig, venv: VecEnv) -> VecEnv:
     ``lagrange_pd``, ``phase_profile``: in :class:`ResidualVecEnv`; no residual, or the
     feedforward (which the envs' own step adds): ``venv`` itself.
     """
+    base = residual_base_for(run)
+    return venv if base is None else ResidualVecEnv(venv, base, run.train.residual_authority)
+
+
+def residual_base_for(run: RunConfig) -> Controller | None:
+    """The base added around envs of ``run.env`` (``lagrange_pd``, ``phase_profile``), or None.
+
+    None without a residual, or with the feedforward the envs' own step adds (``lagrange``).
+    """
     if not run.train.residual or run.train.residual_base == "lagrange":
-        return venv
-    base = _base_controller(run, run.env, layout_for(run.env))
-    return ResidualVecEnv(venv, base, run.train.residual_authority)
+        return None
+    return _base_controller(run, run.env, layout_for(run.env))
 
 
 def _base_controller(run: RunConfig, env_cfg: EnvConfig, layout: ObservationLayout) -> Controller:

@@ -16,17 +16,16 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.run import RunConfig
+from exo_rl.training.agent import TrainResult, check_fits, new_agent
 from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger, TorchThreads
+from exo_rl.training.distillation import distill_session
 from exo_rl.training.lock import RunLock
 from exo_rl.training.logs import (
     KeptEvaluations,
@@ -42,7 +41,6 @@ from exo_rl.training.run_folder import (
     MONITOR,
     PROGRESS_FILE,
     Session,
-    TrainingError,
     begin_session,
     checkpoint_remedy,
     command_text,
@@ -59,71 +57,6 @@ from exo_rl.training.threaded_vec_env import available_cores
 from exo_rl.training.vec_env import normalized, vec_env_for
 
 log = logging.getLogger(__name__)
-
-
-# The torch module of each ppo.activation.
-_ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
-
-
-@dataclass(frozen=True)
-class TrainResult:
-    """Where a run's outputs are and how far it got.
-
-    Attributes:
-        run_dir: the run folder.
-        steps: environment steps trained in total.
-        session_steps: steps this session trained (0 when the run had reached its budget).
-        final_model: path of the final agent, ``final_model.zip`` (its statistics beside it).
-        best_model: path of the best evaluated agent, ``best_model.zip``, or None without
-            evaluations.
-    """
-
-    run_dir: Path
-    steps: int
-    session_steps: int
-    final_model: Path
-    best_model: Path | None
-
-
-def _new_agent(run: RunConfig, venv: VecNormalize) -> PPO:
-    """A fresh PPO agent: ``run.ppo``'s keys are PPO's own arguments of the same names."""
-    p = run.ppo
-    activation = _ACTIVATIONS[p.activation]
-    return PPO(
-        "MlpPolicy",
-        venv,
-        **p.model_dump(exclude={"net_arch", "activation", "log_std_init"}),
-        policy_kwargs={
-            "net_arch": list(p.net_arch),
-            "activation_fn": activation,
-            "log_std_init": p.log_std_init,
-        },
-        seed=run.train.seed,
-        device="cpu",
-        verbose=0,
-    )
-
-
-def _check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
-    """Raises TrainingError unless a checkpoint's agent is the one ``run`` describes.
-
-    The settings a checkpoint fixes (its spaces, from the env; its networks) must be the
-    config's: a config edited since would otherwise be ignored or fail deep inside SB3.
-    """
-    kwargs = agent.policy_kwargs
-    activation = _ACTIVATIONS[run.ppo.activation]
-    found = {
-        "the observation's shape": (agent.observation_space.shape, venv.observation_space.shape),
-        "the action's shape": (agent.action_space.shape, venv.action_space.shape),
-        "ppo.net_arch": (list(kwargs.get("net_arch", [])), list(run.ppo.net_arch)),
-        "ppo.activation": (kwargs.get("activation_fn"), activation),
-    }
-    for what, (saved, configured) in found.items():
-        if saved != configured:
-            raise TrainingError(
-                f"the checkpoint's agent has {what} {saved}, the config {configured}: the run "
-                "was trained with another config; resume with the run's own config.yaml"
-            )
 
 
 def train(
@@ -166,6 +99,8 @@ def train(
         session = inspect_for_training(run_dir, run, resume)
         if session.takes_over:
             log.info("%s holds a start with no checkpoint: training it from step 0", run_dir)
+        if run.distill.teacher is not None:
+            return distill_session(run, run_dir, session, command)
         return _train_session(run, run_dir, session, command, callbacks, after_evaluation)
 
 
@@ -193,10 +128,10 @@ def _train_session(
     try:
         if checkpoint is None:
             venv = normalized(run, train_venv, training=True)
-            agent = _new_agent(run, venv)
+            agent = new_agent(run, venv)
         else:
             remedy = checkpoint_remedy(run_dir)
-            _check_fits(load_agent(checkpoint.agent, None, remedy), run, train_venv)
+            check_fits(load_agent(checkpoint.agent, None, remedy), run, train_venv)
             venv = load_stats(checkpoint.stats, train_venv, remedy)
             venv.training, venv.norm_reward = True, t.normalize_reward
             agent = load_agent(checkpoint.agent, venv, remedy)
