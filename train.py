@@ -25,9 +25,10 @@ from pathlib import Path
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.config.run import RunConfig
 from exo_rl.sim.checks import check_env
+from exo_rl.training.agent import TrainResult
 from exo_rl.training.run_folder import CONFIG_FILE, TrainingError
 from exo_rl.training.seed_group import check_seeds, member_folder
-from exo_rl.training.trainer import TrainResult, train
+from exo_rl.training.trainer import train
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -259,3 +259,17 @@ sizing:                             # motor-sizing grid: python -m exo_rl.studie
   strength: [0.0, 0.3, 0.6, 1.0]    # impaired hip and knee strength (fraction of healthy peak)
   samples_per_cycle: 500            # samples per gait cycle
   workers: 2                        # processes computing the grid
+
+distill:                            # DAgger from a privileged teacher (configs/distill.yaml;
+                                    # exo_rl/training/distillation.py); train.py runs it in
+                                    # place of PPO when a teacher is set
+  teacher: null                     # the teacher's run folder (privileged, history_steps 0);
+                                    # null: PPO
+  teacher_model: best               # best | final: which of its agents teaches
+  mixing_steps: 200_000             # env steps over which the teacher's share of driving the
+                                    # envs falls from 1 to 0 (then the student drives)
+  rollout_steps: 64                 # steps per env between two rounds of fitting
+  updates_per_rollout: 32           # Adam steps per round (mean action's squared error)
+  batch_size: 1024                  # labelled states per step
+  learning_rate: 1.0e-3             # Adam step size
+  buffer_steps: 500_000             # labelled states kept (the newest)

@@ -45,8 +45,8 @@ from pydantic import Field, model_validator
 
 from exo_rl.config.baselines import BASELINE_NAMES
 from exo_rl.config.loader import ConfigError, load_config, load_run_config, yaml_text
-from exo_rl.config.run import Count, RunConfig
-from exo_rl.config.section import Section
+from exo_rl.config.run import RunConfig
+from exo_rl.config.section import Count, Section
 from exo_rl.sweeps.objective import unknown_keys
 
 TRAINED = "trained"  # objective.policy of a sweep whose trials train

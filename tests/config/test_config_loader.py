@@ -395,7 +395,7 @@ def test_top_level_must_be_a_mapping(tmp_path: Path, text: str):
     message = error_of(tmp_path, text)
     assert message.startswith(
         f"{tmp_path / 'run.yaml'}: the top level must be a mapping of keys "
-        "(extends, name, env, ppo, train, baselines, evaluation, sizing), got a "
+        "(extends, name, env, ppo, train, baselines, evaluation, sizing, distill), got a "
     )
 
 

@@ -1,0 +1,16 @@
+# The device's view taught: sensors.yaml's student (the same observation, actuator draws,
+# residual base and network), its policy fitted by DAgger to the commands of the privileged
+# teacher on the same actuator (configs/privileged_actuator.yaml, shipped in
+# policies/privileged_actuator) at the states the student visits, instead of trained by PPO
+# (exo_rl/training/distillation.py).
+#   python train.py --config configs/distill.yaml --out runs/distill
+extends: sensors.yaml
+name: distill
+
+train:
+  total_timesteps: 2_000_000        # env steps of DAgger, over all envs
+
+distill:
+  teacher: policies/privileged_actuator
+  teacher_model: best
+  mixing_steps: 200_000             # the teacher drives at first, the student after these
