@@ -389,8 +389,9 @@ def write_suite_report(
             "RMS of the gait phase a device estimates from the hip angles and the insoles "
             "(exo_rl.device.phase_estimation: the thigh's phase portrait) against the "
             "wearer's own, % of a cycle, mean over the condition's episodes; under zero the "
-            "wearer walks unassisted. No policy reads it yet: their observations carry the "
-            "simulator's phase.",
+            "wearer walks unassisted. A policy on the sensor observation (and a baseline with "
+            "baselines.phase: estimated) acts on it; a privileged one reads the simulator's "
+            "phase.",
             note=True,
         ),
         Heading("Conditions and the training distribution", 2),

@@ -169,3 +169,18 @@ def test_a_teacher_that_cannot_teach_is_refused(student: Path, tmp_path):
 def test_only_a_student_on_the_devices_view_is_distilled(tmp_path):
     with pytest.raises(ConfigError, match=r"distill\.teacher .*env\.observation\.mode"):
         load_run_config(SMOKE, ["distill.teacher=runs/x"])
+
+
+def test_the_shipped_teacher_teaches_the_shipped_config():
+    run = load_run_config(ROOT / "configs" / "distill.yaml")
+    assert run.distill.teacher == "policies/privileged_actuator"
+    shipped = ROOT / run.distill.teacher
+    if not (shipped / "config.yaml").is_file():
+        pytest.skip(f"{shipped} is not shipped")
+    teacher = teacher_for(run.model_copy(update={"distill": run.distill.model_copy(
+        update={"teacher": str(shipped)})}))  # fmt: skip
+    env = ExoAssistEnv(run.env)
+    env.reset(seed=5)
+    assert env.device is not None
+    command, _ = teacher.predict(env.device.simulator_view[None], deterministic=True)
+    assert command.shape == (1, 4) and np.all(np.abs(command) <= 1.0)

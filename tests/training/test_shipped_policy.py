@@ -1,4 +1,4 @@
-"""The shipped policies (policies/generalist, policies/sensors) reproduce their suite reports."""
+"""The shipped policies (policies/*) reproduce their reports."""
 
 from __future__ import annotations
 
@@ -17,6 +17,8 @@ SHIPPED = [
     ("generalist", "overground"),
     ("sensors", "centre_right"),  # the device's view: its own config's sensors and actuator
     ("sensors", "overground"),
+    ("privileged_actuator", "fast_stride"),  # the device's actuator, the simulator's view
+    ("distill", "fast_stride"),  # its student on the device's view (DAgger)
 ]
 
 
