@@ -130,10 +130,14 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
             if summary is None
             else f"{summary['steps']:,} steps in {summary['wall_time_s'] / 60.0:.1f} min"
         )
-        residual = ", residual on the Lagrange feedforward" if trained_on.train.residual else ""
+        t = trained_on.train
+        residual = f", a residual on {t.residual_base}" if t.residual else ""
+        teacher = trained_on.distill.teacher
+        method = "PPO" if teacher is None else f"DAgger from {teacher}"
         fallback = f"; {loaded.note}" if loaded.note else ""
         notes.append(
-            f"{name}: trained on config '{trained_on.name}', {trained}{residual}{fallback}"
+            f"{name}: trained by {method} on config '{trained_on.name}', {trained}{residual}"
+            f"{fallback}"
         )
     for name in baselines:
         policies[name] = build_baseline(name, run.env, env.layout, run.baselines)

@@ -27,7 +27,7 @@ def test_a_run_and_every_baseline_go_through_one_evaluation_path(smoke_run, tmp_
         episodes = metrics["policies"][name]["episodes"]
         assert [e["episode"]["seed"] for e in episodes] == metrics["seeds"] == [1000, 1001]
     report = (out / "report.md").read_text()
-    assert "PPO smoke (final): trained on config 'smoke', 512 steps" in report
+    assert "PPO smoke (final): trained by PPO on config 'smoke', 512 steps" in report
     assert (out / "report.html").exists() and (out / "episodes.csv").exists()
 
 
