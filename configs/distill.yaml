@@ -1,11 +1,17 @@
-# The device's view taught: sensors.yaml's student (the same observation, actuator draws,
-# residual base and network), its policy fitted by DAgger to the commands of the privileged
-# teacher on the same actuator (configs/privileged_actuator.yaml, shipped in
-# policies/privileged_actuator) at the states the student visits, instead of trained by PPO
-# (exo_rl/training/distillation.py).
+# The device's view taught: sensors.yaml's student (the same observation without its history,
+# the same actuator draws, residual base and network), its policy fitted by DAgger to the
+# commands of the privileged teacher on the same actuator (configs/privileged_actuator.yaml,
+# shipped in policies/privileged_actuator) at the states the student visits, instead of
+# trained by PPO (exo_rl/training/distillation.py).
 #   python train.py --config configs/distill.yaml --out runs/distill
 extends: sensors.yaml
 name: distill
+
+env:
+  observation:
+    history_steps: 0                # no history: with two steps of it the student tracked
+                                    # no better and fell twice in the suite against once
+                                    # (README, "The device's view")
 
 train:
   total_timesteps: 2_000_000        # env steps of DAgger, over all envs

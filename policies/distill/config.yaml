@@ -106,7 +106,7 @@ env:
     lookahead_s: [0.05, 0.1, 0.2]
     velocity_clip_deg_s: 1500.0
     fitting: true
-    history_steps: 2
+    history_steps: 0
   termination:
     joint_stop_tolerance_deg: 10.0
     collapse_height_fraction: 0.6
