@@ -8,7 +8,8 @@ learning-rate schedule. The observation and reward normalisation statistics (``V
 are saved with every agent and restored on load (:func:`exo_rl.training.policy.load_policy`).
 With ``train.residual`` the policy's action adds to an analytic baseline
 (``train.residual_base``: feedforward + PD, the feedforward, or the phase profile;
-:mod:`exo_rl.training.residual`), in training and in evaluation alike.
+:mod:`exo_rl.training.residual`), in training and in evaluation alike. With ``distill.teacher``
+the same folder, lock and session run DAgger instead (:mod:`exo_rl.training.distillation`).
 """
 
 from __future__ import annotations
