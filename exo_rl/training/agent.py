@@ -2,7 +2,9 @@
 
 :func:`new_agent` builds the agent ``run.ppo`` describes (PPO training and distillation alike:
 a distilled student is the same network, so evaluation and export read it as they read any
-run); :func:`check_fits` refuses a checkpoint trained with another config.
+run); :func:`check_fits` refuses a checkpoint trained with another config;
+:func:`session_agent` gives a session its agent (new, or the checkpoint's) and
+:func:`save_final` its last checkpoint and final agent.
 """
 
 from __future__ import annotations
@@ -15,7 +17,19 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.run import RunConfig
-from exo_rl.training.run_folder import TrainingError
+from exo_rl.training.run_folder import (
+    CHECKPOINTS,
+    Checkpoint,
+    TrainingError,
+    checkpoint_remedy,
+    latest_checkpoint,
+    load_agent,
+    load_stats,
+    save_checkpoint,
+    save_pair,
+    saved_pair,
+)
+from exo_rl.training.vec_env import normalized
 
 # The torch module of each ppo.activation.
 _ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
@@ -80,3 +94,33 @@ def check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
                 f"the checkpoint's agent has {what} {saved}, the config {configured}: the run "
                 "was trained with another config; resume with the run's own config.yaml"
             )
+
+
+def session_agent(
+    run: RunConfig, run_dir: Path, checkpoint: Checkpoint | None, venv: VecEnv
+) -> tuple[PPO, VecNormalize]:
+    """A session's agent and its statistics around ``venv``: new, or the checkpoint's.
+
+    The statistics' ``training`` and ``norm_reward`` are the caller's to set.
+    """
+    if checkpoint is None:
+        stats = normalized(run, venv, training=True)
+        return new_agent(run, stats), stats
+    remedy = checkpoint_remedy(run_dir)
+    check_fits(load_agent(checkpoint.agent, None, remedy), run, venv)
+    stats = load_stats(checkpoint.stats, venv, remedy)
+    return load_agent(checkpoint.agent, stats, remedy), stats
+
+
+def save_final(run_dir: Path, agent: PPO, stats: VecNormalize, trained: bool) -> Path:
+    """A session's end: a checkpoint at its last step, the final agent; its path.
+
+    The final agent is written when the session ``trained`` or the folder lacks one.
+    """
+    latest = latest_checkpoint(run_dir)
+    if latest is None or latest.steps != agent.num_timesteps:
+        save_checkpoint(run_dir / CHECKPOINTS, agent, stats, agent.num_timesteps)
+    final, final_stats = saved_pair(run_dir, "final")
+    if trained or not (final.exists() and final_stats.exists()):
+        save_pair(agent, stats, final, final_stats)
+    return final

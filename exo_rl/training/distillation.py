@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import io
 import logging
-import time
 from pathlib import Path
 from typing import Any, cast
 
@@ -38,43 +37,28 @@ from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from exo_rl.config.run import RunConfig
-from exo_rl.training.agent import TrainResult, check_fits, new_agent
-from exo_rl.training.logs import read_training_time, record_training_time, session_logger
+from exo_rl.training.agent import TrainResult, save_final, session_agent
+from exo_rl.training.logs import TrainingClock, read_evaluations, session_logger
 from exo_rl.training.mirror import Mirror
-from exo_rl.training.policy import TrainedPolicy, load_policy
+from exo_rl.training.policy import TrainedPolicy, load_policy, saved_run
 from exo_rl.training.residual import residual_base_for
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
-    CONFIG_FILE,
     EVALUATIONS_FILE,
     LOGS,
     MONITOR,
-    DamagedArtefact,
     Session,
     TrainingError,
     atomic_write,
     begin_session,
-    checkpoint_remedy,
-    latest_checkpoint,
-    load_agent,
-    load_stats,
-    reason,
     save_checkpoint,
     save_pair,
-    saved_config,
     saved_pair,
 )
-from exo_rl.training.vec_env import normalized, vec_env_for
+from exo_rl.training.vec_env import vec_env_for
 
 log = logging.getLogger(__name__)
 Float32Array = NDArray[np.float32]
-
-
-def _saved_run(folder: Path) -> RunConfig:
-    """The config of the run in ``folder``; TrainingError if it holds none."""
-    if not (folder / CONFIG_FILE).exists():
-        raise TrainingError(f"{folder}: not a run folder ({CONFIG_FILE} missing)")
-    return saved_config(folder)
 
 
 def teacher_for(run: RunConfig) -> TrainedPolicy:
@@ -90,7 +74,7 @@ def teacher_for(run: RunConfig) -> TrainedPolicy:
     observation = run.env.observation.model_copy(update={"mode": "privileged", "history_steps": 0})
     view = run.env.model_copy(update={"observation": observation})
     try:
-        seen = _saved_run(folder).env.observation
+        seen = saved_run(folder).env.observation
         if seen.mode != "privileged" or seen.history_steps:
             raise TrainingError(
                 f"it observes mode {seen.mode!r} with history_steps {seen.history_steps}: a "
@@ -184,15 +168,7 @@ class _Evaluations:
         self.results: list[list[float]] = []
         self.lengths: list[list[int]] = []
         if resumed and self.path.exists():
-            try:
-                with np.load(self.path) as saved:
-                    self.timesteps = [int(t) for t in saved["timesteps"]]
-                    self.results = [list(map(float, r)) for r in saved["results"]]
-                    self.lengths = [list(map(int, n)) for n in saved["ep_lengths"]]
-            except Exception as error:  # a damaged npz fails in zipfile or numpy, any way
-                raise DamagedArtefact(
-                    self.path, f"damaged ({reason(error)})", "delete it to resume"
-                ) from error
+            self.timesteps, self.results, self.lengths = read_evaluations(self.path)
 
     @property
     def best(self) -> float:
@@ -233,37 +209,17 @@ def distill_session(run: RunConfig, run_dir: Path, session: Session, command: st
     eval_venv = vec_env_for(raw, 1, t.periodic_eval_seed)
     torch_threads = torch.get_num_threads()
     try:
-        if checkpoint is None:
-            stats = normalized(run, venv, training=False)
-            agent = new_agent(run, stats)
-        else:
-            remedy = checkpoint_remedy(run_dir)
-            check_fits(load_agent(checkpoint.agent, None, remedy), run, venv)
-            stats = load_stats(checkpoint.stats, venv, remedy)
-            agent = load_agent(checkpoint.agent, stats, remedy)
+        agent, stats = session_agent(run, run_dir, checkpoint, venv)
         stats.training, stats.norm_reward = False, False  # its statistics are updated here
         begin_session(run_dir, run, session, command)
         agent.set_logger(session_logger(run_dir / LOGS, resume=checkpoint is not None))
         mirror = Mirror.for_env(run.env) if t.mirror else None
         student = TrainedPolicy(agent, stats, residual_base_for(run), mirror, t.residual_authority)
         evaluations = _Evaluations(run_dir / LOGS, resumed=checkpoint is not None)
-        before = read_training_time(run_dir) if checkpoint is not None else None
-        spent_before = 0.0 if before is None else before["wall_time_s"]
-        started = time.perf_counter()
-
-        def clock(steps: int, finished: bool = False) -> None:
-            record_training_time(
-                run_dir, steps, spent_before + time.perf_counter() - started, finished
-            )
-
+        clock = TrainingClock(run_dir, resumed=checkpoint is not None)
         _rounds(run, run_dir, venv, eval_venv, teacher, student, evaluations, clock)
         steps = agent.num_timesteps
-        latest = latest_checkpoint(run_dir)
-        if latest is None or latest.steps != steps:
-            save_checkpoint(run_dir / CHECKPOINTS, agent, stats, steps)
-        final, final_stats = saved_pair(run_dir, "final")
-        if steps > resumed_at or not (final.exists() and final_stats.exists()):
-            save_pair(agent, stats, final, final_stats)
+        final = save_final(run_dir, agent, stats, trained=steps > resumed_at)
         clock(steps, finished=True)
     finally:
         torch.set_num_threads(torch_threads)
@@ -281,7 +237,7 @@ def _rounds(
     teacher: TrainedPolicy,
     student: TrainedPolicy,
     evaluations: _Evaluations,
-    clock: Any,
+    clock: TrainingClock,
 ) -> None:
     """DAgger's rounds up to ``train.total_timesteps`` (checkpoints and evaluations between)."""
     t, d = run.train, run.distill

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -86,6 +87,26 @@ class SaveBest(BaseCallback):
         return True
 
 
+def read_evaluations(path: Path) -> tuple[list[int], list[list[float]], list[list[int]]]:
+    """``evaluations.npz``: the steps of each evaluation, its episodes' returns and lengths.
+
+    Raises:
+        DamagedArtefact: the file cannot be read.
+    """
+    try:
+        with np.load(path) as saved:
+            timesteps = [int(t) for t in saved["timesteps"]]
+            results = [list(map(float, r)) for r in saved["results"]]
+            lengths = [list(map(int, n)) for n in saved["ep_lengths"]]
+    except Exception as error:  # a damaged npz fails in zipfile or numpy, any way
+        raise DamagedArtefact(
+            path,
+            f"damaged ({reason(error)})",
+            "delete it to resume (it logs the evaluations during training; no agent depends on it)",
+        ) from error
+    return timesteps, results, lengths
+
+
 class KeptEvaluations(EvalCallback):
     """SB3's ``EvalCallback`` whose log is kept over sessions and written atomically.
 
@@ -118,18 +139,7 @@ class KeptEvaluations(EvalCallback):
             self._restore()
 
     def _restore(self) -> None:
-        try:
-            with np.load(self._path) as saved:
-                timesteps = [int(t) for t in saved["timesteps"]]
-                results = [list(map(float, r)) for r in saved["results"]]
-                lengths = [list(map(int, n)) for n in saved["ep_lengths"]]
-        except Exception as error:  # a damaged npz fails in zipfile or numpy, any way
-            raise DamagedArtefact(
-                self._path,
-                f"damaged ({reason(error)})",
-                "delete it to resume (it logs the evaluations during training; no agent "
-                "depends on it)",
-            ) from error
+        timesteps, results, lengths = read_evaluations(self._path)
         self.evaluations_timesteps, self.evaluations_results = timesteps, results
         self.evaluations_length = lengths
         if results:
@@ -179,6 +189,21 @@ def record_training_time(run_dir: Path, steps: int, wall_time_s: float, finished
     """Writes ``training.json`` (see :func:`read_training_time`) atomically."""
     entry = {"steps": steps, "wall_time_s": wall_time_s, "finished": finished}
     write_text(run_dir / TRAINING_FILE, json.dumps(entry))
+
+
+class TrainingClock:
+    """Records ``training.json`` for a session: the sessions' time before it plus its own."""
+
+    def __init__(self, run_dir: Path, resumed: bool) -> None:
+        before = read_training_time(run_dir) if resumed else None
+        self.run_dir = run_dir
+        self._spent_before = 0.0 if before is None else before["wall_time_s"]
+        self._started = time.perf_counter()
+
+    def __call__(self, steps: int, finished: bool = False) -> None:
+        """Writes the steps reached and the wall time so far, s (``finished``: the last)."""
+        spent = self._spent_before + time.perf_counter() - self._started
+        record_training_time(self.run_dir, steps, spent, finished)
 
 
 def training_summary(run_dir: Path) -> dict[str, Any] | None:

@@ -145,6 +145,18 @@ def _saved_files(run_dir: Path, which: str) -> tuple[Path, Path, str, str]:
     )
 
 
+def saved_run(run_dir: Path) -> RunConfig:
+    """The config of the run in ``run_dir``.
+
+    Raises:
+        TrainingError: no run there (no ``config.yaml``).
+        DamagedArtefact: a config that cannot be read back.
+    """
+    if not (run_dir / CONFIG_FILE).exists():
+        raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
+    return saved_config(run_dir)
+
+
 def load_policy(
     run_dir: Path, which: str = "best", env_cfg: EnvConfig | None = None
 ) -> LoadedPolicy:
@@ -163,10 +175,7 @@ def load_policy(
         DamagedArtefact: a saved file that is missing or cannot be read back.
     """
     run_dir = Path(run_dir)
-    config_path = run_dir / CONFIG_FILE
-    if not config_path.exists():
-        raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
-    run = saved_config(run_dir)
+    run = saved_run(run_dir)
     agent_path, stats_path, used, note = _saved_files(run_dir, which)
     others = [w for w in ("best", "final", "latest") if w != used]
     remedy = f"evaluate {' or '.join(f'{run_dir}:{w}' for w in others)} instead"

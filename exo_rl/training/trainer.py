@@ -15,7 +15,6 @@ the same folder, lock and session run DAgger instead (:mod:`exo_rl.training.dist
 from __future__ import annotations
 
 import logging
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -24,16 +23,15 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.utils import set_random_seed
 
 from exo_rl.config.run import RunConfig
-from exo_rl.training.agent import TrainResult, check_fits, new_agent
+from exo_rl.training.agent import TrainResult, save_final, session_agent
 from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger, TorchThreads
 from exo_rl.training.distillation import distill_session
 from exo_rl.training.lock import RunLock
 from exo_rl.training.logs import (
     KeptEvaluations,
     SaveBest,
+    TrainingClock,
     drop_partial_line,
-    read_training_time,
-    record_training_time,
     session_logger,
 )
 from exo_rl.training.run_folder import (
@@ -43,15 +41,9 @@ from exo_rl.training.run_folder import (
     PROGRESS_FILE,
     Session,
     begin_session,
-    checkpoint_remedy,
     command_text,
     inspect_for_training,
-    latest_checkpoint,
-    load_agent,
-    load_stats,
     make_run_folder,
-    save_checkpoint,
-    save_pair,
     saved_pair,
 )
 from exo_rl.training.threaded_vec_env import available_cores
@@ -127,15 +119,8 @@ def _train_session(
     eval_venv = normalized(run, vec_env_for(run, 1, t.periodic_eval_seed), training=False)
     torch_threads = torch.get_num_threads()  # TorchThreads changes them per phase
     try:
-        if checkpoint is None:
-            venv = normalized(run, train_venv, training=True)
-            agent = new_agent(run, venv)
-        else:
-            remedy = checkpoint_remedy(run_dir)
-            check_fits(load_agent(checkpoint.agent, None, remedy), run, train_venv)
-            venv = load_stats(checkpoint.stats, train_venv, remedy)
-            venv.training, venv.norm_reward = True, t.normalize_reward
-            agent = load_agent(checkpoint.agent, venv, remedy)
+        agent, venv = session_agent(run, run_dir, checkpoint, train_venv)
+        venv.training, venv.norm_reward = True, t.normalize_reward
         begin_session(run_dir, run, session, command)
         agent.set_logger(session_logger(run_dir / LOGS, resume=checkpoint is not None))
         best, best_stats = saved_pair(run_dir, "best")
@@ -151,14 +136,7 @@ def _train_session(
             deterministic=True,
             verbose=0,
         )
-        before = read_training_time(run_dir) if checkpoint is not None else None
-        spent_before = 0.0 if before is None else before["wall_time_s"]
-        started = time.perf_counter()
-
-        def clock(steps: int, finished: bool = False) -> None:
-            spent = spent_before + time.perf_counter() - started
-            record_training_time(run_dir, steps, spent, finished)
-
+        clock = TrainingClock(run_dir, resumed=checkpoint is not None)
         checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps, clock)
         threads = TorchThreads(t.update_threads or available_cores())
         own = [evaluation, checkpoints, RewardTermLogger(), threads]
@@ -172,12 +150,7 @@ def _train_session(
                 reset_num_timesteps=checkpoint is None,
                 progress_bar=t.progress_bar,
             )
-        latest = latest_checkpoint(run_dir)
-        if latest is None or latest.steps != agent.num_timesteps:
-            save_checkpoint(run_dir / CHECKPOINTS, agent, venv, agent.num_timesteps)
-        final, final_stats = saved_pair(run_dir, "final")
-        if remaining > 0 or not (final.exists() and final_stats.exists()):
-            save_pair(agent, venv, final, final_stats)
+        final = save_final(run_dir, agent, venv, trained=remaining > 0)
         clock(agent.num_timesteps, finished=True)
     finally:
         torch.set_num_threads(torch_threads)
