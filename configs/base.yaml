@@ -204,6 +204,10 @@ train:                              # step counts are environment steps over all
   mirror: true                      # true: every episode shown as if the right leg were the
                                     # impaired one (legs swapped, phase half a cycle on; one
                                     # mapping for both sides); needs observation.fitting
+  init_from: null                   # a run folder to start from (fine-tuning: its networks,
+                                    # noise and observation statistics; it must observe and act
+                                    # as this run does); null: a fresh agent
+  init_model: best                  # with init_from: its best | final agent
   update_threads: null              # torch threads of the gradient phase; null: the cores
                                     # available (collection runs torch on one thread)
   progress_bar: true                # progress bar while training

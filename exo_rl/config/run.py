@@ -168,6 +168,17 @@ class TrainConfig(Section):
         "exo_rl.training.mirror), so that one mapping serves both sides; needs "
         "env.observation.fitting (the side is read from it)",
     )
+    init_from: str | None = Field(
+        None,
+        description="run folder whose saved agent this run starts from (fine-tuning: its "
+        "networks, exploration noise and observation statistics; this run's own env, reward, "
+        "PPO settings and budget after them). It must observe and act as this run does: "
+        "the same env.observation, baselines, residual and mirror keys, ppo.net_arch and "
+        "ppo.activation (relative paths from the current directory); null: a fresh agent",
+    )
+    init_model: Literal["best", "final"] = Field(
+        "best", description="with init_from: which of that run's saved agents to start from"
+    )
     update_threads: Count | None = Field(
         None,
         ge=1,

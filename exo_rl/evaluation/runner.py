@@ -134,6 +134,8 @@ def resolve_policies(run: RunConfig, runs: Sequence[str], baselines: Sequence[st
         residual = f", a residual on {t.residual_base}" if t.residual else ""
         teacher = trained_on.distill.teacher
         method = "PPO" if teacher is None else f"DAgger from {teacher}"
+        if t.init_from is not None:
+            method += f", started from {t.init_from}'s {t.init_model} agent"
         fallback = f"; {loaded.note}" if loaded.note else ""
         notes.append(
             f"{name}: trained by {method} on config '{trained_on.name}', {trained}{residual}"

@@ -3,12 +3,14 @@
 :func:`new_agent` builds the agent ``run.ppo`` describes (PPO training and distillation alike:
 a distilled student is the same network, so evaluation and export read it as they read any
 run); :func:`check_fits` refuses a checkpoint trained with another config;
-:func:`session_agent` gives a session its agent (new, or the checkpoint's) and
+:func:`session_agent` gives a session its agent (new, the checkpoint's, or another run's
+to fine-tune: :func:`started_agent`) and
 :func:`save_final` its last checkpoint and final agent.
 """
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,17 +21,33 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from exo_rl.config.run import RunConfig
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
+    CONFIG_FILE,
     Checkpoint,
     TrainingError,
     checkpoint_remedy,
+    differing_keys,
     latest_checkpoint,
     load_agent,
     load_stats,
     save_checkpoint,
     save_pair,
+    saved_config,
     saved_pair,
 )
 from exo_rl.training.vec_env import normalized
+
+# What an agent started from another run's (train.init_from) must share with that run: how it
+# sees (the observation, the phase and the baselines its residual base is built from) and how
+# its action becomes torque; the spaces and networks are checked on the agent (check_fits).
+INIT_KEYS = (
+    "env.observation",
+    "baselines",
+    "train.residual",
+    "train.residual_base",
+    "train.residual_authority",
+    "train.residual_pd_scale",
+    "train.mirror",
+)
 
 # The torch module of each ppo.activation.
 _ACTIVATIONS: dict[str, type[torch.nn.Module]] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
@@ -74,10 +92,16 @@ def new_agent(run: RunConfig, venv: VecNormalize) -> PPO:
     )
 
 
-def check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
-    """Raises TrainingError unless a checkpoint's agent is the one ``run`` describes.
+def check_fits(
+    agent: PPO,
+    run: RunConfig,
+    venv: VecEnv,
+    whose: str = "the checkpoint's agent",
+    remedy: str = "the run was trained with another config; resume with the run's own config.yaml",
+) -> None:
+    """Raises TrainingError unless a saved agent (``whose``) is the one ``run`` describes.
 
-    The settings a checkpoint fixes (its spaces, from the env; its networks) must be the
+    The settings a saved agent fixes (its spaces, from the env; its networks) must be the
     config's: a config edited since would otherwise be ignored or fail deep inside SB3.
     """
     kwargs = agent.policy_kwargs
@@ -90,10 +114,51 @@ def check_fits(agent: PPO, run: RunConfig, venv: VecEnv) -> None:
     }
     for what, (saved, configured) in found.items():
         if saved != configured:
-            raise TrainingError(
-                f"the checkpoint's agent has {what} {saved}, the config {configured}: the run "
-                "was trained with another config; resume with the run's own config.yaml"
-            )
+            raise TrainingError(f"{whose} has {what} {saved}, the config {configured}: {remedy}")
+
+
+def started_agent(run: RunConfig, venv: VecEnv) -> tuple[PPO, VecNormalize]:
+    """A fresh agent of ``run`` around ``venv`` holding ``train.init_from``'s saved agent.
+
+    The networks (the exploration noise with them) and the observation statistics are that
+    agent's; PPO's settings, its optimiser and the reward's statistics are this run's, new.
+
+    Raises:
+        TrainingError: no run there, or one that observes or acts otherwise (the keys of
+            :data:`INIT_KEYS`, the spaces, the networks), each naming ``train.init_from``.
+    """
+    t = run.train
+    assert t.init_from is not None
+    folder, where = Path(t.init_from), f"train.init_from {t.init_from!r}"
+    if not (folder / CONFIG_FILE).exists():
+        raise TrainingError(f"{where}: not a run folder ({CONFIG_FILE} missing)")
+    source = saved_config(folder)
+    differing = [
+        key
+        for key in differing_keys(source, run)
+        if any(key == k or key.startswith(f"{k}.") for k in INIT_KEYS)
+    ]
+    if differing:
+        raise TrainingError(
+            f"{where}: that run differs from this one in {', '.join(differing[:5])}"
+            f"{' ...' if len(differing) > 5 else ''}; an agent started from another must "
+            f"observe and act as it did (the same {', '.join(INIT_KEYS)})"
+        )
+    agent_path, stats_path = saved_pair(folder, t.init_model)
+    remedy = f"give {where} a run with its {t.init_model} agent, or another train.init_model"
+    source_agent = load_agent(agent_path, None, remedy)
+    check_fits(
+        source_agent,
+        run,
+        venv,
+        whose=f"{where}'s {t.init_model} agent",
+        remedy="an agent started from another keeps its spaces and networks",
+    )
+    stats = normalized(run, venv, training=True)
+    stats.obs_rms = copy.deepcopy(load_stats(stats_path, venv, remedy).obs_rms)
+    agent = new_agent(run, stats)
+    agent.policy.load_state_dict(source_agent.policy.state_dict())
+    return agent, stats
 
 
 def session_agent(
@@ -101,9 +166,12 @@ def session_agent(
 ) -> tuple[PPO, VecNormalize]:
     """A session's agent and its statistics around ``venv``: new, or the checkpoint's.
 
+    A first session with ``train.init_from`` starts from that run's (:func:`started_agent`).
     The statistics' ``training`` and ``norm_reward`` are the caller's to set.
     """
     if checkpoint is None:
+        if run.train.init_from is not None:
+            return started_agent(run, venv)
         stats = normalized(run, venv, training=True)
         return new_agent(run, stats), stats
     remedy = checkpoint_remedy(run_dir)

@@ -310,7 +310,7 @@ def inspect_for_training(run_dir: Path, run: RunConfig, resume: bool) -> Session
         if has_work:
             raise TrainingError(f"{run_dir} already holds a run; use --resume or another --out")
         return Session(None, takes_over=True)
-    differing = _differing_keys(saved_config(run_dir), run)
+    differing = differing_keys(saved_config(run_dir), run)
     if differing:
         raise TrainingError(
             f"{run_dir}: the config differs from the run's {CONFIG_FILE} in "
@@ -361,7 +361,7 @@ def _saved_overrides(path: Path) -> tuple[str, ...]:
     return saved_overrides(data)
 
 
-def _differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
+def differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
     """The dotted keys whose values differ between two configs.
 
     :data:`~exo_rl.config.run.EXECUTION_KEYS` are left out: they say how a session runs, not

@@ -1,0 +1,108 @@
+"""A run started from another run's agent (train.init_from): what it takes, what it refuses."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from exo_rl.config.loader import load_run_config
+from exo_rl.evaluation.runner import resolve_policies
+from exo_rl.training.agent import session_agent
+from exo_rl.training.run_folder import TrainingError, load_agent, load_stats, saved_pair
+from exo_rl.training.trainer import train
+from exo_rl.training.vec_env import vec_env_for
+
+ROOT = Path(__file__).resolve().parents[2]
+SMOKE = ROOT / "configs" / "smoke.yaml"
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A smoke run trained for 1,024 steps (its best and final agents saved)."""
+    run = load_run_config(SMOKE, ["train.total_timesteps=1024", "train.eval_every_steps=512"])
+    return train(run, tmp_path_factory.mktemp("runs") / "source", argv=["test"]).run_dir
+
+
+def _started(source: Path, *more: str):
+    run = load_run_config(SMOKE, [f"train.init_from={source}", *more])
+    venv = vec_env_for(run, run.train.n_envs, run.train.seed)
+    return run, venv
+
+
+def test_a_started_agent_holds_the_other_runs_networks_and_statistics_and_its_own_ppo(source):
+    # another reward, learning rate and wearer: what fine-tuning changes
+    run, venv = _started(
+        source,
+        "train.init_model=final",
+        "env.reward.tracking_sigma_deg=3.0",
+        "ppo.learning_rate=1e-4",
+        "env.wearer.mass_kg=[60.0, 60.0]",
+    )
+    try:
+        agent, stats = session_agent(run, source, None, venv)
+        agent_path, stats_path = saved_pair(source, "final")
+        saved = load_agent(agent_path, None, "")
+        saved_stats = load_stats(stats_path, venv, "")
+        mine, theirs = agent.policy.state_dict(), saved.policy.state_dict()
+        assert mine.keys() == theirs.keys()
+        for key in mine:
+            torch.testing.assert_close(mine[key], theirs[key], rtol=0, atol=0)
+        np.testing.assert_array_equal(stats.obs_rms.mean, saved_stats.obs_rms.mean)
+        np.testing.assert_array_equal(stats.obs_rms.var, saved_stats.obs_rms.var)
+        assert stats.obs_rms is not saved_stats.obs_rms  # a copy: this run updates its own
+        assert stats.ret_rms.count < 1.0 < saved_stats.ret_rms.count  # the reward's: new
+        assert agent.learning_rate == pytest.approx(1e-4)
+        assert agent.num_timesteps == 0
+        # the same actions on the same normalised observations
+        obs = stats.normalize_obs(venv.reset())
+        np.testing.assert_array_equal(
+            agent.predict(obs, deterministic=True)[0], saved.predict(obs, deterministic=True)[0]
+        )
+    finally:
+        venv.close()
+
+
+def test_a_fine_tuned_run_trains_its_own_budget_and_its_report_says_where_it_started(
+    source, tmp_path
+):
+    run = load_run_config(SMOKE, [f"train.init_from={source}", "train.total_timesteps=512"])
+    result = train(run, tmp_path / "tuned", argv=["test"])
+    assert result.steps == 512
+    (note,) = resolve_policies(run, [str(result.run_dir)], []).notes
+    assert f"trained by PPO, started from {source}'s best agent" in note
+
+
+@pytest.mark.parametrize(
+    ("override", "named"),
+    [
+        ("env.observation.lookahead_s=[0.05]", "env.observation.lookahead_s"),
+        ("train.residual_base=phase_profile", "train.residual_base"),
+        ("baselines.pd.hip_kp_nm_per_rad=100.0", "baselines.pd.hip_kp_nm_per_rad"),
+        ("train.mirror=false", "train.mirror"),
+    ],
+)
+def test_a_run_that_would_see_or_act_otherwise_is_refused_naming_the_key(source, override, named):
+    run, venv = _started(source, override)
+    try:
+        with pytest.raises(TrainingError, match=rf"train.init_from .*{named}"):
+            session_agent(run, source, None, venv)
+    finally:
+        venv.close()
+
+
+def test_other_networks_or_no_run_there_are_refused_naming_train_init_from(source, tmp_path):
+    run, venv = _started(source, "ppo.net_arch=[32, 32]")
+    try:
+        with pytest.raises(TrainingError, match=r"train.init_from .*ppo.net_arch \[128, 128\]"):
+            session_agent(run, source, None, venv)
+    finally:
+        venv.close()
+    run, venv = _started(tmp_path)
+    try:
+        with pytest.raises(TrainingError, match=r"train.init_from .*not a run folder"):
+            session_agent(run, source, None, venv)
+    finally:
+        venv.close()
