@@ -17,6 +17,6 @@ train:
   total_timesteps: 2_000_000        # env steps of DAgger, over all envs
 
 distill:
-  teacher: policies/privileged_actuator
-  teacher_model: best
+  teacher: policies/teacher         # the privileged teacher sharpened (configs/teacher.yaml)
+  teacher_model: final
   mixing_steps: 200_000             # the teacher drives at first, the student after these

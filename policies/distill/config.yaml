@@ -142,8 +142,10 @@ train:
   residual_authority: 1.0
   residual_pd_scale: 1.0
   mirror: true
+  init_from: null
+  init_model: best
   update_threads: null
-  progress_bar: true
+  progress_bar: false
 baselines:
   lagrange:
     equations: corrected
@@ -182,8 +184,8 @@ sizing:
   samples_per_cycle: 500
   workers: 2
 distill:
-  teacher: policies/privileged_actuator
-  teacher_model: best
+  teacher: policies/teacher
+  teacher_model: final
   mixing_steps: 200000
   rollout_steps: 64
   updates_per_rollout: 32

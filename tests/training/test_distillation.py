@@ -173,7 +173,7 @@ def test_only_a_student_on_the_devices_view_is_distilled(tmp_path):
 
 def test_the_shipped_teacher_teaches_the_shipped_config():
     run = load_run_config(ROOT / "configs" / "distill.yaml")
-    assert run.distill.teacher == "policies/privileged_actuator"
+    assert run.distill.teacher == "policies/teacher"
     shipped = ROOT / run.distill.teacher
     if not (shipped / "config.yaml").is_file():
         pytest.skip(f"{shipped} is not shipped")

@@ -18,6 +18,7 @@ SHIPPED = [
     ("sensors", "centre_right"),  # the device's view: its own config's sensors and actuator
     ("sensors", "overground"),
     ("privileged_actuator", "fast_stride"),  # the device's actuator, the simulator's view
+    ("teacher", "overground"),  # the teacher sharpened (train.init_from; its final agent)
     ("distill", "fast_stride"),  # its student on the device's view (DAgger)
 ]
 
@@ -39,7 +40,9 @@ def test_the_shipped_policy_reproduces_its_report(policy, condition, tmp_path):
     assert done.returncode == 0, done.stderr
     shipped = json.loads((shipped_dir / "heldout" / "metrics.json").read_text())
     again = json.loads((out / "metrics.json").read_text())
-    name = f"PPO {policy}"
+    # a folder shipped with its final agent only is named so ("PPO teacher (final)")
+    final_only = not (shipped_dir / "best_model.zip").is_file()
+    name = f"PPO {policy}{' (final)' if final_only else ''}"
     want = shipped["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
     got = again["conditions"][condition]["policies"][name]["tracking_rmse_deg"]
     for role in ("impaired", "healthy"):
