@@ -38,9 +38,13 @@ from exo_rl.training.vec_env import normalized
 
 # What an agent started from another run's (train.init_from) must share with that run: how it
 # sees (the observation, the phase and the baselines its residual base is built from) and how
-# its action becomes torque; the spaces and networks are checked on the agent (check_fits).
+# its action becomes torque (the motors, their scale, the residual); the spaces and networks
+# are checked on the agent (check_fits).
 INIT_KEYS = (
     "env.observation",
+    "env.exo.actuated",
+    "env.exo.hip_peak_torque_nm",
+    "env.exo.knee_peak_torque_nm",
     "baselines",
     "train.residual",
     "train.residual_base",

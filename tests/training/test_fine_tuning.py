@@ -82,6 +82,7 @@ def test_a_fine_tuned_run_trains_its_own_budget_and_its_report_says_where_it_sta
         ("train.residual_base=phase_profile", "train.residual_base"),
         ("baselines.pd.hip_kp_nm_per_rad=100.0", "baselines.pd.hip_kp_nm_per_rad"),
         ("train.mirror=false", "train.mirror"),
+        ("env.exo.knee_peak_torque_nm=50.0", "env.exo.knee_peak_torque_nm"),
     ],
 )
 def test_a_run_that_would_see_or_act_otherwise_is_refused_naming_the_key(source, override, named):
