@@ -1,8 +1,10 @@
 # The device's view taught: sensors.yaml's student (the same observation without its history,
 # the same actuator draws, residual base and network), its policy fitted by DAgger to the
-# commands of the privileged teacher on the same actuator (configs/privileged_actuator.yaml,
-# shipped in policies/privileged_actuator) at the states the student visits, instead of
-# trained by PPO (exo_rl/training/distillation.py).
+# commands of the privileged teacher on the same actuator (configs/teacher.yaml, shipped in
+# policies/teacher: configs/privileged_actuator.yaml trained on at σ = 1 deg) at the states the
+# student visits, instead of trained by PPO (exo_rl/training/distillation.py). The first
+# teacher's student: --set distill.teacher=policies/privileged_actuator
+# --set distill.teacher_model=best (README, "The device's view").
 #   python train.py --config configs/distill.yaml --out runs/distill
 extends: sensors.yaml
 name: distill
@@ -11,7 +13,7 @@ env:
   observation:
     history_steps: 0                # no history: with two steps of it the student tracked
                                     # no better and fell twice in the suite against once
-                                    # (README, "The device's view")
+                                    # (the first teacher's; README, "The device's view")
 
 train:
   total_timesteps: 2_000_000        # env steps of DAgger, over all envs
