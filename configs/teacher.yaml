@@ -3,7 +3,7 @@
 # its best agent with the tracking kernel of the simulator's generalist (σ = 1 deg, base.yaml)
 # in place of the sensor policy's 3 deg. The sensor config widened σ because PPO on the
 # device's view found no slope at 1 deg from the profile's 3 / 7 deg; this agent starts at
-# about 1 deg, where σ = 1 has slope and σ = 3 little (exp(-(1/3)²) = 0.89).
+# 1-2 deg, where σ = 1 has slope and σ = 3 little (exp(-(1/3)²) = 0.89).
 #   python train.py --config configs/teacher.yaml --out runs/teacher
 extends: privileged_actuator.yaml
 name: teacher

@@ -7,7 +7,8 @@ conditions within ``--within``, and the sums.
 
 With ``--goal``, each condition is also judged on issue 17's goal for the second policy: within
 ``--within`` of the first at both joints, at most ``--below`` x the best baseline of the second
-file, or of ``--baselines-from`` (every policy not named "PPO ..."; the same suite and seeds),
+file, or of ``--baselines-from`` (every policy not named "PPO ..." that a device could run, as
+the suite report's best baseline; the same suite and seeds),
 that finished all its episodes, joint by joint (where
 none did: below every baseline's RMSE at both joints), no failed episode and 0.0 % of the time
 over the design limits.
@@ -23,6 +24,8 @@ import json
 import sys
 from pathlib import Path
 from typing import Any
+
+from exo_rl.config.baselines import PRIVILEGED_BASELINES
 
 
 def _policy(metrics: dict[str, Any], condition: str, name: str, path: str) -> dict[str, Any]:
@@ -43,7 +46,11 @@ def _goal(
     condition: dict[str, Any], policy: dict[str, Any], ratio: dict[str, float], args: Any
 ) -> tuple[bool, str]:
     """Whether ``policy`` meets the goal in ``condition`` (module docstring), and the reason."""
-    baselines = [p for n, p in condition["policies"].items() if not n.startswith("PPO")]
+    baselines = [
+        p
+        for n, p in condition["policies"].items()
+        if not n.startswith("PPO") and n not in PRIVILEGED_BASELINES
+    ]
     if not baselines:
         sys.exit(f"{args.baselines_from or args.b}: a condition has no baseline to judge against")
     rmse = _rmse(policy)
@@ -63,7 +70,7 @@ def _goal(
     if policy["failed_episodes"]:
         return False, f"{policy['failed_episodes']} failed; {against}"
     if policy["over_limit_percent"] > 0.0:
-        return False, f"{policy['over_limit_percent']:.2f} % over the limits; {against}"
+        return False, f"{policy['over_limit_percent']:.2g} % over the limits; {against}"
     return True, against
 
 
@@ -84,6 +91,9 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     a, b = (json.loads(Path(p).read_text()) for p in (args.a, args.b))
     judges = b if args.baselines_from is None else json.loads(Path(args.baselines_from).read_text())
+    for other, path in ((b, args.b), (judges, args.baselines_from)):
+        if path is not None and other.get("seeds") != a.get("seeds"):
+            sys.exit(f"{path}: seeds {other.get('seeds')} differ from {args.a}'s {a.get('seeds')}")
     common = [c for c in a["conditions"] if c in b["conditions"]]
     if not common:
         sys.exit(f"{args.a} and {args.b} share no condition")

@@ -25,6 +25,7 @@ from exo_rl.training.run_folder import (
     Checkpoint,
     TrainingError,
     checkpoint_remedy,
+    config_values,
     differing_keys,
     latest_checkpoint,
     load_agent,
@@ -38,8 +39,9 @@ from exo_rl.training.vec_env import normalized
 
 # What an agent started from another run's (train.init_from) must share with that run: how it
 # sees (the observation, the phase and the baselines its residual base is built from) and how
-# its action becomes torque (the motors, their scale, the residual); the spaces and networks
-# are checked on the agent (check_fits).
+# its action becomes torque (the motors, their scale, the residual, how long it is held); the
+# spaces and networks are checked on the agent (check_fits). Stricter than needed at places
+# (a sensor's noise, a baseline the residual does not use), never looser.
 INIT_KEYS = (
     "env.observation",
     "env.exo.actuated",
@@ -51,6 +53,8 @@ INIT_KEYS = (
     "train.residual_authority",
     "train.residual_pd_scale",
     "train.mirror",
+    "train.normalize_observation",
+    "env.sim.control_dt_s",
 )
 
 # The torch module of each ppo.activation.
@@ -135,7 +139,9 @@ def started_agent(run: RunConfig, venv: VecEnv) -> tuple[PPO, VecNormalize]:
     assert t.init_from is not None
     folder, where = Path(t.init_from), f"train.init_from {t.init_from!r}"
     if not (folder / CONFIG_FILE).exists():
-        raise TrainingError(f"{where}: not a run folder ({CONFIG_FILE} missing)")
+        raise TrainingError(
+            f"{where}: {folder.resolve()} is not a run folder ({CONFIG_FILE} missing)"
+        )
     source = saved_config(folder)
     differing = [
         key
@@ -143,12 +149,22 @@ def started_agent(run: RunConfig, venv: VecEnv) -> tuple[PPO, VecNormalize]:
         if any(key == k or key.startswith(f"{k}.") for k in INIT_KEYS)
     ]
     if differing:
+        theirs, mine = config_values(source), config_values(run)
+        shown = "; ".join(
+            f"{k} {theirs.get(k)!r} there, {mine.get(k)!r} here" for k in differing[:5]
+        )
         raise TrainingError(
-            f"{where}: that run differs from this one in {', '.join(differing[:5])}"
+            f"{where} ({folder.resolve()}): that run differs from this one in {shown}"
             f"{' ...' if len(differing) > 5 else ''}; an agent started from another must "
             f"observe and act as it did (the same {', '.join(INIT_KEYS)})"
         )
     agent_path, stats_path = saved_pair(folder, t.init_model)
+    if not agent_path.exists():
+        saved = [w for w in ("best", "final") if saved_pair(folder, w)[0].exists()]
+        raise TrainingError(
+            f"{where}: no {t.init_model} agent there ({agent_path.name} missing); "
+            + (f"set train.init_model: {saved[0]}" if saved else "that run saved no agent yet")
+        )
     remedy = f"give {where} a run with its {t.init_model} agent, or another train.init_model"
     source_agent = load_agent(agent_path, None, remedy)
     check_fits(

@@ -361,12 +361,8 @@ def _saved_overrides(path: Path) -> tuple[str, ...]:
     return saved_overrides(data)
 
 
-def differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
-    """The dotted keys whose values differ between two configs.
-
-    :data:`~exo_rl.config.run.EXECUTION_KEYS` are left out: they say how a session runs, not
-    what it trains.
-    """
+def config_values(run: RunConfig) -> dict[str, Any]:
+    """A config's values by dotted key (``train.seed``: 0, ...)."""
 
     def leaves(data: Any, at: str) -> dict[str, Any]:
         if isinstance(data, dict):
@@ -376,7 +372,16 @@ def differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
             return out
         return {at: data}
 
-    left, right = leaves(a.model_dump(), ""), leaves(b.model_dump(), "")
+    return leaves(run.model_dump(), "")
+
+
+def differing_keys(a: RunConfig, b: RunConfig) -> list[str]:
+    """The dotted keys whose values differ between two configs.
+
+    :data:`~exo_rl.config.run.EXECUTION_KEYS` are left out: they say how a session runs, not
+    what it trains.
+    """
+    left, right = config_values(a), config_values(b)
     return [key for key in left if left[key] != right.get(key) and key not in EXECUTION_KEYS]
 
 

@@ -88,7 +88,7 @@ def test_the_goal_is_judged_against_the_best_complete_baseline_or_all_of_them(tm
     assert "not met: not below every baseline" in rows["d"]
     assert "not met: not within 1.3 x" in rows["e"]
     assert "not met: 1 failed" in rows["f"]
-    assert "not met: 0.10 % over the limits" in rows["g"]
+    assert "not met: 0.1 % over the limits" in rows["g"]
     assert "The goal met in 2 of 7 conditions: a, c." in done.stdout
     # the student's own suite without baselines, judged by another run of the same suite's
     alone = tmp_path / "alone.json"
@@ -104,3 +104,9 @@ def test_the_goal_is_judged_against_the_best_complete_baseline_or_all_of_them(tm
     assert "The goal met in 2 of 7 conditions: a, c." in judged.stdout
     unjudged = subprocess.run(args, capture_output=True, text=True)
     assert unjudged.returncode != 0 and "no baseline to judge against" in unjudged.stderr
+    other_seeds = tmp_path / "other.json"
+    other_seeds.write_text(json.dumps({"seeds": [7], "conditions": {}}))
+    mismatched = subprocess.run(
+        [*args, "--baselines-from", str(other_seeds)], capture_output=True, text=True
+    )
+    assert mismatched.returncode != 0 and "differ from" in mismatched.stderr

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -82,7 +83,9 @@ def test_a_fine_tuned_run_trains_its_own_budget_and_its_report_says_where_it_sta
         ("train.residual_base=phase_profile", "train.residual_base"),
         ("baselines.pd.hip_kp_nm_per_rad=100.0", "baselines.pd.hip_kp_nm_per_rad"),
         ("train.mirror=false", "train.mirror"),
-        ("env.exo.knee_peak_torque_nm=50.0", "env.exo.knee_peak_torque_nm"),
+        ("env.exo.knee_peak_torque_nm=50.0", "env.exo.knee_peak_torque_nm 40.0 there, 50.0"),
+        ("train.normalize_observation=false", "train.normalize_observation True there, False"),
+        ("env.sim.control_dt_s=0.01", "env.sim.control_dt_s"),
     ],
 )
 def test_a_run_that_would_see_or_act_otherwise_is_refused_naming_the_key(source, override, named):
@@ -107,3 +110,31 @@ def test_other_networks_or_no_run_there_are_refused_naming_train_init_from(sourc
             session_agent(run, source, None, venv)
     finally:
         venv.close()
+
+
+def test_a_missing_agent_is_refused_naming_the_one_saved(source, tmp_path):
+    only_final = tmp_path / "only_final"
+    shutil.copytree(source, only_final)
+    for path in saved_pair(only_final, "best"):
+        path.unlink()
+    run, venv = _started(only_final)  # init_model: best
+    try:
+        with pytest.raises(TrainingError, match=r"no best agent there .*train.init_model: final"):
+            session_agent(run, only_final, None, venv)
+    finally:
+        venv.close()
+
+
+def test_a_fine_tuned_run_resumes_from_its_own_checkpoint_not_the_source(source, tmp_path):
+    overrides = [f"train.init_from={source}", "train.checkpoint_every_steps=512"]
+    first = load_run_config(SMOKE, [*overrides, "train.total_timesteps=512"])
+    out = train(first, tmp_path / "tuned", argv=["test"]).run_dir
+    run = load_run_config(SMOKE, [*overrides, "train.total_timesteps=512"])
+    # the source gone: a resume needs nothing of it
+    moved = tmp_path / "moved"
+    shutil.move(str(source), moved)
+    try:
+        resumed = train(run, out, resume=True, argv=["test"])
+        assert resumed.steps == 512 and resumed.session_steps == 0
+    finally:
+        shutil.move(str(moved), source)
