@@ -173,9 +173,10 @@ class TrainConfig(Section):
         description="run folder whose saved agent this run starts from (fine-tuning: its "
         "networks, exploration noise and observation statistics; this run's own env, reward, "
         "PPO settings and budget after them). It must observe and act as this run does: "
-        "the same env.observation, motors and their peak torques, baselines, residual and "
-        "mirror keys, ppo.net_arch and "
-        "ppo.activation (relative paths from the current directory); null: a fresh agent",
+        "the same env.observation, motors and their peak torques, control step, baselines, "
+        "residual and mirror keys, observation normalisation, ppo.net_arch and ppo.activation "
+        "(exo_rl.training.agent.INIT_KEYS; relative paths from the current directory); null: a "
+        "fresh agent",
     )
     init_model: Literal["best", "final"] = Field(
         "best", description="with init_from: which of that run's saved agents to start from"

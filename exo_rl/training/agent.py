@@ -21,7 +21,6 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from exo_rl.config.run import RunConfig
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
-    CONFIG_FILE,
     Checkpoint,
     TrainingError,
     checkpoint_remedy,
@@ -32,8 +31,8 @@ from exo_rl.training.run_folder import (
     load_stats,
     save_checkpoint,
     save_pair,
-    saved_config,
     saved_pair,
+    saved_run,
 )
 from exo_rl.training.vec_env import normalized
 
@@ -138,11 +137,10 @@ def started_agent(run: RunConfig, venv: VecEnv) -> tuple[PPO, VecNormalize]:
     t = run.train
     assert t.init_from is not None
     folder, where = Path(t.init_from), f"train.init_from {t.init_from!r}"
-    if not (folder / CONFIG_FILE).exists():
-        raise TrainingError(
-            f"{where}: {folder.resolve()} is not a run folder ({CONFIG_FILE} missing)"
-        )
-    source = saved_config(folder)
+    try:
+        source = saved_run(folder.resolve())
+    except TrainingError as error:
+        raise TrainingError(f"{where}: {error}") from None
     differing = [
         key
         for key in differing_keys(source, run)

@@ -40,7 +40,7 @@ from exo_rl.config.run import RunConfig
 from exo_rl.training.agent import TrainResult, save_final, session_agent
 from exo_rl.training.logs import TrainingClock, read_evaluations, session_logger
 from exo_rl.training.mirror import Mirror
-from exo_rl.training.policy import TrainedPolicy, load_policy, saved_run
+from exo_rl.training.policy import TrainedPolicy, load_policy
 from exo_rl.training.residual import residual_base_for
 from exo_rl.training.run_folder import (
     CHECKPOINTS,
@@ -54,6 +54,7 @@ from exo_rl.training.run_folder import (
     save_checkpoint,
     save_pair,
     saved_pair,
+    saved_run,
 )
 from exo_rl.training.vec_env import vec_env_for
 

@@ -18,14 +18,13 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.training.mirror import Mirror
 from exo_rl.training.residual import feedforward_for, with_feedforward
 from exo_rl.training.run_folder import (
-    CONFIG_FILE,
     DamagedArtefact,
     TrainingError,
     latest_checkpoint,
     load_agent,
     load_stats,
-    saved_config,
     saved_pair,
+    saved_run,
 )
 
 
@@ -143,18 +142,6 @@ def _saved_files(run_dir: Path, which: str) -> tuple[Path, Path, str, str]:
         f"({' or '.join(f'{n}_model.zip' for n in names)}); training has not finished: "
         f"evaluate {run_dir}:latest for its newest checkpoint"
     )
-
-
-def saved_run(run_dir: Path) -> RunConfig:
-    """The config of the run in ``run_dir``.
-
-    Raises:
-        TrainingError: no run there (no ``config.yaml``).
-        DamagedArtefact: a config that cannot be read back.
-    """
-    if not (run_dir / CONFIG_FILE).exists():
-        raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
-    return saved_config(run_dir)
 
 
 def load_policy(

@@ -327,6 +327,18 @@ def inspect_for_training(run_dir: Path, run: RunConfig, resume: bool) -> Session
     return Session(checkpoint, takes_over=checkpoint is None)
 
 
+def saved_run(run_dir: Path) -> RunConfig:
+    """The config of the run in ``run_dir``.
+
+    Raises:
+        TrainingError: no run there (no ``config.yaml``).
+        DamagedArtefact: a config that cannot be read back.
+    """
+    if not (run_dir / CONFIG_FILE).exists():
+        raise TrainingError(f"{run_dir}: not a run folder ({CONFIG_FILE} missing)")
+    return saved_config(run_dir)
+
+
 def saved_config(run_dir: Path) -> RunConfig:
     """The config a run folder was trained with (``config.yaml``).
 

@@ -33,6 +33,16 @@ def _started(source: Path, *more: str):
     return run, venv
 
 
+def _refused(source: Path, match: str, *more: str) -> None:
+    """A first session started from ``source`` (with ``more``) raises TrainingError ``match``."""
+    run, venv = _started(source, *more)
+    try:
+        with pytest.raises(TrainingError, match=match):
+            session_agent(run, source, None, venv)
+    finally:
+        venv.close()
+
+
 def test_a_started_agent_holds_the_other_runs_networks_and_statistics_and_its_own_ppo(source):
     # another reward, learning rate and wearer: what fine-tuning changes
     run, venv = _started(
@@ -89,27 +99,12 @@ def test_a_fine_tuned_run_trains_its_own_budget_and_its_report_says_where_it_sta
     ],
 )
 def test_a_run_that_would_see_or_act_otherwise_is_refused_naming_the_key(source, override, named):
-    run, venv = _started(source, override)
-    try:
-        with pytest.raises(TrainingError, match=rf"train.init_from .*{named}"):
-            session_agent(run, source, None, venv)
-    finally:
-        venv.close()
+    _refused(source, rf"train.init_from .*{named}", override)
 
 
 def test_other_networks_or_no_run_there_are_refused_naming_train_init_from(source, tmp_path):
-    run, venv = _started(source, "ppo.net_arch=[32, 32]")
-    try:
-        with pytest.raises(TrainingError, match=r"train.init_from .*ppo.net_arch \[128, 128\]"):
-            session_agent(run, source, None, venv)
-    finally:
-        venv.close()
-    run, venv = _started(tmp_path)
-    try:
-        with pytest.raises(TrainingError, match=r"train.init_from .*not a run folder"):
-            session_agent(run, source, None, venv)
-    finally:
-        venv.close()
+    _refused(source, r"train.init_from .*ppo.net_arch \[128, 128\]", "ppo.net_arch=[32, 32]")
+    _refused(tmp_path, r"train.init_from .*not a run folder")
 
 
 def test_a_missing_agent_is_refused_naming_the_one_saved(source, tmp_path):
@@ -117,12 +112,7 @@ def test_a_missing_agent_is_refused_naming_the_one_saved(source, tmp_path):
     shutil.copytree(source, only_final)
     for path in saved_pair(only_final, "best"):
         path.unlink()
-    run, venv = _started(only_final)  # init_model: best
-    try:
-        with pytest.raises(TrainingError, match=r"no best agent there .*train.init_model: final"):
-            session_agent(run, only_final, None, venv)
-    finally:
-        venv.close()
+    _refused(only_final, r"no best agent there .*train.init_model: final")  # init_model: best
 
 
 def test_a_fine_tuned_run_resumes_from_its_own_checkpoint_not_the_source(source, tmp_path):
