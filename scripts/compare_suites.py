@@ -13,6 +13,12 @@ that finished all its episodes, joint by joint (where
 none did: below every baseline's RMSE at both joints), no failed episode and 0.0 % of the time
 over the design limits.
 
+Where both suites hold each episode's RMSE (suites written since they do), each ratio comes
+with its 95 % paired bootstrap interval over the episodes (the same seeds:
+``exo_rl.evaluation.intervals.ratio_interval``), and the summary counts the conditions within
+``--within`` at both joints with that confidence (the upper bounds) and beyond it (a lower
+bound above): the rest are not decided by these episodes.
+
     python scripts/compare_suites.py A/metrics.json "PPO generalist" B/metrics.json \
         "PPO sensors" [--within 1.3] [--goal [--below 0.7] [--baselines-from C/metrics.json]]
 """
@@ -21,11 +27,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from exo_rl.config.baselines import PRIVILEGED_BASELINES
+from exo_rl.evaluation.intervals import ratio_interval
 
 
 def _policy(metrics: dict[str, Any], condition: str, name: str, path: str) -> dict[str, Any]:
@@ -40,6 +48,26 @@ JOINTS = ("hip", "knee")
 
 def _rmse(policy: dict[str, Any]) -> dict[str, float]:
     return {j: float(policy["tracking_rmse_deg"]["impaired"][j]) for j in JOINTS}
+
+
+def _intervals(a: dict[str, Any], b: dict[str, Any]) -> dict[str, tuple[float, float]] | None:
+    """Per joint, the (low, high) interval of b's ratio to a over their episodes, or None."""
+    key = "episode_tracking_rmse_deg"
+    if key not in a or key not in b:
+        return None
+    out = {}
+    for j in JOINTS:
+        ea, eb = a[key]["impaired"][j], b[key]["impaired"][j]
+        values = [[math.nan if v is None else float(v) for v in e] for e in (ea, eb)]
+        _, low, high = ratio_interval(values[1], values[0])
+        out[j] = (low, high)
+    return out
+
+
+def _interval_text(intervals: dict[str, tuple[float, float]] | None) -> str:
+    if intervals is None:
+        return "–"
+    return " / ".join(f"{lo:.2f}-{hi:.2f}" for lo, hi in intervals.values())
 
 
 def _goal(
@@ -100,10 +128,11 @@ def main(argv: list[str] | None = None) -> None:
     goal = " goal |" if args.goal else ""
     print(
         f"| condition | {args.a_policy} hip / knee (deg) | {args.b_policy} hip / knee (deg) "
-        f"| ratio hip / knee | failed episodes |{goal}"
+        f"| ratio hip / knee | failed episodes | ratio's 95 % interval hip / knee |{goal}"
     )
-    print("|---|---|---|---|---|" + ("---|" if args.goal else ""))
+    print("|---|---|---|---|---|---|" + ("---|" if args.goal else ""))
     worst, within, failed, met = 0.0, 0, [0, 0], []
+    sure_within, sure_beyond, judged = 0, 0, 0
     for condition in common:
         pa = _policy(a, condition, args.a_policy, args.a)
         pb = _policy(b, condition, args.b_policy, args.b)
@@ -113,6 +142,11 @@ def main(argv: list[str] | None = None) -> None:
         within += all(r <= args.within for r in ratio.values())
         failed[0] += pa["failed_episodes"]
         failed[1] += pb["failed_episodes"]
+        intervals = _intervals(pa, pb)
+        if intervals is not None:
+            judged += 1
+            sure_within += all(hi <= args.within for _, hi in intervals.values())
+            sure_beyond += any(lo > args.within for lo, _ in intervals.values())
         verdict = ""
         if args.goal:
             if condition not in judges["conditions"]:
@@ -123,13 +157,21 @@ def main(argv: list[str] | None = None) -> None:
         print(
             f"| {condition} | {ra['hip']:.2f} / {ra['knee']:.2f} | {rb['hip']:.2f} / "
             f"{rb['knee']:.2f} | {ratio['hip']:.2f} / {ratio['knee']:.2f} | "
-            f"{pa['failed_episodes']} / {pb['failed_episodes']} of {pb['episodes']} |{verdict}"
+            f"{pa['failed_episodes']} / {pb['failed_episodes']} of {pb['episodes']} | "
+            f"{_interval_text(intervals)} |{verdict}"
         )
     print(
         f"\nWorst ratio {worst:.2f}; {within} of {len(common)} conditions within "
         f"{args.within} x at both joints; failed episodes {failed[0]} ({args.a_policy}) and "
         f"{failed[1]} ({args.b_policy})."
     )
+    if judged:
+        print(
+            f"With 95 % confidence (the paired bootstrap over the episodes, in {judged} "
+            f"conditions): within {args.within} x at both joints in {sure_within}, beyond it at "
+            f"a joint in {sure_beyond}; the other {judged - sure_within - sure_beyond} are not "
+            "decided by these episodes."
+        )
     if args.goal:
         print(f"The goal met in {len(met)} of {len(common)} conditions: {', '.join(met)}.")
 

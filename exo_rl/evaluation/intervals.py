@@ -1,21 +1,27 @@
-"""Confidence intervals of means over training seeds (Student's t; pure numpy and scipy).
+"""Confidence intervals of means over training seeds, and of ratios over paired episodes.
 
 A trained policy's number is a draw over its training seed: its headline is the mean over
-several seeds with the 95 % interval of that mean; a difference between two policies comes
-with the interval of the difference (Welch's, the two policies' seeds independent). A
-baseline without a seed (an analytic controller: the same on every run) has no spread: its
-difference to a policy takes the policy's interval.
+several seeds with the 95 % interval of that mean (Student's t); a difference between two
+policies comes with the interval of the difference (Welch's, the two policies' seeds
+independent). A baseline without a seed (an analytic controller: the same on every run) has
+no spread: its difference to a policy takes the policy's interval.
+
+A ratio of two policies' mean RMSE over the same evaluation seeds (the same wearers, episode
+by episode) comes with a paired bootstrap interval (:func:`ratio_interval`: scipy's BCa over
+the episodes, resampled in pairs): a mean over a few episodes is often set by one stumble.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 from scipy import stats
 
 CONFIDENCE = 0.95
+RESAMPLES = 10_000  # bootstrap resamples of a ratio's interval
 
 
 def mean_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> tuple[float, float]:
@@ -56,3 +62,46 @@ def difference_interval(
     dof = (va + vb) ** 2 / sum(terms)
     t = float(stats.t.ppf(0.5 + confidence / 2.0, dof))
     return diff, t * math.sqrt(va + vb)
+
+
+def _ratio_of_means(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    return np.asarray(a.mean(axis=axis) / b.mean(axis=axis))
+
+
+def ratio_interval(
+    a: Sequence[float], b: Sequence[float], confidence: float = CONFIDENCE, seed: int = 0
+) -> tuple[float, float, float]:
+    """(mean(a) / mean(b), low, high): the ratio and its paired bootstrap interval.
+
+    ``a[i]`` and ``b[i]`` are one episode's values under two policies (the same seed); pairs
+    where either is not finite are left out. The interval is scipy's BCa over
+    :data:`RESAMPLES` resamples of the pairs, from ``seed`` (reproducible). NaN bounds with
+    fewer than two pairs or where BCa cannot be computed; the ratio itself at both bounds
+    when every pair has that ratio.
+    """
+    x, y = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if x.shape != y.shape:
+        raise ValueError(f"ratio_interval: {x.size} values against {y.size}: pairs expected")
+    keep = np.isfinite(x) & np.isfinite(y)
+    x, y = x[keep], y[keep]
+    if x.size == 0 or y.sum() <= 0.0:
+        return math.nan, math.nan, math.nan
+    ratio = float(_ratio_of_means(x, y))
+    if x.size < 2:
+        return ratio, math.nan, math.nan
+    if np.allclose(x, ratio * y, rtol=1e-12, atol=0.0):
+        return ratio, ratio, ratio
+    with warnings.catch_warnings():  # BCa's failure is its NaN bounds, said in the docstring
+        warnings.simplefilter("ignore", (stats.DegenerateDataWarning, RuntimeWarning))
+        result = stats.bootstrap(
+            (x, y),
+            _ratio_of_means,
+            paired=True,
+            vectorized=True,
+            n_resamples=RESAMPLES,
+            confidence_level=confidence,
+            method="BCa",
+            rng=np.random.default_rng(seed),
+        )
+    low, high = result.confidence_interval
+    return ratio, float(low), float(high)

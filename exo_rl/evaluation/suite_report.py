@@ -8,8 +8,9 @@
                               assistance's (each the worse of hip and knee)
     metrics.json              per condition: its overrides, the training ranges beside them,
                               each policy's means over its episodes (tracking RMSE per leg role
-                              and joint, time over the limits, failed episodes), its ratios and
-                              verdict (schema "exo_rl.suite/1")
+                              and joint, time over the limits, failed episodes), each episode's
+                              tracking RMSE in the seeds' order, its ratios and verdict
+                              (schema "exo_rl.suite/1")
     report.md, report.html    the worst case over conditions per policy, the figure, then a
                               section per condition (its overrides beside the training ranges,
                               its comparison table)
@@ -27,7 +28,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +89,9 @@ class PolicyMeans:
         failures: episodes ended by a failure (fall, joint stop, instability).
         episodes: episodes.
         phase_error_percent: mean RMS error of the device's gait-phase estimate, % of a cycle.
+        episode_rmse_deg: (role, joint) -> each episode's tracking RMSE in the suite's seed
+            order (NaN where an episode has none), deg: what an interval of a mean, or of a
+            ratio of two policies' means on the same seeds, is drawn from.
     """
 
     rmse_deg: dict[tuple[str, str], float]
@@ -95,14 +99,17 @@ class PolicyMeans:
     failures: int
     episodes: int
     phase_error_percent: float = math.nan
+    episode_rmse_deg: dict[tuple[str, str], tuple[float, ...]] = field(default_factory=dict)
 
 
 def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
     """The means of one policy's episodes of one condition (each episode's own legs)."""
     rmse: dict[tuple[str, str], float] = {}
+    per_episode: dict[tuple[str, str], tuple[float, ...]] = {}
     for role in ("impaired", "healthy"):
         for joint in MOTORISED_JOINTS:
             x = np.array([float(leg_of(m, role)[joint]["tracking_rmse_deg"]) for m in episodes])
+            per_episode[role, joint] = tuple(float(v) for v in x)
             x = x[np.isfinite(x)]
             rmse[role, joint] = float(np.mean(x)) if x.size else math.nan
     over = np.array([100.0 * float(m["exo"]["fraction_over_limit_any"]) for m in episodes])
@@ -116,6 +123,7 @@ def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
         failures,
         len(episodes),
         float(np.mean(phase)) if phase.size else math.nan,
+        per_episode,
     )
 
 
@@ -182,6 +190,11 @@ def _means_json(m: PolicyMeans) -> dict[str, Any]:
         "failed_episodes": m.failures,
         "episodes": m.episodes,
         "phase_error_percent": m.phase_error_percent,
+        "episode_tracking_rmse_deg": {
+            role: {joint: list(m.episode_rmse_deg[role, joint]) for joint in MOTORISED_JOINTS}
+            for role in ("impaired", "healthy")
+            if m.episode_rmse_deg
+        },
     }
 
 

@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 from conftest import ROOT
 
 
@@ -110,3 +111,44 @@ def test_the_goal_is_judged_against_the_best_complete_baseline_or_all_of_them(tm
         [*args, "--baselines-from", str(other_seeds)], capture_output=True, text=True
     )
     assert mismatched.returncode != 0 and "differ from" in mismatched.stderr
+
+
+def _episodes(hips, knees):
+    return {"impaired": {"hip": hips, "knee": knees}}
+
+
+def test_with_each_episode_the_ratio_has_its_interval_and_the_summary_counts_the_decided(
+    tmp_path,
+):
+    steady = [0.6, 0.62, 0.58, 0.61, 0.64, 0.59, 0.6, 0.63]
+    teacher = {c: _policy(float(np.mean(steady)), float(np.mean(steady))) for c in "abc"}
+    for p in teacher.values():
+        p["episode_tracking_rmse_deg"] = _episodes(steady, steady)
+    near = [v * 1.01 for v in steady]
+    stumble = [7.0, *near[1:]]  # one episode stumbles
+    far = [v * 2.0 for v in steady]
+    student = {}
+    for c, (hips, knees) in {"a": (near, near), "b": (stumble, near), "c": (far, near)}.items():
+        student[c] = _policy(float(np.mean(hips)), float(np.mean(knees)))
+        student[c]["episode_tracking_rmse_deg"] = _episodes(hips, [None, *knees[1:]])
+    first, second = tmp_path / "p.json", tmp_path / "s.json"
+    first.write_text(
+        json.dumps({"conditions": {c: {"policies": {"P": p}} for c, p in teacher.items()}})
+    )
+    second.write_text(
+        json.dumps({"conditions": {c: {"policies": {"S": p}} for c, p in student.items()}})
+    )
+    script = ROOT / "scripts" / "compare_suites.py"
+    done = subprocess.run(
+        [sys.executable, str(script), str(first), "P", str(second), "S"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    cells = [[c.strip() for c in line.strip("|").split("|")] for line in done.stdout.splitlines()]
+    rows = {row[0]: row for row in cells[2:5]}
+    assert rows["a"][5] == "1.01-1.01 / 1.01-1.01"  # every pair at 1.01 (the knee's first left out)
+    low, high = (float(v) for v in rows["b"][5].split(" / ")[0].split("-"))
+    assert low < 1.3 < high
+    assert float(rows["c"][5].split("-")[0]) > 1.3
+    assert "within 1.3 x at both joints in 1, beyond it at a joint in 1; the other 1" in done.stdout

@@ -143,6 +143,14 @@ def test_evaluate_suite_writes_one_report_over_every_condition(smoke_run, tmp_pa
     assert centre["policies"]["zero"]["phase_error_percent"] == pytest.approx(own)
     ppo = centre["policies"]["PPO smoke (final)"]["phase_error_percent"]
     assert f"| centre | {ppo:.1f} |" in report
+    # each episode's RMSE, in the suite's seed order, whose mean is the condition's
+    kept = centre["policies"]["zero"]["episode_tracking_rmse_deg"]["impaired"]["knee"]
+    assert [e["episode"]["seed"] for e in episodes] == metrics["seeds"]
+    own_knee = [e["legs"][e["episode"]["impaired_side"]]["knee"]["tracking_rmse_deg"]
+                for e in episodes]  # fmt: skip
+    assert kept == pytest.approx(own_knee)
+    mean = centre["policies"]["zero"]["tracking_rmse_deg"]["impaired"]["knee"]
+    assert np.mean(kept) == pytest.approx(mean)
     assert (out / "figures" / "suite_ratios.png").stat().st_size > 10_000
 
 
