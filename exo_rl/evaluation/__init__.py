@@ -13,4 +13,9 @@
 - :mod:`exo_rl.evaluation.comparison`: the report's per-policy tables (mean ± SD cells).
 - :mod:`exo_rl.evaluation.report`: metrics.json, episodes.csv, report.md, report.html.
 - :mod:`exo_rl.evaluation.runner`: what ``evaluate.py`` runs.
+- :mod:`exo_rl.evaluation.suite`: suites of conditions run on every policy;
+  :mod:`~exo_rl.evaluation.suite_verdicts`: a policy's means over a condition's episodes and
+  its verdict; :mod:`~exo_rl.evaluation.suite_report`: the suite's report.
+- :mod:`exo_rl.evaluation.intervals`: confidence intervals of means over seeds and of ratios
+  over paired episodes; :mod:`~exo_rl.evaluation.seeds`: results over training seeds.
 """

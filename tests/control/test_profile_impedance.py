@@ -17,7 +17,7 @@ from exo_rl.control.profile import bump, profile_nm_per_kg
 from exo_rl.control.registry import build_baseline
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.evaluation.rollout import record_episode
-from exo_rl.evaluation.suite_report import PolicyMeans, verdicts
+from exo_rl.evaluation.suite_verdicts import PolicyMeans, verdicts
 from exo_rl.names import MOTOR_JOINT
 
 GENERALIST = "configs/base.yaml"

@@ -12,7 +12,8 @@ from conftest import run_script
 
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.evaluation.suite import load_suite, outside_training, training_ranges
-from exo_rl.evaluation.suite_report import PolicyMeans, summary_table, verdicts
+from exo_rl.evaluation.suite_report import summary_table
+from exo_rl.evaluation.suite_verdicts import PolicyMeans, verdicts
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "configs" / "smoke.yaml"
