@@ -167,7 +167,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     if judged:
         print(
-            f"With 95 % confidence (the paired bootstrap over the episodes, in {judged} "
+            f"By each joint's 95 % interval (the paired bootstrap over the episodes, in {judged} "
             f"conditions): within {args.within} x at both joints in {sure_within}, beyond it at "
             f"a joint in {sure_beyond}; the other {judged - sure_within - sure_beyond} are not "
             "decided by these episodes."
