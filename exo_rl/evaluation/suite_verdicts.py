@@ -132,23 +132,27 @@ def verdicts(means: Mapping[str, PolicyMeans], baselines: Sequence[str]) -> dict
     return out
 
 
+def _by_role(values: Mapping[tuple[str, str], Any]) -> dict[str, dict[str, Any]]:
+    """(role, joint) -> value as {role: {joint: value}}."""
+    return {
+        role: {joint: values[role, joint] for joint in MOTORISED_JOINTS}
+        for role in ("impaired", "healthy")
+    }
+
+
 def means_json(m: PolicyMeans) -> dict[str, Any]:
     """A policy's means on one condition as the suite's metrics.json holds them.
 
     Its episodes' full aggregate is in the condition's own ``conditions/NAME/metrics.json``.
     """
-    return {
-        "tracking_rmse_deg": {
-            role: {joint: m.rmse_deg[role, joint] for joint in MOTORISED_JOINTS}
-            for role in ("impaired", "healthy")
-        },
+    out: dict[str, Any] = {
+        "tracking_rmse_deg": _by_role(m.rmse_deg),
         "over_limit_percent": m.over_limit_percent,
         "failed_episodes": m.failures,
         "episodes": m.episodes,
         "phase_error_percent": m.phase_error_percent,
-        "episode_tracking_rmse_deg": {
-            role: {joint: list(m.episode_rmse_deg[role, joint]) for joint in MOTORISED_JOINTS}
-            for role in ("impaired", "healthy")
-            if m.episode_rmse_deg
-        },
     }
+    if m.episode_rmse_deg:
+        episodes = {key: list(values) for key, values in m.episode_rmse_deg.items()}
+        out["episode_tracking_rmse_deg"] = _by_role(episodes)
+    return out

@@ -119,12 +119,11 @@ def test_a_fine_tuned_run_resumes_from_its_own_checkpoint_not_the_source(source,
     overrides = [f"train.init_from={source}", "train.checkpoint_every_steps=512"]
     first = load_run_config(SMOKE, [*overrides, "train.total_timesteps=512"])
     out = train(first, tmp_path / "tuned", argv=["test"]).run_dir
-    run = load_run_config(SMOKE, [*overrides, "train.total_timesteps=512"])
     # the source gone: a resume needs nothing of it
     moved = tmp_path / "moved"
     shutil.move(str(source), moved)
     try:
-        resumed = train(run, out, resume=True, argv=["test"])
+        resumed = train(first, out, resume=True, argv=["test"])
         assert resumed.steps == 512 and resumed.session_steps == 0
     finally:
         shutil.move(str(moved), source)
