@@ -31,6 +31,9 @@ LEG_SITES: tuple[LegSite, ...] = ("hip", "knee", "ankle", "sole", "heel", "toe")
 N_LEG = len(SIDES) * len(JOINTS)  # leg joints, flat side-major [left hip, knee, ankle, right ...]
 N_MOTOR = len(SIDES) * len(MOTORISED_JOINTS)  # exo motors [left hip, knee, right hip, knee]
 HALF_CYCLE = 0.5  # the left leg runs half a gait cycle after the right
+# Mid-swing, as fractions of the swing time from toe-off: where the toe passes lowest over the
+# floor (the clinical toe clearance looks there, and the reward's toe_clearance_l1)
+MID_SWING = (0.25, 0.75)
 # Position of each motor's joint among the leg joints.
 MOTOR_JOINT: tuple[int, ...] = tuple(
     len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS

@@ -58,6 +58,12 @@ class RewardWeights(Section):
         le=_MAX_WEIGHT,
         description="do no harm: the healthy leg's error beyond do_no_harm_band_deg, squared",
     )
+    toe_clearance_l1: float = Field(
+        0.0,
+        ge=-_MAX_WEIGHT,
+        le=_MAX_WEIGHT,
+        description="a swing toe lower than toe_clearance_margin_mm over the floor in mid-swing",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -110,6 +116,15 @@ class RewardConfig(Section):
         "wearer: 1.56 / 3.63 deg)",
     )
 
+    toe_clearance_margin_mm: float = Field(
+        15.0,
+        gt=0.0,
+        le=200.0,
+        description="toe height over the floor in mid-swing below which toe_clearance_l1 "
+        "counts, mm (healthy walkers keep about 13 mm, Winter 1992; the reference gait "
+        "itself passes 9 mm over on de Leva's and Winter's bodies, 4 mm on OpenSim's)",
+    )
+
     @model_validator(mode="after")
     def _positive_band(self) -> RewardConfig:
         if not all(0.0 < b <= 90.0 for b in self.do_no_harm_band_deg):
@@ -117,6 +132,11 @@ class RewardConfig(Section):
                 f"do_no_harm_band_deg must lie in (0, 90] deg, got {self.do_no_harm_band_deg}"
             )
         return self
+
+    @property
+    def toe_clearance_margin_m(self) -> float:
+        """The toe clearance that costs nothing, m."""
+        return self.toe_clearance_margin_mm / 1000.0
 
     @property
     def tracking_sigma_rad(self) -> float:

@@ -253,11 +253,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._bind_data()
 
     def _bind_data(self) -> None:
-        """Binds the MjData arrays each kernel takes, in the order of its parameters.
-
-        MuJoCo's bindings return the same views on every access; binding them once saves
-        the attribute lookups.
-        """
+        """Binds the MjData arrays each kernel takes, in its order (MuJoCo's views are fixed)."""
         d = self.physics.data
         self._model_and_data = (self.physics.model, d)
         warnings = d.warning.number
@@ -266,7 +262,10 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             d.geom_xpos,
             *(d.sensordata, warnings, d.ctrl),
         )
-        self._observe_data = (d.qpos, d.qvel, d.xpos, d.sensordata, d.actuator_force, warnings)
+        self._observe_data = (
+            *(d.qpos, d.qvel, d.xpos, d.geom_xpos),
+            *(d.sensordata, d.actuator_force, warnings),
+        )
         self._reset_data = (d.qpos, d.qvel, d.xpos, d.sensordata)
 
     def _start_episode(self) -> None:

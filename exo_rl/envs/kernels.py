@@ -2,7 +2,7 @@
 
 Why compiled: one control step of :class:`exo_rl.envs.exo_assist.ExoAssistEnv` handles a few
 dozen numbers (the reference gait at five times, the support feedforward, the servo targets,
-the spasticity torques, the observation, five reward terms, the stop and collapse checks). In
+the spasticity torques, the observation, the reward terms, the stop and collapse checks). In
 Python, even on floats, that costs about 140 µs a step, 1.4 times the 5 × 2 ms of physics
 it controls (``benchmarks/env_speed.py``); compiled, it costs a few µs, and what is left is the
 call overhead of two kernels and of ``mj_step``.
@@ -58,10 +58,11 @@ from exo_rl.envs.rewards import (
     design_limit_l2,
     effort_l2,
     healthy_harm_l2,
+    toe_clearance_l1,
     tracking_exp,
     unused_capacity_l1,
 )
-from exo_rl.envs.support import centre_of_pressure, support_torques
+from exo_rl.envs.support import centre_of_pressure, own_phase, support_torques
 from exo_rl.envs.wearer_control import resistance_torque, servo_target
 from exo_rl.names import JOINTS, MOTOR_JOINT, N_LEG, N_MOTOR, SIDES
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
@@ -76,6 +77,7 @@ KERNEL_TERMS = (
     "action_rate_l2",
     "unused_capacity_l1",
     "healthy_harm_l2",
+    "toe_clearance_l1",
 )
 if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")
@@ -278,6 +280,7 @@ def _reward(
     clock: FloatArray,
     t: float,
     qpos: FloatArray,
+    geom_xpos: FloatArray,
     actuator_force: FloatArray,
     terms: FloatArray,
 ) -> None:
@@ -306,6 +309,13 @@ def _reward(
     terms[RAW + 4] = action_rate_l2(s.action[:n], s.previous_action[:n])
     terms[RAW + 5] = unused_capacity_l1(torque, p.peak_torque[:n], wearer, capacity)
     terms[RAW + 6] = healthy_harm_l2(error, p.harm_band, p.healthy_motor)
+    toe, mid_swing = np.empty(len(SIDES)), np.zeros(len(SIDES))
+    for side in range(len(SIDES)):
+        toe[side] = geom_xpos[p.foot_geom[2 * side + 1], 2] - p.contact_radius
+        phase = own_phase(p, at[0], side)
+        if p.mid_swing[0] <= phase < p.mid_swing[1]:
+            mid_swing[side] = 1.0
+    terms[RAW + 7] = toe_clearance_l1(toe, mid_swing, p.clearance_margin)
     raw, weighted = terms[RAW : RAW + N_TERMS], terms[WEIGHTED : WEIGHTED + N_TERMS]
     terms[TOTAL] = combine(raw, p.term_weight, weighted)
 
@@ -323,6 +333,7 @@ def observe(
     qpos: FloatArray,
     qvel: FloatArray,
     xpos: FloatArray,
+    geom_xpos: FloatArray,
     sensordata: FloatArray,
     actuator_force: FloatArray,
     warning_number: IntArray,
@@ -369,7 +380,7 @@ def observe(
         False,
         obs,
     )
-    _reward(p, s, gait, clock, t, qpos, actuator_force, terms)
+    _reward(p, s, gait, clock, t, qpos, geom_xpos, actuator_force, terms)
     for i in range(p.n_actions):
         s.previous_action[i] = s.action[i]
     for k in range(N_LEG):

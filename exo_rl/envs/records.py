@@ -78,6 +78,8 @@ CONSTANTS = np.dtype(
         ("servo_capacity", _f8, (N_LEG,)),  # each servo's force limit, N·m (unused_capacity)
         ("healthy_motor", _f8, (N_MOTOR,)),  # 1.0 at the healthy leg's motors (healthy_harm)
         ("harm_band", _f8, (N_MOTOR,)),  # the healthy leg's allowed error, rad (healthy_harm)
+        ("mid_swing", _f8, (2,)),  # own phases of the reference's mid-swing (toe_clearance)
+        ("clearance_margin", _f8),  # the toe clearance that costs nothing, m (toe_clearance)
         # Termination.
         ("stop_lo", _f8, (N_LEG,)),
         ("stop_hi", _f8, (N_LEG,)),

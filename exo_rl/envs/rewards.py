@@ -169,6 +169,34 @@ def healthy_harm_l2(error: FloatArray, band: FloatArray, healthy: FloatArray) ->
 
 
 @compiled
+def toe_clearance_l1(toe_height: FloatArray, mid_swing: FloatArray, margin: float) -> float:
+    """Σ over the legs in mid-swing of (1 - h / margin)₊: a toe passing low over the floor. >= 0.
+
+    A swing foot's toes catching the floor is how the wearers of this model fall (every fall
+    of the held-out suite follows a toe touching the floor in mid-swing; README, "The
+    device's view"), and a trip is the commonest fall after stroke. The term costs nothing
+    while the toe stays ``margin`` above the floor, 1 at a toe on the floor, linearly in
+    between (a little more where the toe presses into it).
+
+    Args:
+        toe_height: height of each foot's toe (the lowest point of its contact sphere) above
+            the floor, m, shape (2,) [left, right].
+        mid_swing: 1.0 for a leg in the middle of its reference swing
+            (:data:`exo_rl.names.MID_SWING` of the time from toe-off to heel strike), else
+            0.0, shape (2,).
+        margin: the clearance that costs nothing, m (the reward's
+            ``toe_clearance_margin_mm``).
+    """
+    total = 0.0
+    for side in range(toe_height.shape[0]):
+        if mid_swing[side] > 0.0:
+            short = 1.0 - toe_height[side] / margin
+            if short > 0.0:
+                total += short
+    return total
+
+
+@compiled
 def combine(raw: FloatArray, weight: FloatArray, weighted: FloatArray) -> float:
     """The reward: writes weighted[j] = weight[j] · raw[j] and returns their sum.
 
@@ -195,6 +223,7 @@ TERMS: dict[str, Callable[..., float]] = {
     "action_rate_l2": action_rate_l2,
     "unused_capacity_l1": unused_capacity_l1,
     "healthy_harm_l2": healthy_harm_l2,
+    "toe_clearance_l1": toe_clearance_l1,
 }
 if tuple(TERMS) != TERM_NAMES:
     raise ImportError(f"exo_rl.envs.rewards defines {tuple(TERMS)}, the config weighs {TERM_NAMES}")

@@ -46,11 +46,16 @@ import numpy as np
 from exo_rl.evaluation.cycles import LegEvents
 from exo_rl.evaluation.record import ANTERIOR, SUPERIOR, EpisodeRecord
 from exo_rl.evaluation.reductions import mean, ratio
-from exo_rl.names import FOOT_POINTS, JOINTS, SIDES
+from exo_rl.names import FOOT_POINTS, HALF_CYCLE, JOINTS, MID_SWING, SIDES
 
 HEEL, TOE = FOOT_POINTS.index("heel"), FOOT_POINTS.index("toe")
 KNEE = JOINTS.index("knee")
-MID_SWING = (0.25, 0.75)  # of the swing time: where the toe clearance is looked for
+# A toe this low over the floor's plane touches it (the soft contacts yield a millimetre or
+# two under a loaded foot), m.
+SCUFF_HEIGHT_M = 0.001
+# A failure this soon after a toe touched the floor in mid-swing counts as a trip, s (the
+# wearers of the held-out suite fall 0.3-0.8 s after their toes catch).
+TRIP_WINDOW_S = 1.0
 
 
 def _between(record: EpisodeRecord, start: float, end: float) -> np.ndarray:
@@ -80,6 +85,40 @@ def _toe_clearance_m(record: EpisodeRecord, i: int, events: LegEvents) -> float:
         if np.any(mid):
             lows.append(float(np.min(toe[mid])))
     return mean(np.asarray(lows))
+
+
+def in_mid_swing(record: EpisodeRecord) -> np.ndarray:
+    """Per step and leg, the leg in the middle of its swing, bool (N, 2) [step, side].
+
+    The swing is the reference's, by the wearer's gait clock (the left leg half a cycle after
+    the right): :data:`exo_rl.names.MID_SWING` of the time from its toe-off to its heel
+    strike, the window the reward's ``toe_clearance_l1`` counts.
+    """
+    right = np.mod(record.gait_time_s / record.period_s, 1.0)
+    phase = np.stack([np.mod(right - HALF_CYCLE, 1.0), right], axis=1)  # [left, right]
+    toe_off = record.toe_off_phase
+    lo, hi = (toe_off + f * (1.0 - toe_off) for f in MID_SWING)
+    mid: np.ndarray = (phase >= lo) & (phase < hi)
+    return mid
+
+
+def toe_scuffs(record: EpisodeRecord, mid_swing: np.ndarray) -> np.ndarray:
+    """Per step and leg, its toe on the floor (below :data:`SCUFF_HEIGHT_M`) in ``mid_swing``.
+
+    ``mid_swing`` is :func:`in_mid_swing`'s; a suspended wearer never scuffs.
+    """
+    if record.mode == "suspended":
+        return np.zeros_like(mid_swing)
+    scuffs: np.ndarray = mid_swing & (record.foot_point_m[:, :, TOE, SUPERIOR] < SCUFF_HEIGHT_M)
+    return scuffs
+
+
+def tripped(record: EpisodeRecord, scuffs: np.ndarray) -> bool:
+    """The episode failed within :data:`TRIP_WINDOW_S` of a toe scuff (``toe_scuffs``)."""
+    if not record.failure:
+        return False
+    recent = record.time_s > record.time_s[-1] - TRIP_WINDOW_S
+    return bool(np.any(scuffs[recent]))
 
 
 def _step_length_m(record: EpisodeRecord, i: int, events: LegEvents) -> float:

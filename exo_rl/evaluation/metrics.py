@@ -20,6 +20,10 @@ stance and swing per sample from the cleaned contact (suspended: the reference c
     episode.fell                      failure == "collapse"
     episode.instability               physics_error != ""
     episode.joint_stop                failure starts with "joint_stop"
+    episode.toe_scuff_percent         share of the steps of the legs' mid-swings (both legs,
+                                      the whole episode) with the toe on the floor, %
+                                      (:func:`exo_rl.evaluation.clinical.toe_scuffs`)
+    episode.tripped                   the failure came within 1 s of such a scuff
     episode.phase_error_rms           RMS of the device's gait-phase estimate minus the
                                       wearer's phase (gait_time_s / period_s), wrapped to
                                       ±0.5, fraction of a cycle
@@ -66,7 +70,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exo_rl.evaluation.clinical import episode_clinical, leg_clinical
+from exo_rl.evaluation.clinical import (
+    episode_clinical,
+    in_mid_swing,
+    leg_clinical,
+    toe_scuffs,
+    tripped,
+)
 from exo_rl.evaluation.cycles import (
     SETTLE_S,
     TIME_SLACK_S,
@@ -244,6 +254,8 @@ def phase_error(record: EpisodeRecord) -> FloatArray:
 
 
 def _episode_section(record: EpisodeRecord, window_s: float, window: BoolArray) -> Metrics:
+    mid_swing = in_mid_swing(record)
+    scuffs = toe_scuffs(record, mid_swing)
     return {
         "seed": record.seed,
         "impaired_side": record.impaired_side,
@@ -257,6 +269,8 @@ def _episode_section(record: EpisodeRecord, window_s: float, window: BoolArray) 
         "fell": record.failure == "collapse",
         "instability": record.physics_error != "",
         "joint_stop": record.failure.startswith("joint_stop"),
+        "toe_scuff_percent": 100.0 * ratio(float(np.sum(scuffs)), float(np.sum(mid_swing))),
+        "tripped": tripped(record, scuffs),
         "phase_error_rms": rms(phase_error(record)[window]),
     }
 

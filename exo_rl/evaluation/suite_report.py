@@ -113,7 +113,8 @@ def summary_table(
         cells.append(_worst([(means[c][p].over_limit_percent, c) for c in conds]))
         failures = sum(means[c][p].failures for c in conds)
         episodes = sum(means[c][p].episodes for c in conds)
-        cells.append(f"{failures}/{episodes}")
+        trips = sum(means[c][p].trips for c in conds)
+        cells.append(f"{failures}/{episodes}" + (f" ({trips} trips)" if failures else ""))
         verdicts_of = [judged[c][p].passed for c in conds]
         judged_conds = [v for v in verdicts_of if v is not None]
         cells.append(f"{sum(judged_conds)}/{len(judged_conds)}" if judged_conds else "–")

@@ -48,6 +48,8 @@ class PolicyMeans:
         episode_rmse_deg: (role, joint) -> each episode's tracking RMSE in the suite's seed
             order (NaN where an episode has none), deg: what an interval of a mean, or of a
             ratio of two policies' means on the same seeds, is drawn from.
+        trips: failed episodes whose failure followed a toe on the floor in mid-swing
+            (``episode.tripped``; :func:`exo_rl.evaluation.clinical.tripped`).
     """
 
     rmse_deg: dict[tuple[str, str], float]
@@ -56,6 +58,7 @@ class PolicyMeans:
     episodes: int
     phase_error_percent: float = math.nan
     episode_rmse_deg: dict[tuple[str, str], tuple[float, ...]] = field(default_factory=dict)
+    trips: int = 0
 
 
 def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
@@ -71,6 +74,7 @@ def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
     over = np.array([100.0 * float(m["exo"]["fraction_over_limit_any"]) for m in episodes])
     over = over[np.isfinite(over)]
     failures = sum(bool(m["episode"]["failure"] or m["episode"]["physics_error"]) for m in episodes)
+    trips = sum(bool(m["episode"]["tripped"]) for m in episodes)
     phase = np.array([100.0 * float(m["episode"]["phase_error_rms"]) for m in episodes])
     phase = phase[np.isfinite(phase)]
     return PolicyMeans(
@@ -80,6 +84,7 @@ def policy_means(episodes: Sequence[Metrics]) -> PolicyMeans:
         len(episodes),
         float(np.mean(phase)) if phase.size else math.nan,
         per_episode,
+        trips,
     )
 
 
@@ -149,6 +154,7 @@ def means_json(m: PolicyMeans) -> dict[str, Any]:
         "tracking_rmse_deg": _by_role(m.rmse_deg),
         "over_limit_percent": m.over_limit_percent,
         "failed_episodes": m.failures,
+        "tripped_episodes": m.trips,
         "episodes": m.episodes,
         "phase_error_percent": m.phase_error_percent,
     }

@@ -54,6 +54,9 @@ class RewardInputs:
         capacity_nm: what those servos can give, shape (k,).
         harm_band_rad: the healthy leg's allowed error at each of the 4 joints, shape (4,).
         healthy: 1.0 at the healthy leg's 4 joints, else 0.0, shape (4,).
+        toe_height_m: each foot's toe above the floor (left, right), m, shape (2,).
+        mid_swing: 1.0 for a leg in the middle of its reference swing, else 0.0, shape (2,).
+        clearance_margin_m: the toe clearance that costs nothing, m.
     """
 
     q: FloatArray
@@ -69,6 +72,9 @@ class RewardInputs:
     capacity_nm: FloatArray
     harm_band_rad: FloatArray
     healthy: FloatArray
+    toe_height_m: FloatArray
+    mid_swing: FloatArray
+    clearance_margin_m: float
 
 
 def tracking_exp(x: RewardInputs) -> float:
@@ -117,6 +123,12 @@ def healthy_harm_l2(x: RewardInputs) -> float:
     return float(np.mean(excess[healthy] ** 2))
 
 
+def toe_clearance_l1(x: RewardInputs) -> float:
+    """Σ over the legs in mid-swing of (1 - toe height / margin), the negative parts left out."""
+    short = np.clip(1.0 - x.toe_height_m / x.clearance_margin_m, 0.0, None)
+    return float(np.sum(short[x.mid_swing > 0.0]))
+
+
 TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "tracking_exp": tracking_exp,
     "design_limit_l1": design_limit_l1,
@@ -125,6 +137,7 @@ TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "action_rate_l2": action_rate_l2,
     "unused_capacity_l1": unused_capacity_l1,
     "healthy_harm_l2": healthy_harm_l2,
+    "toe_clearance_l1": toe_clearance_l1,
 }
 
 

@@ -25,6 +25,9 @@ def _inputs(**changes):
         capacity_nm=np.array([60.0, 40.0, 120.0, 70.0]),
         harm_band_rad=np.deg2rad([1.6, 3.6, 1.6, 3.6]),
         healthy=np.array([0.0, 0.0, 1.0, 1.0]),
+        toe_height_m=np.array([0.0, 0.03]),
+        mid_swing=np.array([0.0, 1.0]),
+        clearance_margin_m=0.015,
     )
     base.update(changes)
     return oracles.RewardInputs(**base)
@@ -45,6 +48,9 @@ def _terms(x):
             torque, x.peak_torque_nm, x.wearer_torque_nm, x.capacity_nm
         ),
         "healthy_harm_l2": rewards.healthy_harm_l2(x.q - x.q_ref, x.harm_band_rad, x.healthy),
+        "toe_clearance_l1": rewards.toe_clearance_l1(
+            x.toe_height_m, x.mid_swing, x.clearance_margin_m
+        ),
     }
 
 
@@ -132,6 +138,9 @@ def test_the_compiled_terms_equal_the_oracles():
                 wearer_torque_nm=rng.uniform(-150.0, 150.0, k),
                 capacity_nm=rng.uniform(10.0, 140.0, k),
                 healthy=rng.permutation([0.0, 0.0, 1.0, 1.0]),
+                toe_height_m=rng.uniform(-0.005, 0.04, 2),
+                mid_swing=rng.choice([0.0, 1.0], 2),
+                clearance_margin_m=float(rng.uniform(0.005, 0.03)),
             )
             expected, got = oracles.compute_terms(x), _terms(x)
             for name in TERM_NAMES:
@@ -155,6 +164,57 @@ def test_assist_as_needed_terms_at_their_edges():
     assert _terms(_inputs(q=off))["healthy_harm_l2"] == pytest.approx(0.5 * 1.0**2)
     impaired_off = np.array([0.5, 0.5, -0.1, 0.2])  # only the impaired leg off: no harm
     assert _terms(_inputs(q=impaired_off))["healthy_harm_l2"] == 0.0
+
+
+def test_toe_clearance_counts_a_low_toe_in_mid_swing_only():
+    # the right toe 30 mm up in mid-swing, the left on the floor in stance: nothing
+    assert _terms(_inputs())["toe_clearance_l1"] == 0.0
+    low = _inputs(toe_height_m=np.array([0.0, 0.006]))  # 6 mm of a 15 mm margin
+    assert _terms(low)["toe_clearance_l1"] == pytest.approx(1.0 - 6.0 / 15.0)
+    on_floor_in_swing = _inputs(toe_height_m=np.array([0.0, 0.0]), mid_swing=np.ones(2))
+    assert _terms(on_floor_in_swing)["toe_clearance_l1"] == pytest.approx(2.0)
+    pressed = _inputs(toe_height_m=np.array([0.0, -0.0015]))  # into the floor: a little more
+    assert _terms(pressed)["toe_clearance_l1"] == pytest.approx(1.1)
+
+
+def test_the_env_computes_the_toe_clearance_from_its_state():
+    """raw_toe_clearance_l1 of each step from the toes' heights and the wearer's gait clock.
+
+    The OpenSim body's toes pass 4 mm over the floor on the reference (de Leva's 9 mm):
+    unassisted its swing toes touch the floor in mid-swing, so the term is seen to count.
+    """
+    from exo_rl.config.env import EnvConfig
+    from exo_rl.envs.exo_assist import ExoAssistEnv
+    from exo_rl.names import MID_SWING
+
+    margin_mm = 12.0
+    cfg = EnvConfig(
+        wearer={"table": "opensim_gait2354", "height_m": 1.72},
+        reward={"weights": {"toe_clearance_l1": -1.0}, "toe_clearance_margin_mm": margin_mm},
+    )
+    env = ExoAssistEnv(cfg)
+    env.reset(seed=1000)
+    toe_off = env.gait.toe_off_phase
+    lo, hi = (toe_off + f * (1.0 - toe_off) for f in MID_SWING)
+    counted, low_toes = 0, 0
+    for _ in range(150):
+        _, _, terminated, _, info = env.step(np.zeros(4, np.float32))
+        right = env.wearer_controller.gait_time(env._t) / env.gait.period_s % 1.0
+        phases = np.array([(right - 0.5) % 1.0, right])  # the left leg half a cycle later
+        toes = env.physics.foot_points()[:, 1, 1]
+        x = _inputs(
+            toe_height_m=toes,
+            mid_swing=((phases >= lo) & (phases < hi)).astype(float),
+            clearance_margin_m=margin_mm / 1000.0,
+        )
+        expected = oracles.toe_clearance_l1(x)
+        assert info["raw_toe_clearance_l1"] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert info["reward_toe_clearance_l1"] == -info["raw_toe_clearance_l1"]
+        counted += expected > 0.0
+        low_toes += bool(np.any(toes < 0.001))
+        if terminated:
+            break
+    assert counted > 5 and low_toes > counted  # stance toes on the floor cost nothing
 
 
 def test_the_env_computes_the_assist_as_needed_terms_from_its_state():

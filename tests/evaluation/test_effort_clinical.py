@@ -1,14 +1,15 @@
 """The wearer's effort and the clinical gait measures on synthetic walks with known answers."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from synthetic_records import DT, KNEE, LEFT, RIGHT, STANCE_STEPS, N, make_record, walking_contact
 
-from exo_rl.evaluation.clinical import MID_SWING
 from exo_rl.evaluation.effort import share
 from exo_rl.evaluation.metrics import episode_metrics
+from exo_rl.names import MID_SWING
 
 STEPS_PER_CYCLE = 60
 STRIKE = {RIGHT: 10, LEFT: 40}  # first heel strike's step of each leg (walking_contact)
@@ -87,6 +88,34 @@ def test_clinical_measures_of_a_known_walk():
     assert 0.004 <= left["toe_clearance_m"] <= 0.004 + slack
     assert 0.012 <= right["toe_clearance_m"] <= 0.012 + slack
     assert MID_SWING[0] < 0.5 < MID_SWING[1]
+
+
+def _scuffed(n, scuff_step, toe_low_m=0.0, side=RIGHT, failure="collapse"):
+    """Toes 50 mm up throughout but one step's of ``side`` at ``toe_low_m``; ends in ``failure``."""
+    feet = np.zeros((n, 2, 2, 2))
+    feet[:, :, 1, 1] = 0.05
+    feet[scuff_step, side, 1, 1] = toe_low_m
+    record = make_record(n=n, foot_point_m=feet)
+    return dataclasses.replace(record, failure=failure, terminated=bool(failure))
+
+
+def test_a_toe_on_the_floor_in_mid_swing_and_the_fall_after_it():
+    # toe-off at 0.6 of a 1.2 s cycle: the right leg's mid-swing is its phase 0.7-0.9, gait
+    # time 0.84-1.08 s of each cycle; step i ends at (i + 1) 0.02 s
+    scuff = round((3 * 1.2 + 0.96) / DT) - 1  # phase 0.8 of the fourth cycle
+    m = episode_metrics(_scuffed(scuff + 25, scuff))["episode"]  # the fall 0.5 s later
+    right = np.mod(DT * np.arange(1, scuff + 26) / 1.2, 1.0)
+    in_mid = [((ph >= 0.7) & (ph < 0.9)).sum() for ph in (right, np.mod(right - 0.5, 1.0))]
+    assert m["toe_scuff_percent"] == pytest.approx(100.0 / sum(in_mid))
+    assert m["tripped"] is True
+    late = episode_metrics(_scuffed(scuff + 55, scuff))["episode"]  # 1.1 s later: not a trip
+    assert late["tripped"] is False and late["toe_scuff_percent"] > 0.0
+    walked = episode_metrics(_scuffed(scuff + 25, scuff, failure=""))["episode"]
+    assert walked["tripped"] is False
+    # a toe 2 mm up clears; the left toe is in stance at that time (its phase 0.3)
+    for clear in (_scuffed(scuff + 25, scuff, 0.002), _scuffed(scuff + 25, scuff, side=LEFT)):
+        m = episode_metrics(clear)["episode"]
+        assert m["toe_scuff_percent"] == 0.0 and m["tripped"] is False
 
 
 def test_suspended_walks_have_no_floor_measures():
