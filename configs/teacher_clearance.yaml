@@ -5,14 +5,16 @@
 # pays a policy to follow the reference's own 9 mm of clearance closely (4 mm over the OpenSim
 # body's feet), and the student's healthy toe passed 5 mm over the floor where unassisted it
 # passed 11. The same wearers, actuator draws and budget as the teacher's.
-#   python train.py --config configs/teacher_clearance.yaml --out runs/teacher_clearance
+#   python train.py --config configs/teacher_clearance.yaml --out runs/teacher_clearance5
 extends: teacher.yaml
 name: teacher_clearance
 
 env:
   reward:
     weights:
-      toe_clearance_l1: -1.0        # a toe on the floor in mid-swing costs a step's tracking
+      toe_clearance_l1: -5.0        # a toe on the floor in mid-swing costs five steps'
+                                    # tracking (at -1 PPO left the clearance as it was:
+                                    # README, "Paying for clearance")
     toe_clearance_margin_mm: 15.0
 
 train:
