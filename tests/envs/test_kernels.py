@@ -36,7 +36,7 @@ from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.support import MIN_STRUT_HEIGHT_M
 from exo_rl.envs.wearer_control import resistance_torque
 from exo_rl.gait.reference import load_gait
-from exo_rl.names import JOINTS, LEG_SITES, SIDES
+from exo_rl.names import FOOT_POINTS, JOINTS, LEG_SITES, MID_SWING, SIDES
 
 # The kernels sum in the definitions' order; what differs is the evaluation of the series
 # (angle-sum recurrence against numpy's cos/sin of n ω t) and J_soleᵀ F (hinge axes against
@@ -258,8 +258,22 @@ def _reward_by_definition(env, motors, action, previous_action):
         capacity_nm=capacity.ravel()[motors],
         harm_band_rad=np.tile(np.radians(cfg.reward.do_no_harm_band_deg), 2),
         healthy=_healthy(p),
+        toe_height_m=p.foot_points()[:, FOOT_POINTS.index("toe"), 1],
+        mid_swing=_in_mid_swing(env),
+        clearance_margin_m=cfg.reward.toe_clearance_margin_mm / 1000.0,
     )
-    return oracles.combine(oracles.compute_terms(x), cfg.reward.weights.model_dump())
+    raw = oracles.compute_terms(x)
+    return (*oracles.combine(raw, cfg.reward.weights.model_dump()), raw)
+
+
+def _in_mid_swing(env):
+    """1.0 for a leg in the middle half of its reference swing (the left half a cycle later)."""
+    tau = oracles.gait_time(env.wearer_controller.clock, env.gait.period_s, env._t)[0]
+    right = tau / env.gait.period_s % 1.0
+    own = np.array([(right - 0.5) % 1.0, right])
+    toe_off = env.gait.toe_off_phase
+    lo, hi = (toe_off + f * (1.0 - toe_off) for f in MID_SWING)
+    return ((own >= lo) & (own < hi)).astype(float)
 
 
 SPASTIC_ROM = {
@@ -360,10 +374,11 @@ def test_steps_equal_the_definitions(case):
         np.testing.assert_allclose(ctrl[p.index.exo_actuator.ravel()], exo_cmd, rtol=RTOL)
         # The observation carries the action just applied (clipped).
         np.testing.assert_allclose(obs, _observation_by_definition(env, clipped), atol=OBS_ATOL)
-        total, weighted = _reward_by_definition(env, motors, clipped, previous)
+        total, weighted, raw = _reward_by_definition(env, motors, clipped, previous)
         assert reward == pytest.approx(total, rel=RTOL)
         for name in TERM_NAMES:
             assert info[f"reward_{name}"] == pytest.approx(weighted[name], rel=RTOL, abs=ATOL)
+            assert info[f"raw_{name}"] == pytest.approx(raw[name], rel=RTOL, abs=ATOL)
         np.testing.assert_allclose(info["exo_torque_nm"], oracles.exo_torques(p).ravel(), rtol=RTOL)
         clock, period = env.wearer_controller.clock, env.gait.period_s
         assert info["gait_time_s"] == pytest.approx(oracles.gait_time(clock, period, env._t)[0])
