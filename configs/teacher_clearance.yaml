@@ -4,7 +4,8 @@
 # touching the floor in mid-swing (README, "The device's view"); the tracking reward alone
 # pays a policy to follow the reference's own 9 mm of clearance closely (4 mm over the OpenSim
 # body's feet), and the student's healthy toe passed 5 mm over the floor where unassisted it
-# passed 11. The same wearers, actuator draws and budget as the teacher's.
+# passed 11. The same wearers, actuator draws and budget as the teacher's. Shipped in
+# policies/teacher_clearance (its final agent).
 #   python train.py --config configs/teacher_clearance.yaml --out runs/teacher_clearance5
 extends: teacher.yaml
 name: teacher_clearance
