@@ -275,8 +275,12 @@ class _Loader(yaml.SafeLoader):
         self._depth = 0
         self._open_anchors: list[str] = []
 
-    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
-        """Composes a node, refusing deep nesting and an alias to a value still open."""
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        """Composes a node, refusing deep nesting and an alias to a value still open.
+
+        Typed ``Any``: types-PyYAML's stubs changed this method's signature (``index`` may be a
+        node, the result never None since 6.0.12.20261223), and both must check.
+        """
         event = self.peek_event()  # type: ignore[no-untyped-call]
         mark: Any = event.start_mark
         if isinstance(event, yaml.AliasEvent):
