@@ -34,6 +34,17 @@ HALF_CYCLE = 0.5  # the left leg runs half a gait cycle after the right
 # Mid-swing, as fractions of the swing time from toe-off: where the toe passes lowest over the
 # floor (the clinical toe clearance looks there, and the reward's toe_clearance_l1)
 MID_SWING = (0.25, 0.75)
+
+
+def mid_swing_phases(toe_off_phase: float) -> tuple[float, float]:
+    """The leg's own phases (fractions of its cycle from heel strike) that :data:`MID_SWING` spans.
+
+    ``toe_off_phase``: the reference's toe-off, fraction of the cycle (swing the rest of it).
+    """
+    swing = 1.0 - toe_off_phase
+    return toe_off_phase + MID_SWING[0] * swing, toe_off_phase + MID_SWING[1] * swing
+
+
 # Position of each motor's joint among the leg joints.
 MOTOR_JOINT: tuple[int, ...] = tuple(
     len(JOINTS) * s + JOINTS.index(j) for s in range(len(SIDES)) for j in MOTORISED_JOINTS

@@ -21,7 +21,7 @@ from exo_rl.envs.physics import Physics
 from exo_rl.envs.reference import gait_clock
 from exo_rl.envs.wearer_control import WearerController
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import JOINTS, MID_SWING, MOTORISED_JOINTS, SIDES, actuated_motors
+from exo_rl.names import JOINTS, MOTORISED_JOINTS, SIDES, actuated_motors, mid_swing_phases
 from exo_rl.sim.builder import INSTABILITY_WARNINGS
 
 FloatArray = NDArray[np.float64]
@@ -119,8 +119,7 @@ def fill_constants(
     healthy[1 - impaired] = 1.0
     c["healthy_motor"] = healthy.ravel()
     c["harm_band"] = np.tile(np.radians(cfg.reward.do_no_harm_band_deg), len(SIDES))
-    swing = 1.0 - gait.toe_off_phase
-    c["mid_swing"] = [gait.toe_off_phase + f * swing for f in MID_SWING]
+    c["mid_swing"] = mid_swing_phases(gait.toe_off_phase)
     c["clearance_margin"] = cfg.reward.toe_clearance_margin_m
     c["reflex_actuator"] = index.reflex_actuator.ravel()
     c["n_warnings"] = len(INSTABILITY_WARNINGS)

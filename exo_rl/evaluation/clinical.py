@@ -46,7 +46,7 @@ import numpy as np
 from exo_rl.evaluation.cycles import LegEvents
 from exo_rl.evaluation.record import ANTERIOR, SUPERIOR, EpisodeRecord
 from exo_rl.evaluation.reductions import mean, ratio
-from exo_rl.names import FOOT_POINTS, HALF_CYCLE, JOINTS, MID_SWING, SIDES
+from exo_rl.names import FOOT_POINTS, HALF_CYCLE, JOINTS, MID_SWING, SIDES, mid_swing_phases
 
 HEEL, TOE = FOOT_POINTS.index("heel"), FOOT_POINTS.index("toe")
 KNEE = JOINTS.index("knee")
@@ -54,7 +54,7 @@ KNEE = JOINTS.index("knee")
 # two under a loaded foot), m.
 SCUFF_HEIGHT_M = 0.001
 # A failure this soon after a toe touched the floor in mid-swing counts as a trip, s (the
-# wearers of the held-out suite fall 0.3-0.8 s after their toes catch).
+# wearers of the held-out suite fall 0.5-1.0 s after their toes catch).
 TRIP_WINDOW_S = 1.0
 
 
@@ -96,8 +96,7 @@ def in_mid_swing(record: EpisodeRecord) -> np.ndarray:
     """
     right = np.mod(record.gait_time_s / record.period_s, 1.0)
     phase = np.stack([np.mod(right - HALF_CYCLE, 1.0), right], axis=1)  # [left, right]
-    toe_off = record.toe_off_phase
-    lo, hi = (toe_off + f * (1.0 - toe_off) for f in MID_SWING)
+    lo, hi = mid_swing_phases(record.toe_off_phase)
     mid: np.ndarray = (phase >= lo) & (phase < hi)
     return mid
 

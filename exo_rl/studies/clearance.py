@@ -29,7 +29,7 @@ from exo_rl.body.anthropometry import LegSegments, segment_parameters, wearer_bo
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.loader import load_run_config
 from exo_rl.gait.reference import GaitReference
-from exo_rl.names import FOOT_POINTS, HALF_CYCLE, MID_SWING, SIDES
+from exo_rl.names import FOOT_POINTS, HALF_CYCLE, SIDES, mid_swing_phases
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
 from exo_rl.sim.plan import FootGeometry, foot_geometry, reference_gait
 from exo_rl.sim.pose import reference_angles
@@ -86,7 +86,7 @@ def reference_clearance_m(
     foot point on the floor; a leg's mid-swing is ``MID_SWING`` of the time from its toe-off
     (``gait.toe_off_phase``) to its heel strike, the left half a cycle after the right.
     """
-    lo, hi = (gait.toe_off_phase + f * (1.0 - gait.toe_off_phase) for f in MID_SWING)
+    lo, hi = mid_swing_phases(gait.toe_off_phase)
     lowest = np.full(len(SIDES), np.inf)
     for phase in np.arange(samples) / samples:
         points = foot_points_m(reference_angles(gait, phase * gait.period_s)[0], seg, feet)
