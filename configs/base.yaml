@@ -27,6 +27,11 @@ env:
     bmi_kg_m2: null                 # body-mass index, kg/m² (mass = BMI x stature²), instead
     sex: male                       # male | female (the table's values for that sex)
     table: [de_leva_1996, winter_2009]  # de_leva_1996 | winter_2009 | opensim_gait2354
+    thigh_length_scale: 1.0         # thigh length over the table's at the stature (its
+                                    # proportions; 0.8-1.2); a range draws wearers of one
+                                    # stature with longer and shorter thighs, and a draw the
+                                    # exoskeleton does not fit (Table 1) is drawn again
+    shank_length_scale: 1.0         # shank length over the table's, likewise
   exo:
     actuated: both                  # both: motors on both legs | impaired: on that leg only
     hip_peak_torque_nm: 60.0        # hip motor torque at full command (the action scale), N·m:

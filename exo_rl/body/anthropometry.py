@@ -33,6 +33,7 @@ The body is built from the config by :func:`wearer_body`; the exoskeleton that i
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 from collections.abc import Sequence
@@ -42,7 +43,14 @@ from typing import get_args
 import numpy as np
 
 from exo_rl.body.planar import PlanarBody, composite
-from exo_rl.config.env import HEIGHT_RANGE_M, MASS_RANGE_KG, Sex, Table, WearerConfig
+from exo_rl.config.env import (
+    HEIGHT_RANGE_M,
+    LENGTH_SCALE_RANGE,
+    MASS_RANGE_KG,
+    Sex,
+    Table,
+    WearerConfig,
+)
 from exo_rl.config.section import fixed_choice, fixed_number
 
 # The choices and defaults are the config's (WearerConfig's fields).
@@ -170,18 +178,24 @@ class WearerBody:
         mass_kg: body mass M, kg, in :data:`MASS_RANGE_KG`.
         sex: ``"male"`` or ``"female"``; only de Leva's table depends on it.
         table: name of the segment table, one of :data:`TABLES`.
+        thigh_length_scale, shank_length_scale: the thigh's and the shank's length over the
+            table's at this stature (1: the table's proportions), in :data:`LENGTH_SCALE_RANGE`.
     """
 
     height_m: float
     mass_kg: float
     sex: str = DEFAULT_SEX
     table: str = DEFAULT_TABLE
+    thigh_length_scale: float = 1.0
+    shank_length_scale: float = 1.0
 
     def __post_init__(self) -> None:
         check_number("WearerBody", "height_m", self.height_m, HEIGHT_RANGE_M)
         check_number("WearerBody", "mass_kg", self.mass_kg, MASS_RANGE_KG)
         check_choice("WearerBody", "sex", self.sex, SEXES)
         check_choice("WearerBody", "table", self.table, TABLES)
+        for name in ("thigh_length_scale", "shank_length_scale"):
+            check_number("WearerBody", name, getattr(self, name), LENGTH_SCALE_RANGE)
 
 
 # The paper's wearer (NOTES item 11): the generic Gait2354 model. Its own table is used because
@@ -332,15 +346,46 @@ def _opensim_segments(wearer: WearerBody) -> LegSegments:
     )
 
 
+def _lengthened(segment: SegmentParams, scale: float) -> SegmentParams:
+    """``segment`` ``scale`` times as long, of the same mass.
+
+    Its COM and radius of gyration stay the same fractions of its length (a uniform stretch).
+    """
+    if scale == 1.0:
+        return segment
+    return SegmentParams(
+        name=segment.name,
+        length_m=scale * segment.length_m,
+        mass_kg=segment.mass_kg,
+        com_from_proximal_m=scale * segment.com_from_proximal_m,
+        inertia_com_kgm2=scale * scale * segment.inertia_com_kgm2,
+        com_offset_m=scale * segment.com_offset_m,
+    )
+
+
 def segment_parameters(wearer: WearerBody) -> LegSegments:
     """Scale the wearer's thigh, shank and foot from the wearer's table.
 
+    The thigh and the shank are then lengthened by the wearer's length scales (each segment's
+    mass as the table gives it, its COM and radius of gyration the same fractions of its
+    length); the foot, the ankle height and the hip width stay the table's.
+
     Args:
-        wearer: stature, mass, sex and table.
+        wearer: stature, mass, sex, table and the thigh's and shank's length scales.
 
     Returns:
         The three segments, ankle height, hip width and the foot COM relative to the ankle.
     """
+    table = _table_segments(wearer)
+    return dataclasses.replace(
+        table,
+        thigh=_lengthened(table.thigh, wearer.thigh_length_scale),
+        shank=_lengthened(table.shank, wearer.shank_length_scale),
+    )
+
+
+def _table_segments(wearer: WearerBody) -> LegSegments:
+    """The segments of the wearer's table at its stature and mass (scales of 1)."""
     if wearer.table == "opensim_gait2354":
         return _opensim_segments(wearer)
     thigh, shank, foot = _fraction_segments(wearer)
@@ -370,4 +415,6 @@ def wearer_body(cfg: WearerConfig) -> WearerBody:
         fixed_number(cfg.mass_kg, "wearer.mass_kg"),
         fixed_choice(cfg.sex, "wearer.sex"),
         fixed_choice(cfg.table, "wearer.table"),
+        fixed_number(cfg.thigh_length_scale, "wearer.thigh_length_scale"),
+        fixed_number(cfg.shank_length_scale, "wearer.shank_length_scale"),
     )

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from exo_rl.body.anthropometry import (
     DEFAULT_SEX,
     DEFAULT_TABLE,
@@ -26,9 +28,11 @@ from exo_rl.body.anthropometry import (
     WearerBody,
     check_number,
     segment_parameters,
+    wearer_body,
 )
 from exo_rl.body.planar import PlanarBody
-from exo_rl.config.env import HEIGHT_RANGE_M
+from exo_rl.config.draw import draw_env
+from exo_rl.config.env import HEIGHT_RANGE_M, EnvConfig, WearerConfig
 from exo_rl.config.exo import ExoConfig
 
 _FIT_TOLERANCE_M = 1e-9  # so that heights at the fitting_height_range endpoints fit
@@ -201,7 +205,12 @@ def _describe(item: WearerBody | LegSegments | ExoLengths) -> str:
     return "exoskeleton lengths"
 
 
-def fitting_height_range(table: str = DEFAULT_TABLE, sex: str = DEFAULT_SEX) -> tuple[float, float]:
+def fitting_height_range(
+    table: str = DEFAULT_TABLE,
+    sex: str = DEFAULT_SEX,
+    thigh_length_scale: float = 1.0,
+    shank_length_scale: float = 1.0,
+) -> tuple[float, float]:
     """Statures whose thigh, shank, ankle height and hip width all fit Table 1.
 
     Every dimension is proportional to stature in all tables, so each one bounds the stature
@@ -211,6 +220,8 @@ def fitting_height_range(table: str = DEFAULT_TABLE, sex: str = DEFAULT_SEX) -> 
     Args:
         table: one of :data:`TABLES`.
         sex: ``"male"`` or ``"female"``.
+        thigh_length_scale: the thigh's length over the table's (:class:`WearerBody`).
+        shank_length_scale: the shank's, likewise.
 
     Returns:
         (min_m, max_m), the inclusive range of fitting statures, m.
@@ -220,7 +231,7 @@ def fitting_height_range(table: str = DEFAULT_TABLE, sex: str = DEFAULT_SEX) -> 
             H ≥ 1.77 m, her shank H ≤ 1.74 m).
     """
     reference_m = OPENSIM_STATURE_M
-    probe = WearerBody(height_m=reference_m, mass_kg=75.0, sex=sex, table=table)
+    probe = WearerBody(reference_m, 75.0, sex, table, thigh_length_scale, shank_length_scale)
     low_m, high_m = HEIGHT_RANGE_M
     low_by = high_by = "WearerBody height range"  # which bound binds, for the error message
     for name, value in exo_dimensions(probe).items():
@@ -236,6 +247,74 @@ def fitting_height_range(table: str = DEFAULT_TABLE, sex: str = DEFAULT_SEX) -> 
             f"H >= {low_m:.3f} m, the {high_by} H <= {high_m:.3f} m"
         )
     return low_m, high_m
+
+
+def fitting_fraction(
+    table: str,
+    sex: str,
+    height_m: tuple[float, float],
+    thigh_length_scale: tuple[float, float],
+    shank_length_scale: tuple[float, float],
+    points: int = 60,
+) -> float:
+    """The fraction of wearers drawn uniformly from these ranges whom the exoskeleton fits.
+
+    Each Table 1 dimension is the table's fraction of stature times the segment's scale (1
+    for the ankle height and the hip width), so the fraction is counted on a grid of
+    ``points`` midpoints per range (a fixed value counts once).
+    """
+    probe = WearerBody(OPENSIM_STATURE_M, 75.0, sex, table)
+    per_metre = {k: v / OPENSIM_STATURE_M for k, v in exo_dimensions(probe).items()}
+
+    def grid(bounds: tuple[float, float]) -> np.ndarray:
+        lo, hi = bounds
+        return np.array([lo]) if lo == hi else lo + (np.arange(points) + 0.5) * (hi - lo) / points
+
+    h, st, ss = np.meshgrid(
+        grid(height_m), grid(thigh_length_scale), grid(shank_length_scale), indexing="ij"
+    )
+    scale = {"thigh length": st, "shank length": ss}
+    fits = np.ones(h.shape, dtype=bool)
+    for name, fraction in per_metre.items():
+        low, high = TABLE1_RANGES_M[name]
+        value = fraction * h * scale.get(name, 1.0)
+        fits &= (value >= low - _FIT_TOLERANCE_M) & (value <= high + _FIT_TOLERANCE_M)
+    return float(fits.mean())
+
+
+def fits_exoskeleton(wearer: WearerConfig) -> bool:
+    """Whether the exoskeleton fits one episode's wearer (:func:`check_fits_exoskeleton`)."""
+    try:
+        check_fits_exoskeleton(wearer_body(wearer))
+    except ExoskeletonFitError:
+        return False
+    return True
+
+
+# Draws of a wearer the exoskeleton may reject before an episode gives up: the config's checks
+# (exo_rl.sim.checks.fit_problems) let through only draws of which at least half fit.
+FIT_DRAWS = 200
+
+
+def draw_fitted_env(cfg: EnvConfig, rng: np.random.Generator, actuator: bool = True) -> EnvConfig:
+    """One episode's config (:func:`exo_rl.config.draw.draw_env`) among the wearers who fit.
+
+    A drawn wearer whose segments fall outside the exoskeleton's adjustable ranges (paper
+    Table 1: a clinic would not fit them with this device) is drawn again, with all of the
+    episode's other draws, from the same generator: a config whose every draw fits (each
+    config that fixes the segments' length scales) draws what :func:`draw_env` draws.
+
+    Raises:
+        ExoskeletonFitError: if none of :data:`FIT_DRAWS` draws fits.
+    """
+    for _ in range(FIT_DRAWS):
+        episode = draw_env(cfg, rng, actuator=actuator)
+        if fits_exoskeleton(episode.wearer):
+            return episode
+    raise ExoskeletonFitError(
+        f"none of {FIT_DRAWS} wearers drawn from env.wearer fits the exoskeleton (paper "
+        "Table 1): narrow env.wearer.height_m, thigh_length_scale or shank_length_scale"
+    )
 
 
 def exo_link_parts(

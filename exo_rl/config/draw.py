@@ -31,6 +31,8 @@ DRAWN_NUMBERS = (
     ("wearer", "bmi_kg_m2"),
     ("support", "body_weight_support"),
     ("gait", "stride_time_s"),
+    ("wearer", "thigh_length_scale"),  # last: a config that fixes them draws as before
+    ("wearer", "shank_length_scale"),
 )
 # The actuator's drawn keys: drawn last in an episode (:func:`draw_actuator`), after its
 # impairment, phase and strides, so that a config that draws them walks the same episodes as
@@ -51,6 +53,8 @@ RESOLUTION = {
     "bmi_kg_m2": 0.1,
     "body_weight_support": 0.01,
     "stride_time_s": 1e-3,
+    "thigh_length_scale": 1e-3,  # a segment in about 0.4 mm
+    "shank_length_scale": 1e-3,
     "latency_s": 1e-4,  # the actuator's: finer than a physics step, which the env rounds to
     "motor_time_constant_s": 1e-4,
     "joint_friction_nm": 1e-3,

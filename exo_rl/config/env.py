@@ -48,6 +48,10 @@ MassKg = Annotated[Drawn, AfterValidator(within(*MASS_RANGE_KG))]
 BmiKgM2 = Annotated[Drawn, AfterValidator(within(*BMI_RANGE_KG_M2))]
 Fraction = Annotated[Drawn, AfterValidator(within(0.0, 1.0))]
 StrideS = Annotated[Drawn, AfterValidator(within(0.5, 3.0))]
+# A segment's length over its table's at the wearer's stature: people of one stature differ in
+# proportions (the three tables' thighs span 0.220-0.245 of stature at one stature).
+LENGTH_SCALE_RANGE = (0.8, 1.2)
+LengthScale = Annotated[Drawn, AfterValidator(within(*LENGTH_SCALE_RANGE))]
 
 
 def _check_choices(name: str, value: object) -> None:
@@ -71,6 +75,12 @@ class WearerConfig(Section):
     sex: Sex | tuple[Sex, ...] = Field("male", description="male | female, or a list")
     table: Table | tuple[Table, ...] = Field(
         "de_leva_1996", description="de_leva_1996 | winter_2009 | opensim_gait2354, or a list"
+    )
+    thigh_length_scale: LengthScale = Field(
+        1.0, description="thigh length over the table's at the stature, or a range"
+    )
+    shank_length_scale: LengthScale = Field(
+        1.0, description="shank length over the table's at the stature, or a range"
     )
 
     @model_validator(mode="after")

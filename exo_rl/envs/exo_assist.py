@@ -30,14 +30,14 @@ Info:
     vector env may hand them on without copying them.
 
 Starting State:
-    The episode's wearer, support and stride time drawn from the config's ranges and choices
-    (:func:`exo_rl.config.draw.draw_env`; :attr:`ExoAssistEnv.episode_config` is the result),
-    then its impairment, a gait phase (uniform; ``options={"phase": x}``, x in [0, 1), fixes
-    it), the wearer's strides (``gait.stride_time_cv``, ``amplitude_cv``; the first one
-    nominal) and last its actuator (:func:`exo_rl.config.draw.draw_actuator`). Both legs start
-    at the reference, the pelvis at the height that puts the lower foot on the floor. A new
-    wearer gets its own compiled model, kept for its next episodes
-    (:class:`exo_rl.envs.wearers.WearerModels`).
+    The episode's wearer (one the exoskeleton fits), support and stride time drawn from the
+    config's ranges and choices (:func:`exo_rl.body.exo.draw_fitted_env`; the result is
+    :attr:`ExoAssistEnv.episode_config`), then its impairment, a gait phase (uniform;
+    ``options={"phase": x}``, x in [0, 1), fixes it), the wearer's strides (``stride_time_cv``,
+    ``amplitude_cv``; the first one nominal) and last its actuator
+    (:func:`exo_rl.config.draw.draw_actuator`). Both legs start at the reference, the pelvis
+    at the height that puts the lower foot on the floor. A new wearer gets its own compiled
+    model, kept for its next episodes (:class:`exo_rl.envs.wearers.WearerModels`).
 
 Episode End:
     Terminated on physical failure only: an instability of the simulation (no NaN reaches the
@@ -82,8 +82,9 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 from pydantic import ValidationError
 
+from exo_rl.body.exo import draw_fitted_env
 from exo_rl.body.impairment import ImpairmentSample, sample_impairment
-from exo_rl.config.draw import centre_env, draw_actuator, draw_env
+from exo_rl.config.draw import centre_env, draw_actuator
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
 from exo_rl.config.section import fixed_number
@@ -307,7 +308,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         """Draws the episode's impairment and starting phase; puts the wearer on the reference."""
         super().reset(seed=seed)
         rng = self.np_random
-        episode = draw_env(self.cfg, rng, actuator=False)  # the actuator's draws come last
+        episode = draw_fitted_env(self.cfg, rng, actuator=False)  # the actuator's come last
         impairment = sample_impairment(self.cfg.impairment, rng)
         phase = (options or {}).get("phase")
         phase = float(rng.uniform()) if phase is None else float(phase)

@@ -18,7 +18,13 @@ from __future__ import annotations
 import itertools
 
 from exo_rl.body.anthropometry import wearer_body
-from exo_rl.body.exo import ExoskeletonFitError, check_fits_exoskeleton, fitting_height_range
+from exo_rl.body.exo import (
+    ExoskeletonFitError,
+    check_fits_exoskeleton,
+    fits_exoskeleton,
+    fitting_fraction,
+    fitting_height_range,
+)
 from exo_rl.body.impairment import healthy
 from exo_rl.config.draw import centre_env, drawn_range
 from exo_rl.config.env import EnvConfig, WearerConfig
@@ -28,13 +34,25 @@ from exo_rl.sim.index import ModelIndex
 from exo_rl.sim.plan import reference_gait
 from exo_rl.sim.stability import gait_stability
 
+# The least fraction of a config's drawn wearers the exoskeleton must fit when it draws the
+# segments' proportions (the others are drawn again: exo_rl.body.exo.draw_fitted_env).
+MIN_FITTING_FRACTION = 0.5
+
+
+def _ends(env: EnvConfig, key: str) -> tuple[float, float]:
+    drawn = drawn_range(env, key)
+    return drawn[0], drawn[-1]
+
 
 def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
-    """Whether every wearer ``env`` can draw fits the exoskeleton, as problem lines.
+    """Whether the wearers ``env`` can draw fit the exoskeleton, as problem lines.
 
-    Every dimension Table 1 bounds is proportional to stature for a given table and sex, so
-    the statures ``env.wearer.height_m`` can draw fit if both ends of their range fit, for
-    each table and sex it can draw.
+    Every dimension Table 1 bounds is proportional to stature for a given table, sex and
+    segment proportions, so with fixed proportions the statures ``env.wearer.height_m`` can
+    draw fit if both ends of their range fit, for each table and sex it can draw: every draw
+    must fit. A config that draws the thigh's or the shank's length scale draws some wearers
+    the device does not fit, and draws them again: at least :data:`MIN_FITTING_FRACTION` of
+    its draws must fit (:func:`exo_rl.body.exo.fitting_fraction`).
 
     Args:
         env: the environment's configuration.
@@ -42,16 +60,29 @@ def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
 
     Returns:
         One line per table and sex that does not fit, naming ``{at}.wearer.height_m`` (with
-        the statures that fit) or, when no stature fits that table and sex,
-        ``{at}.wearer.sex``; empty if every draw fits.
+        the statures that fit), ``{at}.wearer.thigh_length_scale`` (with the fraction that
+        fits) or, when no stature fits that table and sex, ``{at}.wearer.sex``; empty if
+        the draws fit.
     """
-    lo, hi = drawn_range(env, "wearer.height_m")
+    lo, hi = _ends(env, "wearer.height_m")
+    thigh, shank = _ends(env, "wearer.thigh_length_scale"), _ends(env, "wearer.shank_length_scale")
     drawn = f"{lo}" if lo == hi else f"[{lo}, {hi}]"
     problems = []
     for table in drawn_range(env, "wearer.table"):
         for sex in drawn_range(env, "wearer.sex"):
+            if thigh[0] != thigh[1] or shank[0] != shank[1]:
+                fraction = fitting_fraction(table, sex, (lo, hi), thigh, shank)
+                if fraction < MIN_FITTING_FRACTION:
+                    problems.append(
+                        f"{at}.wearer.thigh_length_scale: got {list(thigh)}, shank_length_scale "
+                        f"{list(shank)}, height_m {drawn}; with {at}.wearer.table {table!r} "
+                        f"({sex}) the exoskeleton fits {fraction:.0%} of the wearers drawn "
+                        f"(paper Table 1), at least {MIN_FITTING_FRACTION:.0%} must fit: "
+                        "narrow the ranges"
+                    )
+                continue
             try:
-                low_m, high_m = fitting_height_range(table, sex)
+                low_m, high_m = fitting_height_range(table, sex, thigh[0], shank[0])
             except ExoskeletonFitError as error:
                 problems.append(
                     f"{at}.wearer.sex: got {sex!r}; with {at}.wearer.table {table!r} no "
@@ -60,7 +91,14 @@ def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
                 )
                 continue
             for height in sorted({lo, hi}):
-                body = WearerConfig(height_m=height, mass_kg=70.0, sex=sex, table=table)
+                body = WearerConfig(
+                    height_m=height,
+                    mass_kg=70.0,
+                    sex=sex,
+                    table=table,
+                    thigh_length_scale=thigh[0],
+                    shank_length_scale=shank[0],
+                )
                 try:
                     check_fits_exoskeleton(wearer_body(body))
                 except ExoskeletonFitError as error:
@@ -77,8 +115,9 @@ def fit_problems(env: EnvConfig, at: str = "env") -> list[str]:
 def corner_envs(env: EnvConfig) -> list[EnvConfig]:
     """One episode's config at each corner of ``env``'s draws.
 
-    Each end of the stature, mass, body-weight-support and stride-time ranges, with each
-    table, sex and support mode ``env`` can draw (a fixed key gives one value); the
+    Each end of the stature, mass, body-weight-support, stride-time and segment-proportion
+    ranges, with each table, sex and support mode ``env`` can draw (a fixed key gives one
+    value), the wearers the exoskeleton does not fit left out (they are drawn again); the
     actuator's draws at their centres (they do not change the servos' stiffness).
     """
     exo = centre_env(env).exo
@@ -89,12 +128,24 @@ def corner_envs(env: EnvConfig) -> list[EnvConfig]:
             "wearer.mass_kg",
             "support.body_weight_support",
             "gait.stride_time_s",
+            "wearer.thigh_length_scale",
+            "wearer.shank_length_scale",
         )
     ]
     choices = [drawn_range(env, key) for key in ("wearer.table", "wearer.sex", "support.mode")]
     out = []
-    for height, mass, bws, stride, table, sex, mode in itertools.product(*numbers, *choices):
-        wearer = WearerConfig(height_m=height, mass_kg=mass, sex=sex, table=table)
+    for values in itertools.product(*numbers, *choices):
+        height, mass, bws, stride, thigh, shank, table, sex, mode = values
+        wearer = WearerConfig(
+            height_m=height,
+            mass_kg=mass,
+            sex=sex,
+            table=table,
+            thigh_length_scale=thigh,
+            shank_length_scale=shank,
+        )
+        if not fits_exoskeleton(wearer):
+            continue
         support = env.support.model_copy(update={"mode": mode, "body_weight_support": bws})
         gait = env.gait.model_copy(update={"stride_time_s": stride})
         update = {"wearer": wearer, "support": support, "gait": gait, "exo": exo}
