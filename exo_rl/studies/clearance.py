@@ -36,17 +36,21 @@ from exo_rl.sim.pose import reference_angles
 
 FloatArray = NDArray[np.float64]
 ANKLE, SUPERIOR = 2, 1  # joint_positions' ankle row; the sagittal point's height axis
-# Bodies the study prints: the generalist's tables at the ends of its stature range (1.60-1.74
-# m, configs/base.yaml) and the held-out suite's (configs/eval/heldout.yaml).
-BODIES: tuple[tuple[str, float], ...] = (
-    ("de_leva_1996", 1.60),
-    ("de_leva_1996", 1.74),
-    ("winter_2009", 1.60),
-    ("winter_2009", 1.74),
-    ("de_leva_1996", 1.57),
-    ("de_leva_1996", 1.70),
-    ("winter_2009", 1.76),
-    ("opensim_gait2354", 1.72),
+# Bodies the study prints (table, stature m, thigh and shank length scales): the generalist's
+# tables at the ends of its stature range (1.60-1.74 m, configs/base.yaml), the held-out
+# suite's (configs/eval/heldout.yaml), and de Leva's segments with the OpenSim body's
+# proportions at its stature (its thigh 0.2199 H over de Leva's 0.2425 H, its shank 0.2389 H
+# over 0.2493 H: configs/teacher_proportions.yaml draws them).
+BODIES: tuple[tuple[str, float, float, float], ...] = (
+    ("de_leva_1996", 1.60, 1.0, 1.0),
+    ("de_leva_1996", 1.74, 1.0, 1.0),
+    ("winter_2009", 1.60, 1.0, 1.0),
+    ("winter_2009", 1.74, 1.0, 1.0),
+    ("de_leva_1996", 1.57, 1.0, 1.0),
+    ("de_leva_1996", 1.70, 1.0, 1.0),
+    ("winter_2009", 1.76, 1.0, 1.0),
+    ("opensim_gait2354", 1.72, 1.0, 1.0),
+    ("de_leva_1996", 1.72, 0.907, 0.958),
 )
 
 
@@ -111,14 +115,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--config", default="configs/base.yaml", help="YAML run config")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
-    print("| body table | stature (m) | reference toe clearance in mid-swing (mm) |")
-    print("|---|---:|---:|")
-    for table, height in BODIES:
+    print(
+        "| body table | stature (m) | thigh, shank over the table's "
+        "| reference toe clearance in mid-swing (mm) |"
+    )
+    print("|---|---:|---:|---:|")
+    for table, height, thigh, shank in BODIES:
         body = [f"env.wearer.table={table}", f"env.wearer.height_m={height}"]
-        sets = [*args.set, *body, "env.wearer.mass_kg=70.0"]
+        scales = [
+            f"env.wearer.thigh_length_scale={thigh}",
+            f"env.wearer.shank_length_scale={shank}",
+        ]
+        sets = [*args.set, *body, *scales, "env.wearer.mass_kg=70.0"]
         cfg = load_run_config(args.config, [*sets, "env.gait.stride_time_s=null"]).env
         left, right = 1000.0 * body_clearance_m(cfg)
-        print(f"| {table} | {height:.2f} | {min(left, right):.1f} |")
+        print(f"| {table} | {height:.2f} | {thigh:g}, {shank:g} | {min(left, right):.1f} |")
     return 0
 
 

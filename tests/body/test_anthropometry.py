@@ -28,6 +28,7 @@ from exo_rl.body.exo import (
     ExoLinks,
     ExoskeletonFitError,
     check_fits_exoskeleton,
+    fitting_fraction,
     fitting_height_range,
 )
 from exo_rl.body.planar import PlanarBody, composite
@@ -412,3 +413,65 @@ def test_opensim_joint_constants(osim):
         assert _fmm_spline(xs, ys, xs[3]) == pytest.approx(ys[3], abs=1e-15)  # interpolates
         derived.append(_fmm_spline(xs, ys, 0.0))  # full extension, knee_angle_r = 0
     assert tuple(derived) == pytest.approx(OPENSIM_KNEE_IN_FEMUR_M, abs=1e-10)
+
+
+# --- proportions: the thigh's and the shank's length scales ------------------------------
+
+
+@pytest.mark.parametrize("table", TABLES)
+def test_length_scales_stretch_the_thigh_and_the_shank_only(table):
+    height = 1.80 if table == "opensim_gait2354" else 1.70
+    base = segment_parameters(WearerBody(height, 70.0, "male", table))
+    scaled = segment_parameters(WearerBody(height, 70.0, "male", table, 0.9, 1.05))
+    for name, k in (("thigh", 0.9), ("shank", 1.05)):
+        b, s = getattr(base, name), getattr(scaled, name)
+        assert s.length_m == pytest.approx(k * b.length_m, rel=1e-12)
+        assert s.mass_kg == b.mass_kg  # the table's mass fraction of the body
+        assert s.com_from_proximal_m / s.length_m == pytest.approx(
+            b.com_from_proximal_m / b.length_m, rel=1e-12
+        )
+        assert s.com_offset_m == pytest.approx(k * b.com_offset_m, rel=1e-12, abs=0.0)
+        # the radius of gyration the same fraction of the length
+        rg_b, rg_s = (math.sqrt(x.inertia_com_kgm2 / x.mass_kg) for x in (b, s))
+        assert rg_s / s.length_m == pytest.approx(rg_b / b.length_m, rel=1e-12)
+    assert scaled.foot == base.foot
+    for field in ("ankle_height_m", "hip_width_m", "foot_com_forward_m", "foot_com_below_ankle_m"):
+        assert getattr(scaled, field) == getattr(base, field)
+    assert segment_parameters(WearerBody(height, 70.0, "male", table, 1.0, 1.0)) == base
+
+
+@pytest.mark.parametrize("name", ["thigh_length_scale", "shank_length_scale"])
+@pytest.mark.parametrize("value", [0.7, 1.3, math.nan])
+def test_a_length_scale_out_of_range_is_named(name, value):
+    with pytest.raises(ValueError, match=rf"WearerBody\.{name} .*\[0\.8, 1\.2\]"):
+        WearerBody(1.7, 70.0, **{name: value})
+
+
+def test_fitting_height_range_follows_the_proportions():
+    low, high = fitting_height_range("de_leva_1996", "male", 0.9, 1.0)
+    # the thigh (0.2425 H x 0.9) binds from below, the shank (0.2493 H) from above as before
+    assert low == pytest.approx(0.375 / (0.9 * 422.2 / 1741), rel=1e-9)
+    assert high == pytest.approx(fitting_height_range("de_leva_1996", "male")[1], rel=1e-12)
+    check_fits_exoskeleton(WearerBody(low + 1e-6, 70.0, "male", "de_leva_1996", 0.9))
+    with pytest.raises(ExoskeletonFitError, match="thigh length"):
+        check_fits_exoskeleton(WearerBody(low - 1e-4, 70.0, "male", "de_leva_1996", 0.9))
+
+
+@pytest.mark.parametrize("table", ["de_leva_1996", "winter_2009"])
+def test_fitting_fraction_is_the_share_of_draws_that_fit(table):
+    """The grid count against draws checked one by one with check_fits_exoskeleton."""
+    heights, thighs, shanks = (1.60, 1.74), (0.88, 1.04), (0.94, 1.04)
+    fraction = fitting_fraction(table, "male", heights, thighs, shanks)
+    rng = np.random.default_rng(7)
+    n, fits = 4000, 0
+    draws = (rng.uniform(*heights, n), rng.uniform(*thighs, n), rng.uniform(*shanks, n))
+    for h, a, b in zip(*draws, strict=True):
+        try:
+            check_fits_exoskeleton(WearerBody(h, 70.0, "male", table, a, b))
+            fits += 1
+        except ExoskeletonFitError:
+            pass
+    assert 0.55 < fraction < 0.8  # some rejected, most kept
+    assert fits / n == pytest.approx(fraction, abs=0.025)  # 3 standard errors of the count
+    assert fitting_fraction(table, "male", (1.7, 1.7), (1.0, 1.0), (1.0, 1.0)) == 1.0
+    assert fitting_fraction(table, "male", (1.6, 1.6), (0.85, 0.85), (1.0, 1.0)) == 0.0

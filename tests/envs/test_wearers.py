@@ -6,9 +6,18 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pytest
 
-from exo_rl.body.anthropometry import segment_parameters, wearer_body
+from exo_rl.body.anthropometry import WearerBody, segment_parameters, wearer_body
+from exo_rl.body.exo import (
+    ExoskeletonFitError,
+    check_fits_exoskeleton,
+    draw_fitted_env,
+    fits_exoskeleton,
+)
+from exo_rl.config.draw import draw_env
 from exo_rl.config.loader import load_run_config
+from exo_rl.config.section import fixed_choice
 from exo_rl.envs.exo_assist import ExoAssistEnv
 from exo_rl.envs.observations import FITTING_NAMES
 from exo_rl.sim.builder import build_model
@@ -65,3 +74,55 @@ def test_the_cache_holds_at_most_its_size(monkeypatch):
         env.reset(seed=seed)
         assert len(env.wearers) <= 3
     assert isinstance(env.model, mujoco.MjModel)
+
+
+def _proportions(thigh=(0.88, 1.04), shank=(0.94, 1.04)):
+    wearer = _generalist().wearer.model_copy(
+        update={"thigh_length_scale": thigh, "shank_length_scale": shank}
+    )
+    return _generalist().model_copy(update={"wearer": wearer})
+
+
+def test_drawn_proportions_give_wearers_the_exoskeleton_fits():
+    """Each episode's thigh and shank: the table's times its drawn scales, one Table 1 fits;
+    the draws it does not fit are drawn again, and the rest are drawn as draw_env draws."""
+    cfg = _proportions()
+    env = ExoAssistEnv(cfg)
+    scales = []
+    for seed in range(8):
+        obs, _ = env.reset(seed=seed)
+        w = env.episode_config.wearer
+        scales.append((w.thigh_length_scale, w.shank_length_scale))
+        sex, name = fixed_choice(w.sex, "sex"), fixed_choice(w.table, "table")
+        table = segment_parameters(WearerBody(w.height_m, w.mass_kg, sex, name))
+        seg = env.physics.plan.segments
+        assert seg.thigh.length_m == pytest.approx(w.thigh_length_scale * table.thigh.length_m)
+        assert seg.shank.length_m == pytest.approx(w.shank_length_scale * table.shank.length_m)
+        check_fits_exoskeleton(seg)
+        fitting = dict(zip(FITTING_NAMES, obs[env.layout.slices["fitting"]], strict=True))
+        np.testing.assert_allclose(fitting["thigh_link_m"], seg.thigh.length_m, rtol=1e-6)
+        np.testing.assert_allclose(fitting["shank_link_m"], seg.shank.length_m, rtol=1e-6)
+    assert len(set(scales)) == 8 and all(0.88 <= a <= 1.04 and 0.94 <= b <= 1.04 for a, b in scales)
+    # the rejection: the draws in order from one generator, the first that fits kept
+    rng, again = np.random.default_rng(3), np.random.default_rng(3)
+    kept, rejected = draw_fitted_env(cfg, rng), 0
+    while not fits_exoskeleton((first := draw_env(cfg, again)).wearer):
+        rejected += 1
+    assert first == kept
+    rng = np.random.default_rng(4)
+    draws = [draw_env(cfg, rng).wearer for _ in range(400)]
+    fit = np.mean([fits_exoskeleton(w) for w in draws])
+    assert 0.55 < fit < 0.8  # the generalist's ranges: a third drawn again (fitting_fraction)
+
+
+def test_fixed_proportions_draw_what_draw_env_draws():
+    cfg = _generalist()  # scales fixed at 1: every draw fits, none drawn again
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    for _ in range(20):
+        assert draw_fitted_env(cfg, a) == draw_env(cfg, b)
+
+
+def test_a_config_whose_wearers_never_fit_is_named():
+    cfg = _proportions(thigh=(0.80, 0.81))  # a thigh too short for Table 1 at every stature
+    with pytest.raises(ExoskeletonFitError, match=r"none of 200 wearers .*thigh_length_scale"):
+        draw_fitted_env(cfg, np.random.default_rng(0))

@@ -253,7 +253,12 @@ def test_shank_plus_foot_is_anthropometry_link_2():
         assert getattr(both, field) == pytest.approx(getattr(link2, field), abs=1e-12)
 
 
-@pytest.mark.parametrize("wearer", [WearerConfig(), WEARERS[-1]], ids=["default", "opensim-tall"])
+SHORT_THIGH = WearerConfig(height_m=1.72, thigh_length_scale=0.9, shank_length_scale=0.96)
+
+
+@pytest.mark.parametrize(
+    "wearer", [WearerConfig(), WEARERS[-1], SHORT_THIGH], ids=["default", "opensim-tall", "scaled"]
+)
 def test_suspended_inverse_dynamics_equals_lagrange(wearer):
     cfg = _cfg("suspended", wearer)
     model = build_model(cfg, WEAK)

@@ -10,19 +10,27 @@ from exo_rl.names import FOOT_POINTS, MID_SWING, SIDES
 from exo_rl.sim.pose import reference_angles, reference_pose
 from exo_rl.studies import clearance
 
-BODIES = [("de_leva_1996", 1.70), ("winter_2009", 1.76), ("opensim_gait2354", 1.72)]
+# (table, stature, thigh and shank length scales): the last, de Leva's segments with the
+# OpenSim body's proportions
+BODIES = [
+    ("de_leva_1996", 1.70, 1.0, 1.0),
+    ("winter_2009", 1.76, 1.0, 1.0),
+    ("opensim_gait2354", 1.72, 1.0, 1.0),
+    ("de_leva_1996", 1.72, 0.907, 0.958),
+]
 
 
-def _env(table, height):
-    env = ExoAssistEnv(EnvConfig(wearer={"table": table, "height_m": height}))
+def _env(table, height, thigh=1.0, shank=1.0):
+    wearer = {"table": table, "height_m": height, "thigh_length_scale": thigh}
+    env = ExoAssistEnv(EnvConfig(wearer={**wearer, "shank_length_scale": shank}))
     env.reset(seed=0)
     return env
 
 
-@pytest.mark.parametrize(("table", "height"), BODIES)
-def test_the_foot_points_are_the_models(table, height):
+@pytest.mark.parametrize("body", BODIES)
+def test_the_foot_points_are_the_models(body):
     """Heel and toe spheres' lowest points at reference poses: D-H chain against MuJoCo."""
-    env = _env(table, height)
+    env = _env(*body)
     model, p = env.model, env.physics
     data = mujoco.MjData(model)
     for t in np.linspace(0.0, env.gait.period_s, 9, endpoint=False):
@@ -40,8 +48,8 @@ def test_the_foot_points_are_the_models(table, height):
 def test_the_reference_clearance_is_the_models_and_depends_on_the_body():
     """The lowest mid-swing toe height, from MuJoCo's reset poses, equals the study's."""
     got = {}
-    for table, height in BODIES:
-        env = _env(table, height)
+    for body in BODIES:
+        env = _env(*body)
         model, p, gait = env.model, env.physics, env.gait
         data = mujoco.MjData(model)
         lo, hi = (gait.toe_off_phase + f * (1.0 - gait.toe_off_phase) for f in MID_SWING)
@@ -56,14 +64,18 @@ def test_the_reference_clearance_is_the_models_and_depends_on_the_body():
         study = clearance.reference_clearance_m(gait, p.plan.segments, p.plan.foot_geometry)
         assert study[SIDES.index("right")] == pytest.approx(lowest, abs=1e-6)
         assert study[0] == pytest.approx(study[1], abs=2e-4)  # the legs walk alike
-        got[table] = lowest
-    # the same angles on the OpenSim body's shorter legs leave its toes about half the room
-    assert 0.008 < got["de_leva_1996"] < 0.011 and 0.008 < got["winter_2009"] < 0.011
-    assert 0.003 < got["opensim_gait2354"] < 0.6 * got["de_leva_1996"]
+        got[body] = lowest
+    leva, winter, opensim, leva_short = (got[b] for b in BODIES)
+    # the same angles on the OpenSim body's shorter legs leave its toes about half the room,
+    # and de Leva's segments shortened to its proportions the same room: its feet are theirs
+    assert 0.008 < leva < 0.011 and 0.008 < winter < 0.011
+    assert 0.003 < opensim < 0.6 * leva
+    assert leva_short == pytest.approx(opensim, abs=3e-4)
 
 
 def test_the_study_prints_every_body(capsys):
     assert clearance.main([]) == 0
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")]
     assert len(rows) == 1 + len(clearance.BODIES)
-    assert "| opensim_gait2354 | 1.72 | 4.3 |" in rows
+    assert "| opensim_gait2354 | 1.72 | 1, 1 | 4.3 |" in rows
+    assert "| de_leva_1996 | 1.72 | 0.907, 0.958 | 4.3 |" in rows
