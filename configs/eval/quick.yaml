@@ -11,6 +11,8 @@ common:
   env.wearer.height_m: 1.7
   env.wearer.mass_kg: 70.0
   env.wearer.table: de_leva_1996
+  env.wearer.thigh_length_scale: 1.0  # each body table's own proportions
+  env.wearer.shank_length_scale: 1.0
   env.impairment.side: random
   env.impairment.hip.strength: [0.6, 0.6]
   env.impairment.knee.strength: [0.3, 0.3]
