@@ -199,7 +199,9 @@ def check_fits_exoskeleton(segments_or_wearer: WearerBody | LegSegments | ExoLen
 
 def _describe(item: WearerBody | LegSegments | ExoLengths) -> str:
     if isinstance(item, WearerBody):
-        return f"wearer of {item.height_m:.3f} m ({item.table}, {item.sex})"
+        scales = (item.thigh_length_scale, item.shank_length_scale)
+        shape = "" if scales == (1.0, 1.0) else ", thigh x {:g}, shank x {:g}".format(*scales)
+        return f"wearer of {item.height_m:.3f} m ({item.table}, {item.sex}{shape})"
     if isinstance(item, LegSegments):
         return f"leg ({item.table}, {item.sex})"
     return "exoskeleton lengths"

@@ -453,7 +453,7 @@ def test_fitting_height_range_follows_the_proportions():
     assert low == pytest.approx(0.375 / (0.9 * 422.2 / 1741), rel=1e-9)
     assert high == pytest.approx(fitting_height_range("de_leva_1996", "male")[1], rel=1e-12)
     check_fits_exoskeleton(WearerBody(low + 1e-6, 70.0, "male", "de_leva_1996", 0.9))
-    with pytest.raises(ExoskeletonFitError, match="thigh length"):
+    with pytest.raises(ExoskeletonFitError, match=r"male, thigh x 0\.9, shank x 1\).*thigh len"):
         check_fits_exoskeleton(WearerBody(low - 1e-4, 70.0, "male", "de_leva_1996", 0.9))
 
 
