@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 from conftest import run_module
 
-from exo_rl.body.exo import fitting_height_range
-from exo_rl.config.env import EnvConfig
+from exo_rl.body.anthropometry import wearer_body
+from exo_rl.body.exo import check_fits_exoskeleton, fitting_height_range
+from exo_rl.config.env import EnvConfig, WearerConfig
 from exo_rl.config.run import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS
 from exo_rl.studies.sizing.compute import PHASES, CaseResult, exo_share, grid_cases, run_grid
@@ -60,6 +61,17 @@ def test_the_grid_spans_the_statures_that_fit_and_masses_by_bmi() -> None:
     assert sorted({c.height_m for c in cases}) == pytest.approx([low, high])
     for c in cases:
         assert c.mass_kg == pytest.approx(c.bmi_kg_m2 * c.height_m**2)
+
+
+def test_the_grid_s_statures_fit_the_wearer_s_proportions() -> None:
+    wearer = WearerConfig(thigh_length_scale=0.95, shank_length_scale=1.02)
+    cases = grid_cases(EnvConfig(wearer=wearer), SMALL)
+    low, high = fitting_height_range("de_leva_1996", "male", 0.95, 1.02)
+    assert sorted({c.height_m for c in cases}) == pytest.approx([low, high])
+    assert low > fitting_height_range("de_leva_1996", "male")[0]  # the shorter thigh binds
+    for c in cases:
+        scaled = wearer.model_copy(update={"height_m": c.height_m, "mass_kg": c.mass_kg})
+        check_fits_exoskeleton(wearer_body(scaled))
 
 
 def test_the_exoskeleton_gives_what_the_wearer_cannot() -> None:

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.run import SizingConfig
-from exo_rl.config.section import fixed_choice
+from exo_rl.config.section import fixed_choice, fixed_number
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
 from exo_rl.studies.loaded import LoadedCycle, loaded_cycle
 
@@ -70,10 +70,13 @@ class Case:
 
 
 def grid_cases(base: EnvConfig, sizing: SizingConfig) -> list[Case]:
-    """Every case of the grid: statures over the fitting range of ``base.wearer``'s table."""
+    """Every case of the grid: statures over the fitting range of the wearer's proportions."""
     wearer = base.wearer
     low, high = fitting_height_range(
-        fixed_choice(wearer.table, "wearer.table"), fixed_choice(wearer.sex, "wearer.sex")
+        fixed_choice(wearer.table, "wearer.table"),
+        fixed_choice(wearer.sex, "wearer.sex"),
+        fixed_number(wearer.thigh_length_scale, "wearer.thigh_length_scale"),
+        fixed_number(wearer.shank_length_scale, "wearer.shank_length_scale"),
     )
     statures = np.linspace(low, high, sizing.statures)
     return [
