@@ -207,6 +207,14 @@ def _describe(item: WearerBody | LegSegments | ExoLengths) -> str:
     return "exoskeleton lengths"
 
 
+def dimensions_per_metre(
+    table: str, sex: str, thigh_length_scale: float = 1.0, shank_length_scale: float = 1.0
+) -> dict[str, float]:
+    """Each Table 1 dimension of a wearer per metre of stature (all are proportional to it)."""
+    probe = WearerBody(OPENSIM_STATURE_M, 75.0, sex, table, thigh_length_scale, shank_length_scale)
+    return {name: v / OPENSIM_STATURE_M for name, v in exo_dimensions(probe).items()}
+
+
 def fitting_height_range(
     table: str = DEFAULT_TABLE,
     sex: str = DEFAULT_SEX,
@@ -232,12 +240,10 @@ def fitting_height_range(
         ExoskeletonFitError: if no stature fits (e.g. de Leva female: her thigh needs
             H ≥ 1.77 m, her shank H ≤ 1.74 m).
     """
-    reference_m = OPENSIM_STATURE_M
-    probe = WearerBody(reference_m, 75.0, sex, table, thigh_length_scale, shank_length_scale)
     low_m, high_m = HEIGHT_RANGE_M
     low_by = high_by = "WearerBody height range"  # which bound binds, for the error message
-    for name, value in exo_dimensions(probe).items():
-        per_metre = value / reference_m
+    per_metres = dimensions_per_metre(table, sex, thigh_length_scale, shank_length_scale)
+    for name, per_metre in per_metres.items():
         low, high = TABLE1_RANGES_M[name]
         if low / per_metre > low_m:
             low_m, low_by = low / per_metre, name
@@ -265,8 +271,7 @@ def fitting_fraction(
     for the ankle height and the hip width), so the fraction is counted on a grid of
     ``points`` midpoints per range (a fixed value counts once).
     """
-    probe = WearerBody(OPENSIM_STATURE_M, 75.0, sex, table)
-    per_metre = {k: v / OPENSIM_STATURE_M for k, v in exo_dimensions(probe).items()}
+    per_metre = dimensions_per_metre(table, sex)
 
     def grid(bounds: tuple[float, float]) -> np.ndarray:
         lo, hi = bounds
