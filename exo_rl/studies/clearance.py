@@ -11,9 +11,13 @@ swing (:data:`exo_rl.names.MID_SWING`, the window the reward's ``toe_clearance_l
 clinical toe clearance use).
 
     python -m exo_rl.studies.clearance [--config configs/base.yaml] [--set KEY=VALUE ...]
+        [--draws N [--seed S] [--below MM]]
 
 prints it for the tables and statures of the generalist's training ranges and of the held-out
-suite's bodies (healthy walkers keep about 13 mm: Winter D.A., Phys. Ther. 72(1): 45-53, 1992).
+suite's bodies (healthy walkers keep about 13 mm: Winter D.A., Phys. Ther. 72(1): 45-53, 1992);
+with ``--draws`` also its distribution over N wearers drawn from the config's ranges as a
+run's episodes draw them: how many of a run's wearers the reference leaves as little room as
+a body it is evaluated on.
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exo_rl.body.anthropometry import LegSegments, segment_parameters, wearer_body
+from exo_rl.body.exo import ExoskeletonFitError, draw_fitted_env
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.loader import load_run_config
+from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.gait.reference import GaitReference
 from exo_rl.names import FOOT_POINTS, HALF_CYCLE, SIDES, mid_swing_phases
 from exo_rl.robot.kinematics import dh_from_clinical, joint_positions, sagittal_from_dh
@@ -35,6 +40,7 @@ from exo_rl.sim.plan import FootGeometry, foot_geometry, reference_gait
 from exo_rl.sim.pose import reference_angles
 
 FloatArray = NDArray[np.float64]
+EXIT_BAD_INPUT = 2  # as argparse uses for usage errors
 ANKLE, SUPERIOR = 2, 1  # joint_positions' ankle row; the sagittal point's height axis
 # Bodies the study prints (table, stature m, thigh and shank length scales): the generalist's
 # tables at the ends of its stature range (1.60-1.74 m, configs/base.yaml), the held-out
@@ -109,27 +115,69 @@ def body_clearance_m(cfg: EnvConfig) -> FloatArray:
     return reference_clearance_m(reference_gait(cfg), seg, foot_geometry(seg, wearer.height_m))
 
 
+def drawn_clearances_m(cfg: EnvConfig, draws: int, seed: int = 0) -> FloatArray:
+    """:func:`body_clearance_m` (the lower leg's) of ``draws`` wearers drawn from ``cfg``, m.
+
+    The wearers are drawn as a run's episodes draw them (:func:`draw_fitted_env`: one the
+    exoskeleton does not fit is drawn again), from a generator seeded ``seed``.
+    """
+    rng = np.random.default_rng(seed)
+    return np.array(
+        [float(np.min(body_clearance_m(draw_fitted_env(cfg, rng)))) for _ in range(draws)]
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Prints the reference's toe clearance of each body of :data:`BODIES` (a Markdown table)."""
     parser = argparse.ArgumentParser(prog="python -m exo_rl.studies.clearance")
     parser.add_argument("--config", default="configs/base.yaml", help="YAML run config")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument(
+        "--draws", type=int, default=0, help="also the clearance of N wearers drawn from --config"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the draws")
+    parser.add_argument(
+        "--below", type=float, default=4.5, help="with --draws: the share below this, mm"
+    )
     args = parser.parse_args(argv)
+    if args.draws < 0:
+        parser.error(f"--draws must be >= 0, got {args.draws}")
+    try:
+        drawn_from = load_run_config(args.config, args.set).env
+        rows = []
+        for table, height, thigh, shank in BODIES:
+            body = [f"env.wearer.table={table}", f"env.wearer.height_m={height}"]
+            scales = [
+                f"env.wearer.thigh_length_scale={thigh}",
+                f"env.wearer.shank_length_scale={shank}",
+            ]
+            sets = [*args.set, *body, *scales, "env.wearer.mass_kg=70.0"]
+            cfg = load_run_config(args.config, [*sets, "env.gait.stride_time_s=null"]).env
+            rows.append(
+                (table, height, thigh, shank, 1000.0 * float(np.min(body_clearance_m(cfg))))
+            )
+    except ConfigError as error:
+        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     print(
         "| body table | stature (m) | thigh, shank over the table's "
         "| reference toe clearance in mid-swing (mm) |"
     )
     print("|---|---:|---:|---:|")
-    for table, height, thigh, shank in BODIES:
-        body = [f"env.wearer.table={table}", f"env.wearer.height_m={height}"]
-        scales = [
-            f"env.wearer.thigh_length_scale={thigh}",
-            f"env.wearer.shank_length_scale={shank}",
-        ]
-        sets = [*args.set, *body, *scales, "env.wearer.mass_kg=70.0"]
-        cfg = load_run_config(args.config, [*sets, "env.gait.stride_time_s=null"]).env
-        left, right = 1000.0 * body_clearance_m(cfg)
-        print(f"| {table} | {height:.2f} | {thigh:g}, {shank:g} | {min(left, right):.1f} |")
+    for table, height, thigh, shank, lowest in rows:
+        print(f"| {table} | {height:.2f} | {thigh:g}, {shank:g} | {lowest:.1f} |")
+    if args.draws:
+        try:
+            drawn = 1000.0 * drawn_clearances_m(drawn_from, args.draws, args.seed)
+        except ExoskeletonFitError as error:
+            print(f"{parser.prog}: error: {args.config}: {error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        quantiles = ", ".join(f"{q:.1f}" for q in np.percentile(drawn, [5, 25, 50, 75, 95]))
+        print(
+            f"\nOver {args.draws} wearers drawn from {args.config} (seed {args.seed}): the "
+            f"reference toe clearance's 5th, 25th, 50th, 75th and 95th percentiles {quantiles} "
+            f"mm; {100.0 * np.mean(drawn < args.below):.1f} % below {args.below:g} mm"
+        )
     return 0
 
 

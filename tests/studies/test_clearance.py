@@ -79,3 +79,36 @@ def test_the_study_prints_every_body(capsys):
     assert len(rows) == 1 + len(clearance.BODIES)
     assert "| opensim_gait2354 | 1.72 | 1, 1 | 4.3 |" in rows
     assert "| de_leva_1996 | 1.72 | 0.907, 0.958 | 4.3 |" in rows
+
+
+def _drawn(shank):
+    wearer = {"height_m": 1.72, "mass_kg": 70.0, "thigh_length_scale": 0.95}
+    return EnvConfig(wearer={**wearer, "shank_length_scale": shank})
+
+
+def test_the_drawn_clearances_follow_the_drawn_shanks():
+    """A fixed wearer draws its own clearance; drawn shanks spread it, the shorter lower."""
+    fixed = clearance.drawn_clearances_m(_drawn(0.96), 3, seed=1)
+    np.testing.assert_array_equal(fixed, np.min(clearance.body_clearance_m(_drawn(0.96))))
+    short, long = (float(np.min(clearance.body_clearance_m(_drawn(s)))) for s in (0.9, 1.04))
+    assert short < fixed[0] < long  # the same angles on a shorter shank pass the toe lower
+    drawn = clearance.drawn_clearances_m(_drawn([0.9, 1.04]), 12, seed=1)
+    assert np.all((drawn > short - 1e-9) & (drawn < long + 1e-9))
+    assert drawn.min() < fixed[0] < drawn.max()
+    np.testing.assert_array_equal(drawn, clearance.drawn_clearances_m(_drawn([0.9, 1.04]), 12, 1))
+
+
+def test_the_study_prints_the_drawn_wearers_share(capsys):
+    sets = ["--set", "env.wearer.shank_length_scale=[0.88,1.04]"]
+    assert clearance.main([*sets, "--draws", "4", "--below", "100"]) == 0
+    out = capsys.readouterr().out
+    assert "Over 4 wearers drawn from configs/base.yaml (seed 0)" in out
+    assert out.rstrip().endswith("mm; 100.0 % below 100 mm")
+
+
+def test_the_study_names_bad_input(capsys):
+    assert clearance.main(["--config", "missing.yaml"]) == clearance.EXIT_BAD_INPUT
+    assert "missing.yaml: file not found" in capsys.readouterr().err
+    never = ["--set", "env.wearer.height_m=1.60", "--set", "env.wearer.thigh_length_scale=0.85"]
+    assert clearance.main([*never, "--draws", "1"]) == clearance.EXIT_BAD_INPUT
+    assert "fits the exoskeleton" in capsys.readouterr().err
