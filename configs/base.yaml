@@ -129,6 +129,7 @@ env:
       healthy_harm_l2: 0.0          # do no harm: the healthy leg's error beyond the band below
       toe_clearance_l1: 0.0         # a swing toe lower over the floor than the margin below
                                     # (mid-swing; every fall in the held-out suite is a trip)
+      toe_clearance_l2: 0.0         # the same shortfall squared: more per mm the lower the toe
     tracking_sigma_deg: 1.0         # tracking error at which tracking_exp falls to 1/e, deg
                                     # (issue 13's 10; issue 15's generalists 5, then 3 on v1,
                                     # whose belt left a 1-3 deg stance bias, then 2; on v2
@@ -137,8 +138,8 @@ env:
                                     # the healthy leg must not be made worse)
     do_no_harm_band_deg: [1.6, 3.6] # (hip, knee) error the healthy leg shows unassisted, deg
                                     # (zero baseline, specialist's wearer: 1.56 / 3.63)
-    toe_clearance_margin_mm: 15.0   # mid-swing toe height below which toe_clearance_l1 counts,
-                                    # mm (healthy walkers keep about 13: Winter 1992; the
+    toe_clearance_margin_mm: 15.0   # mid-swing toe height below which the toe_clearance
+                                    # terms count, mm (healthy walkers keep about 13: Winter 1992; the
                                     # reference passes 9 over de Leva's feet, 4 over OpenSim's)
     limit_headroom: 0.0             # fraction of each design limit kept free: the limit terms
                                     # count the torque above (1 - this) x 60 / 40 N·m. With the

@@ -64,6 +64,12 @@ class RewardWeights(Section):
         le=_MAX_WEIGHT,
         description="a swing toe lower than toe_clearance_margin_mm over the floor in mid-swing",
     )
+    toe_clearance_l2: float = Field(
+        0.0,
+        ge=-_MAX_WEIGHT,
+        le=_MAX_WEIGHT,
+        description="toe_clearance_l1's shortfall squared: more per mm the lower the toe",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -121,8 +127,9 @@ class RewardConfig(Section):
         gt=0.0,
         le=200.0,
         description="toe height over the floor in mid-swing below which toe_clearance_l1 "
-        "counts, mm (healthy walkers keep about 13 mm, Winter 1992; the reference gait "
-        "itself passes 9 mm over on de Leva's and Winter's bodies, 4 mm on OpenSim's)",
+        "and toe_clearance_l2 count, mm (healthy walkers keep about 13 mm, Winter 1992; the "
+        "reference gait itself passes 9 mm over on de Leva's and Winter's bodies, 4 mm on "
+        "OpenSim's)",
     )
 
     @model_validator(mode="after")

@@ -59,6 +59,7 @@ from exo_rl.envs.rewards import (
     effort_l2,
     healthy_harm_l2,
     toe_clearance_l1,
+    toe_clearance_l2,
     tracking_exp,
     unused_capacity_l1,
 )
@@ -78,6 +79,7 @@ KERNEL_TERMS = (
     "unused_capacity_l1",
     "healthy_harm_l2",
     "toe_clearance_l1",
+    "toe_clearance_l2",
 )
 if KERNEL_TERMS != TERM_NAMES:
     raise ImportError(f"kernels compute {KERNEL_TERMS}, the config weighs {TERM_NAMES}")
@@ -316,6 +318,7 @@ def _reward(
         if p.mid_swing[0] <= phase < p.mid_swing[1]:
             mid_swing[side] = 1.0
     terms[RAW + 7] = toe_clearance_l1(toe, mid_swing, p.clearance_margin)
+    terms[RAW + 8] = toe_clearance_l2(toe, mid_swing, p.clearance_margin)
     raw, weighted = terms[RAW : RAW + N_TERMS], terms[WEIGHTED : WEIGHTED + N_TERMS]
     terms[TOTAL] = combine(raw, p.term_weight, weighted)
 

@@ -197,6 +197,32 @@ def toe_clearance_l1(toe_height: FloatArray, mid_swing: FloatArray, margin: floa
 
 
 @compiled
+def toe_clearance_l2(toe_height: FloatArray, mid_swing: FloatArray, margin: float) -> float:
+    """Σ over the legs in mid-swing of ((1 - h / margin)₊)²: a toe passing low, squared. >= 0.
+
+    :func:`toe_clearance_l1`'s shortfall squared: it pays the same per millimetre as the
+    linear term at weight w where the toe passes at 2/3 of the margin with weight 1.5 w (10 mm
+    of 15), and more the lower the toe passes (at 4 mm of 15, 2.2 times as much per
+    millimetre), so that a wearer whose reference leaves little room is paid more for each
+    millimetre of lift than one whose reference clears the floor, where the linear term pays
+    all wearers alike.
+
+    Args:
+        toe_height: height of each foot's toe above the floor, m, shape (2,) [left, right].
+        mid_swing: 1.0 for a leg in the middle of its reference swing, else 0.0, shape (2,).
+        margin: the clearance that costs nothing, m (the reward's
+            ``toe_clearance_margin_mm``, shared with :func:`toe_clearance_l1`).
+    """
+    total = 0.0
+    for side in range(toe_height.shape[0]):
+        if mid_swing[side] > 0.0:
+            short = 1.0 - toe_height[side] / margin
+            if short > 0.0:
+                total += short * short
+    return total
+
+
+@compiled
 def combine(raw: FloatArray, weight: FloatArray, weighted: FloatArray) -> float:
     """The reward: writes weighted[j] = weight[j] · raw[j] and returns their sum.
 
@@ -224,6 +250,7 @@ TERMS: dict[str, Callable[..., float]] = {
     "unused_capacity_l1": unused_capacity_l1,
     "healthy_harm_l2": healthy_harm_l2,
     "toe_clearance_l1": toe_clearance_l1,
+    "toe_clearance_l2": toe_clearance_l2,
 }
 if tuple(TERMS) != TERM_NAMES:
     raise ImportError(f"exo_rl.envs.rewards defines {tuple(TERMS)}, the config weighs {TERM_NAMES}")

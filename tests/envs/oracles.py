@@ -129,6 +129,12 @@ def toe_clearance_l1(x: RewardInputs) -> float:
     return float(np.sum(short[x.mid_swing > 0.0]))
 
 
+def toe_clearance_l2(x: RewardInputs) -> float:
+    """Σ over the legs in mid-swing of (1 - toe height / margin)², the negative parts left out."""
+    short = np.clip(1.0 - x.toe_height_m / x.clearance_margin_m, 0.0, None)
+    return float(np.sum(short[x.mid_swing > 0.0] ** 2))
+
+
 TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "tracking_exp": tracking_exp,
     "design_limit_l1": design_limit_l1,
@@ -138,6 +144,7 @@ TERMS: dict[str, Callable[[RewardInputs], float]] = {
     "unused_capacity_l1": unused_capacity_l1,
     "healthy_harm_l2": healthy_harm_l2,
     "toe_clearance_l1": toe_clearance_l1,
+    "toe_clearance_l2": toe_clearance_l2,
 }
 
 

@@ -51,6 +51,9 @@ def _terms(x):
         "toe_clearance_l1": rewards.toe_clearance_l1(
             x.toe_height_m, x.mid_swing, x.clearance_margin_m
         ),
+        "toe_clearance_l2": rewards.toe_clearance_l2(
+            x.toe_height_m, x.mid_swing, x.clearance_margin_m
+        ),
     }
 
 
@@ -177,6 +180,24 @@ def test_toe_clearance_counts_a_low_toe_in_mid_swing_only():
     assert _terms(pressed)["toe_clearance_l1"] == pytest.approx(1.1)
 
 
+def test_the_squared_clearance_pays_more_per_millimetre_the_lower_the_toe():
+    def l2(height_mm):
+        return _terms(_inputs(toe_height_m=np.array([0.0, height_mm / 1000.0])))[
+            "toe_clearance_l2"
+        ]
+
+    assert l2(30.0) == 0.0 and l2(15.0) == 0.0  # at the margin and above: nothing
+    assert l2(6.0) == pytest.approx((1.0 - 6.0 / 15.0) ** 2)
+    assert l2(0.0) == pytest.approx(1.0)  # on the floor: what the linear term costs
+    # per millimetre of lift, 1.5 x the squared term pays at 10 mm what the linear term pays
+    # everywhere (1 / 15 per mm), and 2.2 times that at 4 mm
+    linear_per_mm = 1.0 / 15.0
+    assert 1.5 * (l2(9.5) - l2(10.5)) == pytest.approx(linear_per_mm, rel=1e-9)
+    assert (l2(3.5) - l2(4.5)) / (l2(9.5) - l2(10.5)) == pytest.approx(11.0 / 5.0, rel=1e-9)
+    in_stance = _inputs(toe_height_m=np.array([0.0, 0.006]), mid_swing=np.zeros(2))
+    assert _terms(in_stance)["toe_clearance_l2"] == 0.0
+
+
 def test_the_env_computes_the_toe_clearance_from_its_state():
     """raw_toe_clearance_l1 of each step from the toes' heights and the wearer's gait clock.
 
@@ -190,7 +211,10 @@ def test_the_env_computes_the_toe_clearance_from_its_state():
     margin_mm = 12.0
     cfg = EnvConfig(
         wearer={"table": "opensim_gait2354", "height_m": 1.72},
-        reward={"weights": {"toe_clearance_l1": -1.0}, "toe_clearance_margin_mm": margin_mm},
+        reward={
+            "weights": {"toe_clearance_l1": -1.0, "toe_clearance_l2": -2.0},
+            "toe_clearance_margin_mm": margin_mm,
+        },
     )
     env = ExoAssistEnv(cfg)
     env.reset(seed=1000)
@@ -210,6 +234,9 @@ def test_the_env_computes_the_toe_clearance_from_its_state():
         expected = oracles.toe_clearance_l1(x)
         assert info["raw_toe_clearance_l1"] == pytest.approx(expected, rel=1e-9, abs=1e-12)
         assert info["reward_toe_clearance_l1"] == -info["raw_toe_clearance_l1"]
+        squared = oracles.toe_clearance_l2(x)
+        assert info["raw_toe_clearance_l2"] == pytest.approx(squared, rel=1e-9, abs=1e-12)
+        assert info["reward_toe_clearance_l2"] == -2.0 * info["raw_toe_clearance_l2"]
         counted += expected > 0.0
         low_toes += bool(np.any(toes < 0.001))
         if terminated:
