@@ -182,9 +182,7 @@ def test_toe_clearance_counts_a_low_toe_in_mid_swing_only():
 
 def test_the_squared_clearance_pays_more_per_millimetre_the_lower_the_toe():
     def l2(height_mm):
-        return _terms(_inputs(toe_height_m=np.array([0.0, height_mm / 1000.0])))[
-            "toe_clearance_l2"
-        ]
+        return _terms(_inputs(toe_height_m=np.array([0.0, height_mm / 1000.0])))["toe_clearance_l2"]
 
     assert l2(30.0) == 0.0 and l2(15.0) == 0.0  # at the margin and above: nothing
     assert l2(6.0) == pytest.approx((1.0 - 6.0 / 15.0) ** 2)
