@@ -139,8 +139,9 @@ env:
     do_no_harm_band_deg: [1.6, 3.6] # (hip, knee) error the healthy leg shows unassisted, deg
                                     # (zero baseline, specialist's wearer: 1.56 / 3.63)
     toe_clearance_margin_mm: 15.0   # mid-swing toe height below which the toe_clearance
-                                    # terms count, mm (healthy walkers keep about 13: Winter 1992; the
-                                    # reference passes 9 over de Leva's feet, 4 over OpenSim's)
+                                    # terms count, mm (healthy walkers keep about 13: Winter
+                                    # 1992; the reference passes 9 over de Leva's feet, 4 over
+                                    # OpenSim's)
     limit_headroom: 0.0             # fraction of each design limit kept free: the limit terms
                                     # count the torque above (1 - this) x 60 / 40 N·m. With the
                                     # peaks at the limits nothing goes over, and 0.1 (v1's

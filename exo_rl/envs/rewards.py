@@ -200,12 +200,11 @@ def toe_clearance_l1(toe_height: FloatArray, mid_swing: FloatArray, margin: floa
 def toe_clearance_l2(toe_height: FloatArray, mid_swing: FloatArray, margin: float) -> float:
     """Σ over the legs in mid-swing of ((1 - h / margin)₊)²: a toe passing low, squared. >= 0.
 
-    :func:`toe_clearance_l1`'s shortfall squared: it pays the same per millimetre as the
-    linear term at weight w where the toe passes at 2/3 of the margin with weight 1.5 w (10 mm
-    of 15), and more the lower the toe passes (at 4 mm of 15, 2.2 times as much per
-    millimetre), so that a wearer whose reference leaves little room is paid more for each
-    millimetre of lift than one whose reference clears the floor, where the linear term pays
-    all wearers alike.
+    :func:`toe_clearance_l1`'s shortfall squared. At weight 1.5 w it pays for a millimetre of
+    lift what the linear term at weight w pays, where the toe passes at 2/3 of the margin (10
+    mm of 15), and more the lower the toe passes (at 4 mm of 15, 2.2 times as much): a wearer
+    whose reference leaves the toe little room is paid more for each millimetre of lift than
+    one whose reference clears the floor, where the linear term pays all wearers alike.
 
     Args:
         toe_height: height of each foot's toe above the floor, m, shape (2,) [left, right].
