@@ -47,6 +47,10 @@ env:
     motor_time_constant_s: 0.0      # first-order lag of the torque behind its command, s
                                     # (bandwidth 1 / (2π × this)); 0: none
     joint_friction_nm: 0.0          # Coulomb friction of each motorised joint's drive, N·m
+    command_noise: 0.0              # std of a Gaussian error added to each motor's command,
+                                    # fraction of its peak (a student's error against its
+                                    # teacher, for a teacher to bear it); 0: none
+    command_noise_time_s: 0.0       # its correlation time (first-order), s; 0: white
     thigh_link_kg: 1.5              # thigh link with cuff and straps, kg
     shank_link_kg: 1.5              # shank link with cuff and adjuster, kg
     foot_kg: 0.5                    # foot plate and ankle strut, kg

@@ -42,6 +42,7 @@ ACTUATOR_NUMBERS = (
     ("exo", "motor_time_constant_s"),
     ("exo", "joint_friction_nm"),
     ("exo", "torque_rate_limit_nm_per_s"),
+    ("exo", "command_noise"),
 )
 DRAWN_CHOICES = (("wearer", "sex"), ("wearer", "table"), ("support", "mode"))
 # What a drawn number is rounded to: the resolution a clinic enters and sets it with (a
@@ -59,6 +60,7 @@ RESOLUTION = {
     "motor_time_constant_s": 1e-4,
     "joint_friction_nm": 1e-3,
     "torque_rate_limit_nm_per_s": 1.0,
+    "command_noise": 1e-3,
 }
 
 
@@ -188,7 +190,7 @@ def draw_env(cfg: EnvConfig, rng: np.random.Generator, actuator: bool = True) ->
 
 
 def draw_actuator(cfg: EnvConfig, rng: np.random.Generator) -> EnvConfig:
-    """``cfg`` with the actuator's ranges drawn (latency, lag, friction, slew-rate limit)."""
+    """``cfg`` with the actuator's ranges drawn (latency, lag, friction, slew, noise)."""
     return _fixed_actuator(cfg, rng)
 
 

@@ -22,6 +22,8 @@ _MAX_PART_KG = 50.0
 LatencyS = Annotated[Drawn, AfterValidator(within(0.0, 0.1))]
 FrictionNm = Annotated[Drawn, AfterValidator(within(0.0, 20.0))]
 RateLimit = Annotated[Drawn, AfterValidator(within(1.0, 1e6))]
+# A command error beyond half the peak torque is no controller's.
+NoiseFraction = Annotated[Drawn, AfterValidator(within(0.0, 0.5))]
 
 
 class ExoConfig(Section):
@@ -64,6 +66,19 @@ class ExoConfig(Section):
     )
     joint_friction_nm: FrictionNm = Field(
         0.0, description="Coulomb friction of each motorised joint's drive, N·m"
+    )
+    command_noise: NoiseFraction = Field(
+        0.0,
+        description="standard deviation of a Gaussian error added to each motor's command, "
+        "a fraction of its peak torque (a student's error against its teacher, for a policy "
+        "trained or evaluated to bear it); 0: none",
+    )
+    command_noise_time_s: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="correlation time of the command error (first-order, the same standard "
+        "deviation at every step), s; 0: white, drawn anew each control step",
     )
     # A link is a body of its own: it needs a mass (MuJoCo cannot move a massless body).
     thigh_link_kg: float = Field(

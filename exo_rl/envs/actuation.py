@@ -5,7 +5,9 @@ observation sensed at the step's start) by L = round(latency_s / timestep_s) phy
 With L = a·F + b (F physics steps per control step, 0 <= b < F), the motors of control step k
 hold command k - a - 1 for its first b physics steps and command k - a for the rest; the
 commands before an episode's first are zero (the device had sent none). The motor's own lag
-(``exo.motor_time_constant_s``) and friction are the model's (:mod:`exo_rl.sim.builder`).
+(``exo.motor_time_constant_s``) and friction are the model's (:mod:`exo_rl.sim.builder`); the
+command's error (``exo.command_noise``) is added to it by the env's step before it is sent
+(:meth:`exo_rl.envs.exo_assist.ExoAssistEnv._noisy`).
 """
 
 from __future__ import annotations

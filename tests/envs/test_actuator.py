@@ -113,3 +113,66 @@ def test_drawing_the_actuator_leaves_the_episodes_wearer_impairment_phase_and_st
     )
     assert math.isfinite(draw_env(drawn, rng, actuator=False).wearer.mass_kg)
     assert draw_env(drawn, rng, actuator=False).exo.latency_s == (0.01, 0.02)
+
+
+def _command_errors(cfg: EnvConfig, seeds: range, steps: int) -> np.ndarray:
+    """Each motor's torque / peak under a zero command, over episodes: the command error."""
+    env = ExoAssistEnv(cfg)
+    peaks = np.array(cfg.exo.motor_peaks_nm)
+    episodes = []
+    for seed in seeds:
+        env.reset(seed=seed)
+        errors = []
+        for _ in range(steps):
+            *_, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+            errors.append(info["exo_torque_nm"] / peaks)
+            if terminated or truncated:
+                break
+        episodes.append(np.array(errors))
+    return np.concatenate([e[None] for e in episodes if len(e) == steps])
+
+
+@pytest.mark.parametrize("time_s", [0.0, 0.05])
+def test_the_command_error_has_its_deviation_and_correlation_time(time_s):
+    """An ideal motor (no latency, lag or friction) shows the error the command got."""
+    std = 0.05
+    cfg = EnvConfig(support=SUSPENDED, exo={"command_noise": std, "command_noise_time_s": time_s})
+    errors = _command_errors(cfg, range(4), steps=300)  # (episodes, steps, motors)
+    assert errors.shape[0] == 4
+    assert np.std(errors) == pytest.approx(std, rel=0.1)
+    assert abs(np.mean(errors)) < 0.1 * std
+    keep = math.exp(-cfg.sim.control_dt_s / time_s) if time_s else 0.0  # 0.67 at 50 ms
+    lag_one = np.mean(errors[:, 1:] * errors[:, :-1]) / np.mean(errors**2)
+    assert lag_one == pytest.approx(keep, abs=0.06)
+    again = _command_errors(cfg, range(4), steps=300)
+    np.testing.assert_array_equal(errors, again)  # the episode repeats from its seed
+    assert not np.array_equal(errors[0], errors[1])  # and each episode has its own
+    none = _command_errors(EnvConfig(support=SUSPENDED), range(1), steps=50)
+    assert np.all(none == 0.0)  # off by default: the motors get the command
+
+
+def test_the_command_error_is_drawn_per_episode_after_the_wearer():
+    base = EnvConfig(wearer={"height_m": (1.6, 1.74)}, exo={"latency_s": (0.01, 0.02)})
+    noisy = base.model_copy(
+        update={"exo": base.exo.model_copy(update={"command_noise": (0.02, 0.08)})}
+    )
+    plain_env, noisy_env = ExoAssistEnv(base), ExoAssistEnv(noisy)
+    drawn = set()
+    for seed in range(4):
+        plain_env.reset(seed=seed)
+        noisy_env.reset(seed=seed)
+        assert plain_env.episode_config.wearer == noisy_env.episode_config.wearer
+        assert plain_env.episode_config.exo.latency_s == noisy_env.episode_config.exo.latency_s
+        value = noisy_env.episode_config.exo.command_noise
+        assert 0.02 <= value <= 0.08
+        drawn.add(value)
+    assert len(drawn) == 4
+
+
+def test_a_command_error_beyond_half_the_peak_is_refused():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="command_noise"):
+        EnvConfig(exo={"command_noise": 0.6})
+    with pytest.raises(ValidationError, match="command_noise_time_s"):
+        EnvConfig(exo={"command_noise_time_s": -0.1})
