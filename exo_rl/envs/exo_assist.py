@@ -14,9 +14,7 @@ Action Space:
     policy's base, :class:`exo_rl.envs.feedforward.PhaseTorque`) the action is a residual: the
     env adds the base's action at the gait phase of the last observation, in float32, and
     clips the sum to [-1, 1]; the sum is the action the observation's ``previous_action``
-    and the reward's action rate see. With ``exo.command_noise`` the episode's command error
-    (a fraction of the peak, :meth:`ExoAssistEnv._start_command_noise`) is added to the
-    action first and the sum clipped to [-1, 1]: the device knows the command it sent.
+    and the reward's action rate see (after an ``exo.command_noise``, added to the action).
 
 Observation Space:
     ``Box(low, high, float32)``, laid out in :attr:`ExoAssistEnv.observation_structure`: the
@@ -74,7 +72,6 @@ Version History:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -90,9 +87,8 @@ from exo_rl.body.impairment import ImpairmentSample, sample_impairment
 from exo_rl.config.draw import centre_env, draw_actuator
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.reward import TERM_NAMES
-from exo_rl.config.section import fixed_number
 from exo_rl.envs import kernels, records
-from exo_rl.envs.actuation import CommandLatency, advance
+from exo_rl.envs.actuation import ACTION_BOUND, CommandLatency, CommandNoise, advance
 from exo_rl.envs.episode import episode_clock, fill_constants, reference_floors
 from exo_rl.envs.observations import layout_for, simulator_layout
 from exo_rl.envs.rendering import SideRenderer
@@ -103,7 +99,6 @@ from exo_rl.names import N_MOTOR
 
 FloatArray = NDArray[np.float64]
 RENDER_FPS = 30  # frames per second of "human" rendering and videos
-ACTION_BOUND = 1.0  # actions are normalised to [-1, 1]
 # info keys of the weighted terms, then of the raw ones (kernels.observe's terms layout).
 _TERM_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES) + tuple(
     f"raw_{name}" for name in TERM_NAMES
@@ -297,40 +292,13 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         n_delay = max(int(self._constants[0]["delay_steps"]), 1)
         self._delay_line = np.zeros((n_delay, records.DELAY_WIDTH))
         self._side = p.impairment.side
-        latency = round(fixed_number(cfg.exo.latency_s, "exo.latency_s") / cfg.sim.timestep_s)
-        self._latency = CommandLatency(latency, self._frame_skip, N_MOTOR) if latency else None
-        self._start_command_noise(cfg)
+        self._latency = CommandLatency.of(cfg, self._frame_skip, N_MOTOR)
+        self._noise = CommandNoise.of(cfg, self.np_random, self._action_shape)
         self._motors = p.index.exo_actuator.ravel()
         self._unstable = not p.stability.stable
         self._bind_data()
         self._t = 0.0
         self._steps = 0
-
-    def _start_command_noise(self, cfg: EnvConfig) -> None:
-        """The episode's command error (``exo.command_noise``): a first-order Gaussian process.
-
-        Each control step the error is e_k = a·e_(k-1) + sqrt(1 - a²)·N(0, σ²), with
-        a = exp(-dt / ``command_noise_time_s``) (0: white) and e_0 drawn at σ, so that every
-        step's error has the standard deviation σ. Its generator is seeded from the env's own
-        (one draw, only when σ > 0), so that the episode repeats from its seed.
-        """
-        std = fixed_number(cfg.exo.command_noise, "exo.command_noise")
-        tau = cfg.exo.command_noise_time_s
-        self._noise_std = std
-        self._noise_keep = math.exp(-self._dt / tau) if tau > 0.0 else 0.0
-        self._noise_rng: np.random.Generator | None = None
-        if std > 0.0:
-            self._noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
-            self._noise = self._noise_rng.normal(0.0, std, self._action_shape)
-
-    def _noisy(self, a: NDArray[Any]) -> NDArray[np.float64]:
-        """The command the motors get: ``a`` plus the episode's command error, within bounds."""
-        assert self._noise_rng is not None
-        keep = self._noise_keep
-        fresh = self._noise_rng.normal(0.0, self._noise_std, self._action_shape)
-        self._noise = keep * self._noise + math.sqrt(1.0 - keep * keep) * fresh
-        noisy: NDArray[np.float64] = np.clip(a + self._noise, -ACTION_BOUND, ACTION_BOUND)
-        return noisy
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -377,8 +345,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             if not np.all(np.isfinite(a)):
                 raise ValueError(f"action must be finite, got {a.tolist()}")
             return self._failed_step(UNSTABLE_TIMESTEP)
-        if self._noise_rng is not None and np.all(np.isfinite(a)):
-            a = self._noisy(a)
+        a = a if self._noise is None else self._noise.added_to(a)
         c, gait, clock = self._constants, self._gait_rows, self._clock
         state, last_obs = self._state, self._last_obs
         if not kernels.control(
