@@ -74,7 +74,7 @@ class CommandNoise:
         self._error = rng.normal(0.0, std, size)
 
     @classmethod
-    def of(cls, cfg: EnvConfig, rng: np.random.Generator, shape: tuple[int]) -> CommandNoise | None:
+    def of(cls, cfg: EnvConfig, rng: np.random.Generator, size: int) -> CommandNoise | None:
         """The episode ``cfg``'s error, None where it has none.
 
         Its generator is seeded from ``rng`` (the env's: one draw, only when σ > 0), so that
@@ -85,7 +85,7 @@ class CommandNoise:
             return None
         tau = cfg.exo.command_noise_time_s
         keep = math.exp(-cfg.sim.control_dt_s / tau) if tau > 0.0 else 0.0
-        return cls(std, keep, np.random.default_rng(int(rng.integers(2**63))), shape[0])
+        return cls(std, keep, np.random.default_rng(int(rng.integers(2**63))), size)
 
     def added_to(self, action: NDArray[Any]) -> NDArray[Any]:
         """``action`` plus the next step's error, within [-1, 1] (a non-finite one as it is)."""

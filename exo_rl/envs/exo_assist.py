@@ -293,7 +293,7 @@ class ExoAssistEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._delay_line = np.zeros((n_delay, records.DELAY_WIDTH))
         self._side = p.impairment.side
         self._latency = CommandLatency.of(cfg, self._frame_skip, N_MOTOR)
-        self._noise = CommandNoise.of(cfg, self.np_random, self._action_shape)
+        self._noise = CommandNoise.of(cfg, self.np_random, self._action_shape[0])
         self._motors = p.index.exo_actuator.ravel()
         self._unstable = not p.stability.stable
         self._bind_data()

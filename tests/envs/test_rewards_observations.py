@@ -197,7 +197,7 @@ def test_the_squared_clearance_pays_more_per_millimetre_the_lower_the_toe():
 
 
 def test_the_env_computes_the_toe_clearance_from_its_state():
-    """raw_toe_clearance_l1 of each step from the toes' heights and the wearer's gait clock.
+    """raw_toe_clearance_l1 and _l2 of each step from the toes' heights and the gait clock.
 
     The OpenSim body's toes pass 4 mm over the floor on the reference (de Leva's 9 mm):
     unassisted its swing toes touch the floor in mid-swing, so the term is seen to count.
