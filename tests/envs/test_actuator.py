@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 from exo_rl.config.draw import draw_env
 from exo_rl.config.env import EnvConfig
@@ -170,8 +171,6 @@ def test_the_command_error_is_drawn_per_episode_after_the_wearer():
 
 
 def test_a_command_error_beyond_half_the_peak_is_refused():
-    from pydantic import ValidationError
-
     with pytest.raises(ValidationError, match="command_noise"):
         EnvConfig(exo={"command_noise": 0.6})
     with pytest.raises(ValidationError, match="command_noise_time_s"):
