@@ -21,6 +21,7 @@ from exo_rl.config.baselines import BASELINE_NAMES, BaselineName, BaselinesConfi
 from exo_rl.config.distill import DistillConfig
 from exo_rl.config.env import EnvConfig
 from exo_rl.config.section import Count, Section, whole_multiple
+from exo_rl.config.sizing import SizingConfig
 
 # Largest seed numpy accepts (np.random.seed takes 32-bit unsigned integers).
 _MAX_SEED = 2**32 - 1
@@ -181,6 +182,15 @@ class TrainConfig(Section):
     init_model: Literal["best", "final"] = Field(
         "best", description="with init_from: which of that run's saved agents to start from"
     )
+    critic_warmup_steps: Count = Field(
+        0,
+        ge=0,
+        le=10**10,
+        description="with init_from: env steps (over all envs) at the start during which PPO "
+        "trains the value network alone, the policy's networks and exploration noise held as "
+        "started (a distilled student's value network was never trained: PPO's first "
+        "advantages would be noise); 0: none",
+    )
     update_threads: Count | None = Field(
         None,
         ge=1,
@@ -206,6 +216,11 @@ class TrainConfig(Section):
 
     @model_validator(mode="after")
     def _authority_with_its_base(self) -> TrainConfig:
+        if self.critic_warmup_steps and self.init_from is None:
+            raise ValueError(
+                f"critic_warmup_steps ({self.critic_warmup_steps}) warms the value network of "
+                "an agent started from another run's: set train.init_from, or leave it at 0"
+            )
         if self.residual_authority != 1.0 and self.residual_base == "lagrange":
             raise ValueError(
                 f"residual_authority {self.residual_authority} scales a residual on lagrange_pd "
@@ -248,47 +263,6 @@ class EvaluationConfig(Section):
         repeated = sorted({name for name in self.baselines if self.baselines.count(name) > 1})
         if repeated:
             raise ValueError(f"evaluation.baselines lists {', '.join(repeated)} more than once")
-        return self
-
-
-class SizingConfig(Section):
-    """The motor-sizing grid of ``python -m exo_rl.studies.sizing`` (:mod:`exo_rl.studies.sizing`).
-
-    Wearers span the statures the exoskeleton fits (paper Table 1, with ``env.wearer``'s table
-    and sex) at the given body-mass indices; each is walked at every cadence and body-weight
-    support, and the exoskeleton's share is computed for every strength of the impaired leg.
-    """
-
-    statures: Count = Field(
-        3, ge=2, le=25, description="statures from the smallest to the largest that fits"
-    )
-    bmi_kg_m2: tuple[Annotated[float, Field(ge=15.0, le=45.0)], ...] = Field(
-        (20.0, 25.0, 30.0),
-        min_length=1,
-        description="body-mass indices (mass = BMI x stature²), kg/m²; WHO: 18.5-25 normal, "
-        "25-30 overweight, >= 30 obese",
-    )
-    cadence_steps_per_min: tuple[Annotated[float, Field(ge=40.0, le=160.0)], ...] = Field(
-        (80.0, 100.0, 120.0), min_length=1, description="cadences, steps/min (refit: 97)"
-    )
-    body_weight_support: tuple[Annotated[float, Field(ge=0.0, le=0.9)], ...] = Field(
-        (0.0, 0.2, 0.4), min_length=1, description="fractions of body weight the harness lifts"
-    )
-    strength: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
-        (0.0, 0.3, 0.6, 1.0),
-        min_length=1,
-        description="strength of the impaired leg's hip and knee (fraction of the healthy "
-        "peak torque, env.neural); the exoskeleton gives what the wearer cannot",
-    )
-    samples_per_cycle: Count = Field(500, ge=50, le=20_000, description="samples per gait cycle")
-    workers: Count = Field(2, ge=1, le=64, description="processes computing the grid")
-
-    @model_validator(mode="after")
-    def _distinct_values(self) -> SizingConfig:
-        for name in ("bmi_kg_m2", "cadence_steps_per_min", "body_weight_support", "strength"):
-            values = getattr(self, name)
-            if len(set(values)) != len(values):
-                raise ValueError(f"sizing.{name} lists a value more than once: {list(values)}")
         return self
 
 
@@ -373,6 +347,12 @@ class RunConfig(Section):
     def _distill_problems(self) -> list[str]:
         if self.distill.teacher is None:
             return []
+        if self.train.critic_warmup_steps:
+            return [
+                f"train.critic_warmup_steps ({self.train.critic_warmup_steps}) warms PPO's value "
+                "network; DAgger (distill.teacher) fits the policy alone: leave it at 0, or "
+                "set distill.teacher: null to fine-tune by PPO"
+            ]
         if self.env.observation.mode != "sensors":
             return [
                 "distill.teacher teaches a student on the device's view: set "

@@ -15,7 +15,7 @@ from conftest import run_module
 from exo_rl.body.anthropometry import wearer_body
 from exo_rl.body.exo import check_fits_exoskeleton, fitting_height_range
 from exo_rl.config.env import EnvConfig, WearerConfig
-from exo_rl.config.run import SizingConfig
+from exo_rl.config.sizing import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS
 from exo_rl.studies.sizing.compute import PHASES, CaseResult, exo_share, grid_cases, run_grid
 from exo_rl.studies.sizing.report import CSV_COLUMNS

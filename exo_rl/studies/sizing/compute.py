@@ -25,8 +25,8 @@ from numpy.typing import NDArray
 
 from exo_rl.body.exo import fitting_height_range
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.run import SizingConfig
 from exo_rl.config.section import fixed_choice, fixed_number
+from exo_rl.config.sizing import SizingConfig
 from exo_rl.names import MOTORISED_JOINTS, SIDES, JointName
 from exo_rl.studies.loaded import LoadedCycle, loaded_cycle
 

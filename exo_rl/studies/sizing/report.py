@@ -23,7 +23,7 @@ from matplotlib.patches import Rectangle
 from numpy.typing import NDArray
 
 from exo_rl.config.env import EnvConfig
-from exo_rl.config.run import SizingConfig
+from exo_rl.config.sizing import SizingConfig
 from exo_rl.evaluation.document import Table
 from exo_rl.names import MOTORISED_JOINTS
 from exo_rl.studies.sizing.compute import PHASES, SIZED_SIDE, CaseResult
