@@ -224,6 +224,9 @@ train:                              # step counts are environment steps over all
                                     # noise and observation statistics; it must observe and act
                                     # as this run does); null: a fresh agent
   init_model: best                  # with init_from: its best | final agent
+  critic_warmup_steps: 0            # with init_from: steps at first in which PPO trains the
+                                    # value network alone (a distilled student's was never
+                                    # trained); 0: none
   update_threads: null              # torch threads of the gradient phase; null: the cores
                                     # available (collection runs torch on one thread)
   progress_bar: true                # progress bar while training

@@ -218,8 +218,8 @@ class TrainConfig(Section):
     def _authority_with_its_base(self) -> TrainConfig:
         if self.critic_warmup_steps and self.init_from is None:
             raise ValueError(
-                f"critic_warmup_steps ({self.critic_warmup_steps}) warms the value network of "
-                "an agent started from another run's: set train.init_from, or leave it at 0"
+                f"critic_warmup_steps ({self.critic_warmup_steps} steps) warms the value "
+                "network of an agent started from another run's: set train.init_from, or 0"
             )
         if self.residual_authority != 1.0 and self.residual_base == "lagrange":
             raise ValueError(

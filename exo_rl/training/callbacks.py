@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import cast
 
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecNormalize
 
 from exo_rl.config.reward import TERM_NAMES
@@ -108,3 +110,44 @@ class TorchThreads(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         torch.set_num_threads(self.update_threads)
+
+
+class CriticWarmup(BaseCallback):
+    """The policy held as started while the value network learns, for the first ``steps``.
+
+    An agent started from another run's (``train.init_from``) whose value network never learnt
+    its returns (a distilled student's: DAgger fits the policy alone) would take its first PPO
+    steps on advantages that are noise. Until the agent's step count passes ``steps`` the
+    policy's parameters (its network, action head and exploration noise: every parameter
+    outside the value network's path) take no gradient, so that PPO's updates train the value
+    network alone; Adam skips parameters without gradients, so their moments start at the
+    thaw. Checked before every update from the agent's own count, so a resumed session
+    freezes or not as the first would have. Logs ``train/critic_warmup`` (1 while frozen).
+    """
+
+    def __init__(self, steps: int) -> None:
+        """Args: the warm-up, env steps over all envs."""
+        super().__init__()
+        self.steps = steps
+
+    def actor_parameters(self) -> list[torch.nn.Parameter]:
+        """The policy's parameters outside the value network's path."""
+        policy = cast(ActorCriticPolicy, self.model.policy)
+        paths: tuple[torch.nn.Module, ...] = (policy.value_net, policy.mlp_extractor.value_net)
+        value = {id(p) for module in paths for p in module.parameters()}
+        return [p for p in policy.parameters() if id(p) not in value]
+
+    def _on_training_start(self) -> None:
+        self._hold()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self._hold()
+
+    def _hold(self) -> None:
+        frozen = self.model.num_timesteps <= self.steps
+        for p in self.actor_parameters():
+            p.requires_grad_(not frozen)
+        self.logger.record("train/critic_warmup", int(frozen))

@@ -24,7 +24,12 @@ from stable_baselines3.common.utils import set_random_seed
 
 from exo_rl.config.run import RunConfig
 from exo_rl.training.agent import TrainResult, save_final, session_agent
-from exo_rl.training.callbacks import CheckpointEvery, RewardTermLogger, TorchThreads
+from exo_rl.training.callbacks import (
+    CheckpointEvery,
+    CriticWarmup,
+    RewardTermLogger,
+    TorchThreads,
+)
 from exo_rl.training.distillation import distill_session
 from exo_rl.training.lock import RunLock
 from exo_rl.training.logs import (
@@ -140,6 +145,8 @@ def _train_session(
         checkpoints = CheckpointEvery(run_dir / CHECKPOINTS, t.checkpoint_every_steps, clock)
         threads = TorchThreads(t.update_threads or available_cores())
         own = [evaluation, checkpoints, RewardTermLogger(), threads]
+        if t.critic_warmup_steps:
+            own.append(CriticWarmup(t.critic_warmup_steps))
         remaining = t.total_timesteps - agent.num_timesteps
         if remaining > 0:
             agent.learn(

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 
-from exo_rl.config.loader import load_run_config
+from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.evaluation.runner import resolve_policies
 from exo_rl.training.agent import session_agent
 from exo_rl.training.run_folder import TrainingError, load_agent, load_stats, saved_pair
@@ -127,3 +127,44 @@ def test_a_fine_tuned_run_resumes_from_its_own_checkpoint_not_the_source(source,
         assert resumed.steps == 512 and resumed.session_steps == 0
     finally:
         shutil.move(str(moved), source)
+
+
+def _changed(tuned: Path, source: Path) -> dict[str, bool]:
+    """Per parameter of the policy: whether the tuned run's final agent differs from source's."""
+    mine = load_agent(saved_pair(tuned, "final")[0], None, "").policy.state_dict()
+    theirs = load_agent(saved_pair(source, "best")[0], None, "").policy.state_dict()
+    return {key: not torch.equal(mine[key], theirs[key]) for key in mine}
+
+
+def test_a_critic_warmup_trains_the_value_network_alone_then_both(source, tmp_path):
+    # smoke's rollouts are 512 steps: the first update falls in the warm-up, the second after
+    warm = [f"train.init_from={source}", "train.critic_warmup_steps=512"]
+    held = load_run_config(SMOKE, [*warm, "train.total_timesteps=512"])
+    changed = _changed(train(held, tmp_path / "held", argv=["test"]).run_dir, source)
+    value = {k for k in changed if k.startswith(("value_net.", "mlp_extractor.value_net."))}
+    assert value and all(changed[k] for k in value)
+    actor = set(changed) - value
+    assert "log_std" in actor and "action_net.weight" in actor
+    assert not any(changed[k] for k in actor)
+
+    thawed = load_run_config(SMOKE, [*warm, "train.total_timesteps=1024"])
+    changed = _changed(train(thawed, tmp_path / "thawed", argv=["test"]).run_dir, source)
+    assert all(changed[k] for k in actor)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (
+            ["train.critic_warmup_steps=512"],
+            r"train.critic_warmup_steps: \(512 steps\) warms.*set train.init_from",
+        ),
+        (
+            ["train.init_from=runs/x", "train.critic_warmup_steps=512", "distill.teacher=runs/t"],
+            r"train.critic_warmup_steps \(512\).*distill.teacher: null",
+        ),
+    ],
+)
+def test_a_critic_warmup_without_an_agent_to_warm_or_under_dagger_is_refused(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        load_run_config(SMOKE, overrides)
