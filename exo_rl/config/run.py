@@ -216,11 +216,6 @@ class TrainConfig(Section):
 
     @model_validator(mode="after")
     def _authority_with_its_base(self) -> TrainConfig:
-        if self.critic_warmup_steps and self.init_from is None:
-            raise ValueError(
-                f"critic_warmup_steps ({self.critic_warmup_steps} steps) warms the value "
-                "network of an agent started from another run's: set train.init_from, or 0"
-            )
         if self.residual_authority != 1.0 and self.residual_base == "lagrange":
             raise ValueError(
                 f"residual_authority {self.residual_authority} scales a residual on lagrange_pd "
@@ -307,6 +302,7 @@ class RunConfig(Section):
         problems = [
             *self._rollout_problems(),
             *self._distill_problems(),
+            *self._warmup_problems(),
             *self._evaluation_problems(),
         ]
         if problems:
@@ -347,12 +343,6 @@ class RunConfig(Section):
     def _distill_problems(self) -> list[str]:
         if self.distill.teacher is None:
             return []
-        if self.train.critic_warmup_steps:
-            return [
-                f"train.critic_warmup_steps ({self.train.critic_warmup_steps}) warms PPO's value "
-                "network; DAgger (distill.teacher) fits the policy alone: leave it at 0, or "
-                "set distill.teacher: null to fine-tune by PPO"
-            ]
         if self.env.observation.mode != "sensors":
             return [
                 "distill.teacher teaches a student on the device's view: set "
@@ -363,6 +353,29 @@ class RunConfig(Section):
                 "distill.teacher labels the student's whole command, its residual taken about a "
                 "base added around the envs: set train.residual_base: lagrange_pd or "
                 "phase_profile (not 'lagrange', which the envs' step adds)"
+            ]
+        return []
+
+    def _warmup_problems(self) -> list[str]:
+        t = self.train
+        warmup = t.critic_warmup_steps
+        if not warmup:
+            return []
+        if self.distill.teacher is not None:
+            return [
+                f"train.critic_warmup_steps ({warmup}) warms PPO's value network; DAgger "
+                "(distill.teacher) fits the policy alone: leave it at 0, or set "
+                "distill.teacher: null to fine-tune by PPO"
+            ]
+        if t.init_from is None:
+            return [
+                f"train.critic_warmup_steps ({warmup}) warms the value network of an agent "
+                "started from another run's: set train.init_from, or leave it at 0"
+            ]
+        if warmup >= t.total_timesteps:
+            return [
+                f"train.critic_warmup_steps ({warmup}) must be below train.total_timesteps "
+                f"({t.total_timesteps}): the policy would never train"
             ]
         return []
 

@@ -121,8 +121,10 @@ class CriticWarmup(BaseCallback):
     policy's parameters (its network, action head and exploration noise: every parameter
     outside the value network's path) take no gradient, so that PPO's updates train the value
     network alone; Adam skips parameters without gradients, so their moments start at the
-    thaw. Checked before every update from the agent's own count, so a resumed session
-    freezes or not as the first would have. Logs ``train/critic_warmup`` (1 while frozen).
+    thaw. Checked at the end of every rollout (before its update) from the agent's own count,
+    so a resumed session freezes or not as the first would have. Logs ``train/critic_warmup``,
+    1 when the coming update is the value network's alone (in ``progress.csv`` it sits in the
+    row of the rollout before that update, beside the previous update's ``train/`` figures).
     """
 
     def __init__(self, steps: int) -> None:
@@ -133,12 +135,11 @@ class CriticWarmup(BaseCallback):
     def actor_parameters(self) -> list[torch.nn.Parameter]:
         """The policy's parameters outside the value network's path."""
         policy = cast(ActorCriticPolicy, self.model.policy)
-        paths: tuple[torch.nn.Module, ...] = (policy.value_net, policy.mlp_extractor.value_net)
+        paths: list[torch.nn.Module] = [policy.value_net, policy.mlp_extractor.value_net]
+        if not policy.share_features_extractor:
+            paths.append(policy.vf_features_extractor)
         value = {id(p) for module in paths for p in module.parameters()}
         return [p for p in policy.parameters() if id(p) not in value]
-
-    def _on_training_start(self) -> None:
-        self._hold()
 
     def _on_step(self) -> bool:
         return True

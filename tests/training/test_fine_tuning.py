@@ -8,11 +8,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from stable_baselines3.common.logger import configure
 
 from exo_rl.config.loader import ConfigError, load_run_config
 from exo_rl.evaluation.runner import resolve_policies
 from exo_rl.training.agent import session_agent
-from exo_rl.training.run_folder import TrainingError, load_agent, load_stats, saved_pair
+from exo_rl.training.callbacks import CriticWarmup
+from exo_rl.training.run_folder import (
+    CHECKPOINTS,
+    TrainingError,
+    load_agent,
+    load_stats,
+    saved_pair,
+)
 from exo_rl.training.trainer import train
 from exo_rl.training.vec_env import vec_env_for
 
@@ -129,42 +137,65 @@ def test_a_fine_tuned_run_resumes_from_its_own_checkpoint_not_the_source(source,
         shutil.move(str(moved), source)
 
 
-def _changed(tuned: Path, source: Path) -> dict[str, bool]:
-    """Per parameter of the policy: whether the tuned run's final agent differs from source's."""
-    mine = load_agent(saved_pair(tuned, "final")[0], None, "").policy.state_dict()
+def _changed(agent_path: Path, source: Path) -> dict[str, bool]:
+    """Per parameter of the policy: whether the agent saved there differs from source's best."""
+    mine = load_agent(agent_path, None, "").policy.state_dict()
     theirs = load_agent(saved_pair(source, "best")[0], None, "").policy.state_dict()
     return {key: not torch.equal(mine[key], theirs[key]) for key in mine}
 
 
 def test_a_critic_warmup_trains_the_value_network_alone_then_both(source, tmp_path):
-    # smoke's rollouts are 512 steps: the first update falls in the warm-up, the second after
-    warm = [f"train.init_from={source}", "train.critic_warmup_steps=512"]
-    held = load_run_config(SMOKE, [*warm, "train.total_timesteps=512"])
-    changed = _changed(train(held, tmp_path / "held", argv=["test"]).run_dir, source)
+    # smoke's rollouts are 512 steps: the first update in the warm-up, the next two after it;
+    # the checkpoint at 1,024 steps is saved in the second rollout, before its update
+    run = load_run_config(
+        SMOKE,
+        [
+            f"train.init_from={source}",
+            "train.critic_warmup_steps=512",
+            "train.total_timesteps=1536",
+            "train.checkpoint_every_steps=1024",
+        ],
+    )
+    out = train(run, tmp_path / "tuned", argv=["test"]).run_dir
+    changed = _changed(out / CHECKPOINTS / "step_1024.zip", source)
     value = {k for k in changed if k.startswith(("value_net.", "mlp_extractor.value_net."))}
     assert value and all(changed[k] for k in value)
     actor = set(changed) - value
     assert "log_std" in actor and "action_net.weight" in actor
     assert not any(changed[k] for k in actor)
-
-    thawed = load_run_config(SMOKE, [*warm, "train.total_timesteps=1024"])
-    changed = _changed(train(thawed, tmp_path / "thawed", argv=["test"]).run_dir, source)
+    changed = _changed(saved_pair(out, "final")[0], source)
     assert all(changed[k] for k in actor)
+
+
+def test_a_critic_warmup_holds_by_the_agents_own_count_as_a_resumed_session_would(source):
+    agent = load_agent(saved_pair(source, "best")[0], None, "")
+    agent.set_logger(configure(None, []))
+    warmup = CriticWarmup(1024)
+    warmup.init_callback(agent)
+    for steps, held in ((512, True), (1024, True), (1536, False), (512, True)):
+        agent.num_timesteps = steps  # a checkpoint's count, as a resumed agent has it
+        warmup.on_rollout_end()
+        assert all(p.requires_grad is not held for p in warmup.actor_parameters())
+        assert all(p.requires_grad for p in agent.policy.value_net.parameters())
+    assert len(warmup.actor_parameters()) == 7  # two hidden layers, the action head, log_std
 
 
 @pytest.mark.parametrize(
     ("overrides", "message"),
     [
+        (["train.critic_warmup_steps=512"], r"train.critic_warmup_steps \(512\) warms the value"),
         (
-            ["train.critic_warmup_steps=512"],
-            r"train.critic_warmup_steps: \(512 steps\) warms.*set train.init_from",
+            ["train.critic_warmup_steps=512", "distill.teacher=runs/t"],
+            r"train.critic_warmup_steps \(512\) warms PPO's.*distill.teacher: null",
         ),
         (
-            ["train.init_from=runs/x", "train.critic_warmup_steps=512", "distill.teacher=runs/t"],
-            r"train.critic_warmup_steps \(512\).*distill.teacher: null",
+            ["train.init_from=runs/x", "train.critic_warmup_steps=2048"],
+            r"train.critic_warmup_steps \(2048\) must be below train.total_timesteps \(2048\)",
         ),
     ],
 )
-def test_a_critic_warmup_without_an_agent_to_warm_or_under_dagger_is_refused(overrides, message):
+def test_a_critic_warmup_without_an_agent_to_warm_under_dagger_or_past_the_budget_is_refused(
+    overrides, message
+):
     with pytest.raises(ConfigError, match=message):
         load_run_config(SMOKE, overrides)
