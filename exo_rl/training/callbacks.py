@@ -1,4 +1,4 @@
-"""The SB3 callbacks of a training run: checkpoints, reward terms, torch's threads per phase.
+"""The SB3 callbacks of a training run: checkpoints, reward terms, threads, the critic's warm-up.
 
 (Evaluations: logs.py.)
 
