@@ -145,9 +145,6 @@ class CriticWarmup(BaseCallback):
         return True
 
     def _on_rollout_end(self) -> None:
-        self._hold()
-
-    def _hold(self) -> None:
         frozen = self.model.num_timesteps <= self.steps
         for p in self.actor_parameters():
             p.requires_grad_(not frozen)
